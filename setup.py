@@ -1,0 +1,16 @@
+"""icefrac: sea-ice fracture in YADE and the sound it makes under water."""
+from setuptools import setup
+
+setup(
+    name="icefrac",
+    version="0.1.0",
+    description=("Random-particle sea-ice floe fracture (YADE plug-in icefloe) and "
+                 "the hydrophone record of its crack jumps (icefrac_acoustics)"),
+    packages=["icefrac_acoustics", "icefloe"],
+    package_dir={"icefrac_acoustics": "icefrac_acoustics",
+                 "icefloe": "yade_scripts/icefloe"},
+    python_requires=">=3.10",
+    install_requires=["numpy", "scipy", "pyfftw", "matplotlib"],
+    extras_require={"test": ["pytest"]},
+    entry_points={"console_scripts": ["icefrac-acoustics=icefrac_acoustics.cli:main"]},
+)
