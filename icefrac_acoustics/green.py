@@ -1,0 +1,316 @@
+"""Field of a unit monopole in the ice, received in the water (paper's eqs. 2–7).
+
+Conventions: time dependence exp(−iωt); a unit monopole's field is normalised
+so that in an unbounded medium it would be exp(ikR)/R (the paper's eq. 2 with
+the source term −4πδ). Depths z are measured down from the top of the ice;
+the top surface is pressure-release.
+
+The field is a wavenumber integral (the paper's eq. 3),
+
+    G(r, z) = ∫₀^∞ g(k, z) J₀(kr) k dk,
+
+where the depth-dependent Green's function g solves g'' + γ_j² g = −2δ(z − h)
+with γ_j = √(k_j² − k²), Im γ_j ≥ 0, g = 0 at z = 0, and pressure and
+(1/ρ)∂g/∂z continuous at both interfaces.
+
+Three ways to evaluate it (``model``):
+
+``"exact"``
+    Numerical integration of the three-layer integral along a contour below
+    the real k axis: with exp(−iωt) the trapped modes' poles sit on or just
+    above the axis, and a path k = u − iε keeps every pole and branch point at
+    least ε away. All reflection coefficients and exponentials are written so
+    that nothing grows like exp(|γ|H) (see :func:`three_layer_kernel`).
+``"asymptotic"``
+    The paper's stationary-phase result (eq. 7): the whole three-layer kernel
+    evaluated at the direct ray's horizontal wavenumber k₀, with the phase of
+    the direct ice-and-water path as the rapidly varying part.
+``"two-layer"``
+    Farmer and Xie's ice over a water half-space, integrated exactly; its
+    kernel is written in the classical standing-wave form, independently of
+    the three-layer one, so that the two check each other.
+"""
+import numpy as np
+from scipy import special
+
+MODELS = ("exact", "asymptotic", "two-layer")
+
+# Gauss–Legendre nodes per contour panel.
+_NODES_PER_PANEL = 16
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(_NODES_PER_PANEL)
+# J0 on the contour grows like exp(ε r); allowing exp(6.9) = 1e3 costs three of
+# the sixteen digits of double precision.
+_CONTOUR_GROWTH = 6.9
+_MAX_CONTOUR_DEPTH = 2.0  # rad/m
+# Beyond the largest propagating wavenumber the integrand decays like
+# exp(−k |z − h|); integrating until that is exp(−32) leaves it below the
+# exp(ε r) growth by ten decades.
+_EVANESCENT_DECADES = 32.0
+
+
+def vertical_wavenumber(kj, k):
+    """γ = √(kj² − k²) on the branch Im γ ≥ 0 (outgoing or decaying)."""
+    gamma = np.sqrt(np.asarray(kj, dtype=complex) ** 2 - np.asarray(k, dtype=complex) ** 2)
+    return np.where(gamma.imag < 0, -gamma, gamma)
+
+
+def _layer_wavenumbers(medium, omega):
+    k1 = omega / medium.ice.speed_m_s
+    k2 = omega / medium.water.speed_m_s
+    k3 = medium.seafloor.wavenumber(omega)
+    return k1, k2, k3
+
+
+def three_layer_kernel(medium, omega, k, source_depth_m, receiver_depth_m):
+    """Depth Green's function g(k) in the water for a source in the ice.
+
+    Derived from the interface conditions, in reflection-coefficient form:
+
+        g = (i/γ₁) e^{iγ₁(H₁−h)} (1 − e^{2iγ₁h}) (1 + r₁₂)
+            · [e^{iγ₂ζ} + r₂₃ e^{iγ₂(2H₂−ζ)}]
+            / [1 + r₁₂ r₂₃ e^{2iγ₂H₂} + (r₁₂ + r₂₃ e^{2iγ₂H₂}) e^{2iγ₁H₁}],
+
+    with ζ = z − H₁, r_ij = (ρ_jγ_i − ρ_iγ_j)/(ρ_jγ_i + ρ_iγ_j) the pressure
+    reflection coefficient of interface ij seen from layer i, and the factor
+    (1 − e^{2iγ₁h}) the pressure-release image. Every exponential has
+    Im(exponent) ≥ 0, so thin layers cannot overflow. This is the paper's
+    eq. 3 (which uses the velocity potential ρφ, hence its extra δ₁ = ρ₁/ρ₂)
+    with the dropped γ₃ of eq. 4 restored: its S equals −1/Y, where
+    Y = (γ₂ tan γ₂H₂ + iδ₂γ₃)/(γ₂ − iδ₂γ₃ tan γ₂H₂) and δ₂ = ρ₂/ρ₃.
+
+    Parameters
+    ----------
+    medium : Medium
+    omega : array_like
+        Angular frequency, rad/s; broadcasts against ``k``.
+    k : array_like
+        Horizontal wavenumber, rad/m (complex on the integration contour).
+    source_depth_m, receiver_depth_m : float
+        Source depth in the ice and receiver depth in the water, m.
+    """
+    k1, k2, k3 = _layer_wavenumbers(medium, omega)
+    g1, g2, g3 = (vertical_wavenumber(kj, k) for kj in (k1, k2, k3))
+    rho1, rho2, rho3 = (medium.ice.density_kg_m3, medium.water.density_kg_m3,
+                        medium.seafloor.density_kg_m3)
+    h1, h2 = medium.ice.thickness_m, medium.water.thickness_m
+    h, zeta = source_depth_m, receiver_depth_m - h1
+    r12 = (rho2 * g1 - rho1 * g2) / (rho2 * g1 + rho1 * g2)
+    r23 = (rho3 * g2 - rho2 * g3) / (rho3 * g2 + rho2 * g3)
+    bottom = r23 * np.exp(2j * g2 * h2)
+    denominator = 1.0 + r12 * bottom + (r12 + bottom) * np.exp(2j * g1 * h1)
+    ice_leg = 1j / g1 * np.exp(1j * g1 * (h1 - h)) * (1.0 - np.exp(2j * g1 * h))
+    water_leg = np.exp(1j * g2 * zeta) + r23 * np.exp(1j * g2 * (2.0 * h2 - zeta))
+    return ice_leg * (1.0 + r12) * water_leg / denominator
+
+
+def two_layer_kernel(medium, omega, k, source_depth_m, receiver_depth_m):
+    """Farmer and Xie's g(k): ice over a water half-space (no seafloor).
+
+    Standing-wave form, from g = A sin γ₁z above the source, the ice's
+    interface condition below it and a downgoing wave e^{iγ₂ζ} in the water:
+
+        g = 2 sin(γ₁h) e^{iγ₂ζ} / (γ₁ cos γ₁H₁ − iδ₁γ₂ sin γ₁H₁),  δ₁ = ρ₁/ρ₂.
+
+    Same parameters as :func:`three_layer_kernel`; ``medium.seafloor`` is ignored.
+    """
+    k1 = omega / medium.ice.speed_m_s
+    k2 = omega / medium.water.speed_m_s
+    g1, g2 = vertical_wavenumber(k1, k), vertical_wavenumber(k2, k)
+    delta1 = medium.ice.density_kg_m3 / medium.water.density_kg_m3
+    h1 = medium.ice.thickness_m
+    zeta = receiver_depth_m - h1
+    return (2.0 * np.sin(g1 * source_depth_m) * np.exp(1j * g2 * zeta)
+            / (g1 * np.cos(g1 * h1) - 1j * delta1 * g2 * np.sin(g1 * h1)))
+
+
+def _contour(k_max, depth, panel_width):
+    """Gauss–Legendre nodes and weights on 0 → ε(1 − i) → k_max − iε."""
+    corner = depth * (1.0 - 1.0j)
+    legs = [(0.0, corner, 1), (corner, k_max - 1j * depth,
+                               max(1, int(np.ceil((k_max - depth) / panel_width))))]
+    nodes, weights = [], []
+    for start, end, panels in legs:
+        edges = start + (end - start) * np.linspace(0.0, 1.0, panels + 1)
+        half = 0.5 * (edges[1:] - edges[:-1])
+        mid = 0.5 * (edges[1:] + edges[:-1])
+        nodes.append((mid[:, None] + half[:, None] * _GL_X).ravel())
+        weights.append((half[:, None] * _GL_W).ravel())
+    return np.concatenate(nodes), np.concatenate(weights)
+
+
+class _WavenumberIntegral:
+    """∫ g(k) J0(kr) k dk on the contour, the kernel g computed once.
+
+    The contour and its nodes depend only on the frequencies, the depths and
+    the largest range, so a whole run's ranges share one kernel evaluation;
+    each call then costs one Bessel table and one matrix product.
+    """
+
+    def __init__(self, kernel, medium, freq_hz, source_depth_m, receiver_depth_m,
+                 max_range_m):
+        omega = 2.0 * np.pi * freq_hz
+        r_max = max(float(max_range_m), 1e-3)
+        depth = min(_CONTOUR_GROWTH / r_max, _MAX_CONTOUR_DEPTH)
+        panel = min(2.0 * np.pi / r_max, depth)
+        separation = receiver_depth_m - source_depth_m
+        slowest = min(medium.ice.speed_m_s, medium.water.speed_m_s,
+                      medium.seafloor.speed_m_s)
+        k_limit = 1.1 * omega / slowest + _EVANESCENT_DECADES / separation
+        self.max_range_m = r_max
+        self.n_freq = omega.size
+        self.nodes, weights = _contour(float(k_limit.max()), depth, panel)
+        # Frequencies in blocks, each integrated only as far as it needs.
+        self.blocks = []
+        order = np.argsort(omega)
+        for block in np.array_split(order, max(1, omega.size // 64)):
+            n = int(np.searchsorted(self.nodes.real, k_limit[block].max()))
+            g = kernel(medium, omega[block, None], self.nodes[None, :n],
+                       source_depth_m, receiver_depth_m)
+            self.blocks.append((block, g * (weights[:n] * self.nodes[:n])))
+
+    def __call__(self, range_m):
+        if range_m.size and range_m.max() > self.max_range_m * (1 + 1e-12):
+            raise ValueError(f"range {range_m.max()} m is beyond the {self.max_range_m} m "
+                             "this transfer function was built for")
+        bessel = special.jv(0, self.nodes[:, None] * range_m[None, :])
+        field = np.empty((self.n_freq, range_m.size), dtype=complex)
+        for block, weighted in self.blocks:
+            field[block] = weighted @ bessel[:weighted.shape[1]]
+        return field
+
+
+def direct_ray_parameter(medium, range_m, source_depth_m, receiver_depth_m):
+    """Horizontal slowness p, s/m, of the straight-through ice-and-water ray.
+
+    Solves r = p(H₁ − h)/√(1/α₁² − p²) + pζ/√(1/α₂² − p²) (Snell's law; the
+    paper's stationary point k₀ = k₁ cos θ₁ = k₂ cos θ₂ is k₀ = ωp).
+    """
+    a1, a2 = medium.ice.speed_m_s, medium.water.speed_m_s
+    d1 = medium.ice_bottom_m - source_depth_m
+    d2 = receiver_depth_m - medium.ice_bottom_m
+    p_hi = np.full(np.shape(range_m), 1.0 / max(a1, a2))
+    p_lo = np.zeros_like(p_hi)
+    for _ in range(80):  # bisection: the offset is monotonic in p
+        p = 0.5 * (p_lo + p_hi)
+        offset = p * d1 / np.sqrt(a1 ** -2 - p ** 2) + p * d2 / np.sqrt(a2 ** -2 - p ** 2)
+        too_far = offset > range_m
+        p_hi = np.where(too_far, p, p_hi)
+        p_lo = np.where(too_far, p_lo, p)
+    return 0.5 * (p_lo + p_hi)
+
+
+def _stationary_phase(medium, freq_hz, range_m, source_depth_m, receiver_depth_m):
+    """Paper's eq. 7: G ≈ √(k₀/(r|Ψ''|)) g(k₀) e^{i(k₀r − π/2)}.
+
+    From G = ½∫ g(k) H₀⁽¹⁾(kr) k dk over the whole real axis, the large-kr
+    form of H₀⁽¹⁾, and the phase Ψ(k) = kr + γ₁(H₁ − h) + γ₂ζ of the direct
+    path, stationary at k₀, where Ψ'' = −(H₁ − h)k₁²/γ₁³ − ζk₂²/γ₂³.
+    """
+    omega = 2.0 * np.pi * freq_hz[:, None]
+    r = range_m[None, :]
+    k0 = omega * direct_ray_parameter(medium, r, source_depth_m, receiver_depth_m)
+    k1 = omega / medium.ice.speed_m_s
+    k2 = omega / medium.water.speed_m_s
+    g1, g2 = np.sqrt(k1 ** 2 - k0 ** 2), np.sqrt(k2 ** 2 - k0 ** 2)
+    curvature = ((medium.ice_bottom_m - source_depth_m) * k1 ** 2 / g1 ** 3
+                 + (receiver_depth_m - medium.ice_bottom_m) * k2 ** 2 / g2 ** 3)
+    g = three_layer_kernel(medium, omega, k0, source_depth_m, receiver_depth_m)
+    return np.sqrt(k0 / (r * curvature)) * g * np.exp(1j * (k0 * r - 0.5 * np.pi))
+
+
+class TransferFunction:
+    """The unit-monopole field at one receiver depth, for many ranges.
+
+    Built once per run (for the exact models this evaluates the wavenumber
+    kernel at every frequency), then called with arrays of ranges.
+
+    Parameters
+    ----------
+    medium : Medium
+    freq_hz : 1-D array_like
+        Frequencies, Hz (> 0).
+    source_depth_m : float
+        Source depth, inside the ice, m.
+    receiver_depth_m : float
+        Receiver depth, in the water, m.
+    model : {"exact", "asymptotic", "two-layer"}
+    max_range_m : float
+        The largest horizontal range it will be called with, m; it sets the
+        integration contour.
+    """
+
+    def __init__(self, medium, freq_hz, source_depth_m, receiver_depth_m, model="exact",
+                 max_range_m=100.0):
+        if model not in MODELS:
+            raise ValueError(f"model must be one of {MODELS}, got {model!r}")
+        freq_hz = np.atleast_1d(np.asarray(freq_hz, dtype=float))
+        if freq_hz.ndim != 1 or not np.all(np.isfinite(freq_hz) & (freq_hz > 0)):
+            raise ValueError("freq_hz must be a 1-D array of positive, finite frequencies")
+        if not (np.isfinite(max_range_m) and max_range_m > 0):
+            raise ValueError(f"max_range_m must be positive, got {max_range_m!r}")
+        medium.check_source_depth(source_depth_m)
+        medium.check_receiver_depth(receiver_depth_m)
+        self.medium, self.freq_hz, self.model = medium, freq_hz, model
+        self.source_depth_m, self.receiver_depth_m = source_depth_m, receiver_depth_m
+        if model == "asymptotic":
+            self._integral = None
+        else:
+            kernel = three_layer_kernel if model == "exact" else two_layer_kernel
+            self._integral = _WavenumberIntegral(kernel, medium, freq_hz, source_depth_m,
+                                                 receiver_depth_m, max_range_m)
+
+    def __call__(self, range_m):
+        """G on the grid (freq_hz × range_m), 1/m, shape (n_freq, n_range)."""
+        range_m = np.atleast_1d(np.asarray(range_m, dtype=float))
+        if range_m.ndim != 1 or not np.all(np.isfinite(range_m) & (range_m > 0)):
+            raise ValueError("range_m must be a 1-D array of positive, finite ranges")
+        if self._integral is None:
+            return _stationary_phase(self.medium, self.freq_hz, range_m,
+                                     self.source_depth_m, self.receiver_depth_m)
+        return self._integral(range_m)
+
+
+def field_table(medium, freq_hz, range_m, source_depth_m, receiver_depth_m, model="exact"):
+    """Unit-monopole field on the outer grid of frequencies and ranges.
+
+    Returns
+    -------
+    ndarray, complex, shape (len(freq_hz), len(range_m))
+        G normalised to exp(ikR)/R, 1/m. See :class:`TransferFunction`.
+    """
+    range_m = np.atleast_1d(np.asarray(range_m, dtype=float))
+    max_range = float(np.nanmax(range_m)) if range_m.size else 1.0
+    return TransferFunction(medium, freq_hz, source_depth_m, receiver_depth_m, model,
+                            max_range_m=max_range if max_range > 0 else 1.0)(range_m)
+
+
+def point_source_field(medium, freq_hz, range_m, source_depth_m, receiver_depth_m,
+                       model="exact"):
+    """Complex pressure of a unit monopole in the ice at a receiver in the water.
+
+    Parameters
+    ----------
+    medium : Medium
+    freq_hz : array_like
+        Frequencies, Hz (> 0).
+    range_m : array_like
+        Horizontal distances, m (> 0); broadcast against ``freq_hz``.
+    source_depth_m : float
+        Source depth in the ice, m, measured down from the top of the ice.
+    receiver_depth_m : float
+        Receiver depth in the water, m.
+    model : {"exact", "asymptotic", "two-layer"}
+        See the module docstring.
+
+    Returns
+    -------
+    ndarray, complex
+        The field, normalised so that an unbounded medium would give
+        exp(ikR)/R (1/m), time dependence exp(−iωt); shape of the broadcast.
+    """
+    freq_hz, range_m = np.broadcast_arrays(np.asarray(freq_hz, dtype=float),
+                                           np.asarray(range_m, dtype=float))
+    freqs, fi = np.unique(freq_hz, return_inverse=True)
+    ranges, ri = np.unique(range_m, return_inverse=True)
+    table = field_table(medium, freqs, ranges, source_depth_m, receiver_depth_m, model)
+    return table[fi.reshape(freq_hz.shape), ri.reshape(range_m.shape)]

@@ -1,0 +1,142 @@
+"""The crack jump as an acoustic source (paper's eqs. 8–11).
+
+Time dependence exp(−iωt): a spectrum is X(ω) = ∫ x(t) e^{iωt} dt and a delay
+t₀ multiplies it by e^{iωt₀}.
+
+A jump of length L that opens by D(t) across the ice thickness H₁ injects the
+volume L·H₁·D(t). As a monopole in the ice its pressure is
+
+    p(ω) = −iω ρ₁ Q(ω) G(ω) / 4π,
+
+with Q the spectrum of the volume rate L·H₁·Ḋ and G the point-source field
+normalised to e^{ikR}/R. Haskell's roughened ramp (eq. 10) gives Ḋ = D₀ G'(t)
+with rise time T = L/v_c; the crack front running along the jump at v_c
+spreads the emission over the time τ (eq. 8), and the −iω becomes the paper's
+moving-crack factor (1 − e^{iωτ})/τ.
+
+Set beside the paper's eq. 9, ``ρ₂ L H₁ U_s φ₂ e^{−iωR/c} (1 − e^{−iωτ})``:
+the density there is the water's because φ₂ is a velocity potential, which
+carries δ₁ = ρ₁/ρ₂ (eq. 3), so ρ₂φ₂ is our ρ₁G/4π; eq. 8's 1/τ, lost from
+eq. 9, is kept, so that a short jump tends to the monopole's −iω; the sign of
+the exponent follows exp(−iωt); and e^{−iωR/c} is not a separate factor,
+since G carries every path's own phase.
+"""
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class CrackSource:
+    """How a crack jump radiates.
+
+    Parameters
+    ----------
+    crack_speed_m_s : float
+        Crack-front speed v_c, m/s. 430 m/s is Xie's (1994) estimate from the
+        Resolute Bay records, quoted in the paper's "Analysis of acoustic
+        emissions".
+    roughening_amplitude : float
+        Haskell's ε in eq. 10, 0 ≤ ε ≤ 1 (1 keeps the opening rate ≥ 0). The
+        paper gives no value; 0.5 makes the opening rate swing between half
+        and one and a half times its mean, a rough but monotonic opening.
+    roughening_frequency : int
+        Haskell's n in eq. 10: ripples per rise time. The paper gives no
+        value; n = 3 puts the roughness peak at 3 v_c/L, about 1.1 kHz for a
+        1.2 m jump, inside the band where the field records carry energy.
+    """
+
+    crack_speed_m_s: float = 430.0
+    roughening_amplitude: float = 0.5
+    roughening_frequency: int = 3
+
+    def __post_init__(self):
+        v = self.crack_speed_m_s
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"CrackSource.crack_speed_m_s must be positive, got {v!r}")
+        e = self.roughening_amplitude
+        if not (math.isfinite(e) and 0.0 <= e <= 1.0):
+            raise ValueError(f"CrackSource.roughening_amplitude must be in [0, 1], got {e!r}")
+        n = self.roughening_frequency
+        if isinstance(n, bool) or int(n) != n or n < 1:
+            raise ValueError("CrackSource.roughening_frequency must be a whole number >= 1, "
+                             f"got {n!r}")
+
+
+def haskell_ramp(t_s, rise_time_s, roughening_amplitude, roughening_frequency):
+    """Haskell's sinusoidally roughened unit ramp G(t) (paper's eq. 10).
+
+    G = (t − ε sin(2nπt/T)/(2nπ/T))/T on 0 ≤ t ≤ T, 0 before and 1 after.
+    """
+    t = np.asarray(t_s, dtype=float)
+    T, eps, n = rise_time_s, roughening_amplitude, roughening_frequency
+    omega_n = 2.0 * np.pi * n / T
+    inside = (t - eps * np.sin(omega_n * t) / omega_n) / T
+    return np.where(t < 0, 0.0, np.where(t > T, 1.0, inside))
+
+
+def haskell_rate_spectrum(omega_rad_s, rise_time_s, roughening_amplitude,
+                          roughening_frequency):
+    """Spectrum of G'(t), dimensionless (paper's eq. 11 divided by D₀).
+
+        e^{iωT/2} sinc(ωT/2) [1 − (1 − ε)(ωT/2nπ)²] / [1 − (ωT/2nπ)²]
+
+    evaluated as e^{ix}[sinc x + ε(−1)^{n+1} x/(nπ + x) sinc(x − nπ)],
+    x = ωT/2, which has no 0/0 at the roughening frequency x = nπ.
+    """
+    omega = np.asarray(omega_rad_s, dtype=float)
+    n = int(roughening_frequency)
+    x = 0.5 * np.abs(omega) * rise_time_s
+    ripple = (-1) ** (n + 1) * x / (n * np.pi + x) * np.sinc(x / np.pi - n)
+    spectrum = np.exp(1j * x) * (np.sinc(x / np.pi) + roughening_amplitude * ripple)
+    # A real G'(t) has X(−ω) = conj X(ω).
+    return np.where(omega < 0, np.conj(spectrum), spectrum)
+
+
+def moving_crack_factor(omega_rad_s, delay_s):
+    """(1 − e^{iωτ})/τ, 1/s: the running crack's spread of the emission.
+
+    Paper's eqs. 8–9 with eq. 8's 1/τ kept; tends to −iω (a time derivative)
+    as τ → 0. Written as −iω e^{iωτ/2} sinc(ωτ/2) to stay finite at τ = 0.
+    """
+    omega = np.asarray(omega_rad_s, dtype=float)
+    tau = np.asarray(delay_s, dtype=float)
+    return -1j * omega * np.exp(0.5j * omega * tau) * np.sinc(omega * tau / (2.0 * np.pi))
+
+
+def crack_delay(length_m, cos_angle, crack_speed_m_s, sound_speed_m_s):
+    """τ = L(1/v_c − cos Φ/c), s (paper's τ after eq. 8).
+
+    Φ is the angle between the jump's direction and the straight line to the
+    receiver: the far end of the jump breaks L/v_c later but is L cos Φ
+    closer. The paper writes +cos φ, measuring its angle from the other side.
+    """
+    return length_m * (1.0 / crack_speed_m_s - cos_angle / sound_speed_m_s)
+
+
+def jump_spectrum(omega_rad_s, length_m, opening_m, cos_angle, medium, source=CrackSource()):
+    """Source factor S(ω) of one jump: p(ω) = S(ω) G(ω) for the field G.
+
+    S = ρ₁ H₁ L D₀ U(ω) (1 − e^{iωτ})/τ e^{iωL cosΦ/2c} / 4π, Pa·m, where U
+    is :func:`haskell_rate_spectrum` with T = L/v_c. The phase factor moves
+    the reference from the jump's start to its midpoint, where G is taken:
+    the start lies L cosΦ/2 farther from the receiver. c is the water's speed.
+
+    Parameters
+    ----------
+    omega_rad_s : array_like
+        Angular frequencies, rad/s; broadcast against the jump arrays.
+    length_m, opening_m, cos_angle : array_like
+        Jump length L (m), opening D₀ (m), and cos Φ.
+    medium : Medium
+    source : CrackSource
+    """
+    c = medium.water.speed_m_s
+    rise = length_m / source.crack_speed_m_s
+    tau = crack_delay(length_m, cos_angle, source.crack_speed_m_s, c)
+    rate = haskell_rate_spectrum(omega_rad_s, rise, source.roughening_amplitude,
+                                 source.roughening_frequency)
+    strength = medium.ice.density_kg_m3 * medium.ice.thickness_m * length_m * opening_m
+    return (strength / (4.0 * np.pi) * rate * moving_crack_factor(omega_rad_s, tau)
+            * np.exp(0.5j * omega_rad_s * length_m * cos_angle / c))

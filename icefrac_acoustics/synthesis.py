@@ -1,0 +1,219 @@
+"""Crack jumps → pressure history at the hydrophone (paper's eqs. 9 and 12).
+
+Each jump's pressure spectrum p(ω) = S(ω) G(ω) (source factor from
+:mod:`.source`, field from :mod:`.green`) is turned into a short time window
+that starts just before the earliest possible arrival, and the windows are
+added into the record at their times (overlap-add). The fields of all jumps
+come from one wavenumber kernel per run (:class:`.green.TransferFunction`),
+evaluated at each jump's own range, so no range interpolation is needed; the
+windows' inverse transforms run in batches through one reused FFTW plan.
+"""
+from dataclasses import asdict, dataclass, field
+import math
+import time
+import warnings
+
+import numpy as np
+import pyfftw
+
+from .events import jump_directions, read_breaks, validate_breaks
+from .green import TransferFunction
+from .progress import Progress
+from .source import CrackSource, jump_spectrum
+
+# Samples the window starts before the earliest possible arrival, so that the
+# band-limited onset is not cut.
+_LEAD_SAMPLES = 32
+_BATCH = 256  # jumps per FFT batch
+
+
+@dataclass
+class Record:
+    """A synthesised hydrophone record.
+
+    Attributes
+    ----------
+    t_s : ndarray
+        Sample times, s.
+    p_pa : ndarray
+        Acoustic pressure, Pa.
+    fs_hz : float
+        Sampling rate, Hz.
+    meta : dict
+        Inputs, model, window, timings (s) and anything the run had to decide.
+    """
+
+    t_s: np.ndarray
+    p_pa: np.ndarray
+    fs_hz: float
+    meta: dict = field(default_factory=dict)
+
+
+def antialias_response(freq_hz, fs_hz, order=8, corner_fraction=0.4):
+    """Causal Butterworth low-pass of a recorder's anti-alias filter.
+
+    A record is the pressure as a digitiser sees it: band-limited below the
+    Nyquist frequency. A causal filter keeps the onset causal; cutting the
+    spectrum bare at Nyquist would ring before each arrival.
+    Returned for the exp(−iωt) convention (the conjugate of H(iω)).
+    """
+    s = 1j * np.asarray(freq_hz) / (corner_fraction * fs_hz)
+    poles = np.exp(1j * np.pi * (2 * np.arange(1, order + 1) + order - 1) / (2 * order))
+    response = np.prod(-poles[:, None] / (s[None, :] - poles[:, None]), axis=0)
+    return np.conj(response)
+
+
+def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
+               model="exact", source=CrackSource(), source_depth_m=None, window_s=0.25,
+               antialias=True, progress=True):
+    """Pressure history at a hydrophone from a table of crack jumps.
+
+    Parameters
+    ----------
+    events : mapping or path-like
+        Crack jumps with the columns of ``breaks.csv`` (see :mod:`.events`);
+        a path is read with :func:`.events.read_breaks`.
+    medium : Medium
+        The ice–water–seafloor stack.
+    hydrophone_xyz_m : sequence of 3 floats
+        Hydrophone position, m: floe-plane x, y and depth z below the top of
+        the ice (must be in the water).
+    fs_hz : float
+        Sampling rate, Hz.
+    duration_s : float or None
+        Record length, s, from t = 0. None: long enough for the last jump's
+        window. A jump at or after the end is an error; windows that run past
+        the end are cut, and ``meta["cut_windows"]`` counts them.
+    model : {"exact", "asymptotic", "two-layer"}
+        Field model, see :mod:`.green`.
+    source : CrackSource
+        Crack speed and Haskell roughening.
+    source_depth_m : float or None
+        Depth of the equivalent monopole, m; None: mid-thickness of the ice
+        (a jump cuts through the whole plate).
+    window_s : float
+        Length of each jump's window, s (rounded up to a power of two
+        samples); it must hold the jump's whole reverberation.
+    antialias : bool
+        Apply :func:`antialias_response` (an 8th-order causal low-pass at
+        0.4 fs).
+    progress : bool
+        Show a progress bar on runs longer than two seconds.
+
+    Returns
+    -------
+    Record
+    """
+    clock = time.perf_counter()
+    if not isinstance(events, dict) and not hasattr(events, "dtype") \
+            and not hasattr(events, "columns"):
+        table = read_breaks(events)
+    else:
+        table = validate_breaks(events)
+    for name, value in (("fs_hz", fs_hz), ("window_s", window_s)):
+        if not (np.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be positive, got {value!r}")
+    xh, yh, zh = _hydrophone(hydrophone_xyz_m)
+    medium.check_receiver_depth(zh)
+    h = medium.ice.thickness_m / 2.0 if source_depth_m is None else float(source_depth_m)
+    medium.check_source_depth(h)
+
+    dt = 1.0 / fs_hz
+    n_window = 1 << math.ceil(math.log2(window_s * fs_hz))
+    dx, dy = xh - table["x_m"], yh - table["y_m"]
+    # A jump straight above the hydrophone: the field is regular at r = 0,
+    # but the transforms take r > 0; a millimetre changes nothing audible.
+    r = np.maximum(np.hypot(dx, dy), 1e-3)
+    slant = np.hypot(r, zh - h)
+    tx, ty = jump_directions(table)
+    cos_angle = (tx * dx + ty * dy) / slant
+    earliest = table["t_s"] + slant / medium.max_speed_m_s
+    start = np.floor(earliest * fs_hz).astype(np.int64) - _LEAD_SAMPLES
+
+    n_events = table["t_s"].size
+    last_end = int(start.max()) + n_window if n_events else n_window
+    if duration_s is None:
+        n_samples = max(last_end, 1)
+    else:
+        if not (np.isfinite(duration_s) and duration_s > 0):
+            raise ValueError(f"duration_s must be positive, got {duration_s!r}")
+        n_samples = int(round(duration_s * fs_hz))
+        late = np.flatnonzero(table["t_s"] >= n_samples * dt)
+        if late.size:
+            raise ValueError(f"duration_s = {duration_s} s ends before {late.size} of the "
+                             f"{n_events} crack jumps (the first at t = "
+                             f"{table['t_s'][late[0]]} s); lengthen the record or pass "
+                             "duration_s=None")
+    cut = int(np.count_nonzero(start + n_window > n_samples))
+    if cut:
+        warnings.warn(f"{cut} jump window(s) run past the record's end at "
+                      f"{n_samples * dt:.6g} s and are cut there", stacklevel=2)
+
+    freq = np.fft.rfftfreq(n_window, dt)[1:]  # the DC term of a pressure is zero
+    omega = 2.0 * np.pi * freq
+    setup_s = time.perf_counter() - clock
+    clock = time.perf_counter()
+    transfer = TransferFunction(medium, freq, h, zh, model,
+                                max_range_m=float(r.max()) if n_events else 1.0)
+    filter_response = antialias_response(freq, fs_hz) if antialias else 1.0
+    table_s = time.perf_counter() - clock
+
+    clock = time.perf_counter()
+    pressure = np.zeros(n_samples)
+    spectra = pyfftw.empty_aligned((_BATCH, freq.size + 1), dtype="complex128")
+    inverse = pyfftw.builders.irfft(spectra, n=n_window, axis=1, threads=1,
+                                    planner_effort="FFTW_ESTIMATE")
+    bar = Progress(n_events, "synthesis", enabled=progress)
+    for first in range(0, n_events, _BATCH):
+        batch = slice(first, min(first + _BATCH, n_events))
+        count = batch.stop - batch.start
+        offset = table["t_s"][batch] - start[batch] * dt
+        spectrum = (transfer(r[batch])
+                    * jump_spectrum(omega[:, None], table["length_m"][batch],
+                                    table["opening_m"][batch], cos_angle[batch], medium, source)
+                    * np.exp(1j * omega[:, None] * offset) * np.reshape(filter_response, (-1, 1)))
+        # numpy's and FFTW's transforms use exp(−iωt) forward, the conjugate
+        # of this package's convention; 1/dt turns the spectrum into samples.
+        spectra[:] = 0.0
+        spectra[:count, 1:] = np.conj(spectrum.T) / dt
+        windows = inverse()
+        for j, n0 in enumerate(start[batch]):
+            lo, hi = max(n0, 0), min(n0 + n_window, n_samples)
+            if hi > lo:
+                pressure[lo:hi] += windows[j, lo - n0:hi - n0]
+        bar.advance(count)
+    bar.close()
+    synthesis_s = time.perf_counter() - clock
+
+    meta = {
+        "model": model,
+        "fs_hz": fs_hz,
+        "duration_s": n_samples * dt,
+        "duration_extended": duration_s is None,
+        "hydrophone_xyz_m": [xh, yh, zh],
+        "source_depth_m": h,
+        "window_samples": n_window,
+        "window_s": n_window * dt,
+        "events": n_events,
+        "cut_windows": cut,
+        "antialias": "butterworth order 8 at 0.4 fs" if antialias else None,
+        "source": {"crack_speed_m_s": source.crack_speed_m_s,
+                   "roughening_amplitude": source.roughening_amplitude,
+                   "roughening_frequency": source.roughening_frequency},
+        "medium": asdict(medium),
+        "timings_s": {"setup": setup_s, "transfer_function": table_s,
+                      "synthesis": synthesis_s},
+    }
+    return Record(t_s=np.arange(n_samples) * dt, p_pa=pressure, fs_hz=fs_hz, meta=meta)
+
+
+def _hydrophone(xyz):
+    try:
+        x, y, z = (float(v) for v in xyz)
+    except (TypeError, ValueError):
+        raise ValueError(f"hydrophone_xyz_m must be three numbers (x, y, z), got {xyz!r}") \
+            from None
+    if not all(map(math.isfinite, (x, y, z))):
+        raise ValueError(f"hydrophone_xyz_m must be finite, got {xyz!r}")
+    return x, y, z
+
