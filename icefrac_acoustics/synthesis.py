@@ -15,7 +15,9 @@ import warnings
 
 import numpy as np
 import pyfftw
+import scipy
 
+from ._version import __version__
 from .events import jump_directions, read_breaks, validate_breaks
 from .green import TransferFunction
 from .progress import Progress
@@ -64,7 +66,7 @@ def antialias_response(freq_hz, fs_hz, order=8, corner_fraction=0.4):
 
 
 def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
-               model="exact", source=CrackSource(), source_depth_m=None, window_s=0.25,
+               model="exact", source=CrackSource(), source_depth_m=None, window_s=0.2,
                antialias=True, progress=True):
     """Pressure history at a hydrophone from a table of crack jumps.
 
@@ -201,6 +203,8 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
                    "roughening_amplitude": source.roughening_amplitude,
                    "roughening_frequency": source.roughening_frequency},
         "medium": asdict(medium),
+        "versions": {"icefrac_acoustics": __version__, "numpy": np.__version__,
+                     "scipy": scipy.__version__, "pyfftw": pyfftw.__version__},
         "timings_s": {"setup": setup_s, "transfer_function": table_s,
                       "synthesis": synthesis_s},
     }
