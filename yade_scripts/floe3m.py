@@ -1,0 +1,12 @@
+"""The 3 m floe (notch 3/3 m, ice 1.75 m, 12 s): `yade yade_scripts/floe3m.py [options]`.
+
+Same options as floe.py; these defaults only set the size and the output folder.
+"""
+import os
+import sys
+
+# YADE runs scripts with __file__ set to its own launcher; argv[0] is the script.
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
+from icefloe.cli import main   # noqa: E402
+
+main(size=3.0, out="out/floe3m")

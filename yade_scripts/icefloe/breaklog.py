@@ -1,0 +1,125 @@
+"""The record of link breaks: each broken link is one crack jump.
+
+``breaks.csv`` (the contract with the acoustics side, DESIGN.md): one row per
+break, in time order, written and flushed in the step it is found, columns
+
+    t_s, iter, id1, id2, x_m, y_m, length_m, nx, ny, opening_m, energy_j, tx, ty
+
+``(x_m, y_m)`` the link midpoint, ``length_m`` the initial link length (the
+crack-jump length), ``(nx, ny)`` the link's unit direction, ``opening_m`` the
+normal opening at break (the source displacement D0), ``energy_j`` the energy the
+link dissipated, ``(tx, ty)`` the unit crack-jump direction: perpendicular to the
+link, pointing away from the notch tip (``+x`` side for breaks behind the tip).
+
+Detection (:class:`BreakDetector`): YADE's CPM law removes a link in the step
+its strain passes εb and leaves a non-real interaction behind.  The detector is
+called once per step, after the step; it asks only
+``O.interactions.countReal()`` and scans the links one by one only when that
+count has changed, so the record is step-exact at the cost of one cheap call per
+step.  Positions and time are taken back to the start of the step, which is what
+the law saw when it broke the link (leap-frog: ``x_n = x_{n+1} − v_{n+½} Δt``).
+"""
+import csv
+
+import numpy as np
+
+COLUMNS = ("t_s", "iter", "id1", "id2", "x_m", "y_m", "length_m", "nx", "ny",
+           "opening_m", "energy_j", "tx", "ty")
+
+
+def jump_direction(mid, normal, tip):
+    """Unit crack-jump directions, perpendicular to the link directions ``normal``.
+
+    Oriented so that ``dot(mid − tip, t) >= 0``, except for midpoints behind the
+    tip (``x < tip_x``), which take the orientation with ``t_x >= 0``.
+    """
+    t = np.column_stack([-normal[:, 1], normal[:, 0]])
+    ahead = mid[:, 0] >= tip[0]
+    flip = np.where(ahead, np.einsum("ij,ij->i", mid - tip, t) < 0, t[:, 0] < 0)
+    t[flip] *= -1.0
+    return t
+
+
+class BreakLog:
+    """Writes ``breaks.csv`` row by row and flushes after every step's breaks."""
+
+    def __init__(self, path):
+        self.path = path
+        self._file = open(path, "w", newline="")
+        self._csv = csv.writer(self._file)
+        self._csv.writerow(COLUMNS)
+        self._file.flush()
+        self.count = 0
+
+    def write(self, t, iteration, ids, mid, length, normal, opening, energy, tip):
+        """Log the links broken in one step (arrays of equal length)."""
+        tdir = jump_direction(mid, normal, tip)
+        for k in range(len(ids)):
+            self._csv.writerow([repr(float(t)), int(iteration), int(ids[k, 0]), int(ids[k, 1]),
+                                repr(float(mid[k, 0])), repr(float(mid[k, 1])),
+                                repr(float(length[k])),
+                                repr(float(normal[k, 0])), repr(float(normal[k, 1])),
+                                repr(float(opening[k])), repr(float(energy[k])),
+                                repr(float(tdir[k, 0])), repr(float(tdir[k, 1]))])
+        self._file.flush()
+        self.count += len(ids)
+
+    def close(self):
+        self._file.close()
+
+
+def read_breaks(path):
+    """``breaks.csv`` as a dict of numpy arrays keyed by column name."""
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    values = np.array(rows[1:], dtype=float).reshape(len(rows) - 1, len(COLUMNS))
+    return {name: values[:, k] for k, name in enumerate(rows[0])}
+
+
+class BreakDetector:
+    """Finds, in the step it happens, every link YADE's CPM law has broken.
+
+    ``links`` (M, 2) body ids of the cohesive links, ``length`` their initial
+    lengths, ``energy`` what each dissipates when broken (J), ``tip`` the notch
+    tip (x, y), ``t_origin`` the YADE time logged as t = 0 (s).  Call
+    :meth:`check` once after every ``O.step()``.
+    """
+
+    def __init__(self, O, links, length, energy, tip, log, t_origin=0.0):
+        self.O, self.t_origin = O, t_origin
+        self.links, self.length, self.energy = links, length, energy
+        self.tip = np.asarray(tip, float)
+        self.log = log
+        self.alive = np.ones(len(links), bool)
+        self.n_real = O.interactions.countReal()
+        self.broken_iter = np.full(len(links), -1, dtype=np.int64)
+
+    def check(self):
+        """Log the links broken in the step just made; return how many."""
+        O = self.O
+        n_real = O.interactions.countReal()
+        if n_real == self.n_real:
+            return 0
+        self.n_real = n_real
+        intrs = O.interactions
+        idx = [k for k in np.flatnonzero(self.alive)
+               if not intrs[int(self.links[k, 0]), int(self.links[k, 1])].isReal]
+        if not idx:
+            return 0         # a broken link's faces touching or parting again
+        idx = np.asarray(idx)
+        self.alive[idx] = False
+        iteration = O.iter - 1
+        self.broken_iter[idx] = iteration
+        dt = O.dt
+        ids = self.links[idx]
+        p1 = np.array([self._start_of_step(i, dt) for i in ids[:, 0]])
+        p2 = np.array([self._start_of_step(i, dt) for i in ids[:, 1]])
+        d = p2 - p1
+        dist = np.linalg.norm(d, axis=1)
+        self.log.write(O.time - dt - self.t_origin, iteration, ids, 0.5 * (p1 + p2), self.length[idx],
+                       d / dist[:, None], dist - self.length[idx], self.energy[idx], self.tip)
+        return len(idx)
+
+    def _start_of_step(self, body_id, dt):
+        s = self.O.bodies[int(body_id)].state
+        return (s.pos[0] - s.vel[0] * dt, s.pos[1] - s.vel[1] * dt)

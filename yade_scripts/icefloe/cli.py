@@ -1,0 +1,71 @@
+"""Command line and ``yade-batch`` parameters of a floe run.
+
+Every :class:`~icefloe.spec.FloeSpec` field is an option ``--field-name`` and a
+column ``field_name`` of a ``yade-batch`` table (through YADE's
+``readParamsFromTable``).  Precedence: command line, then table, then the
+script's defaults, then FloeSpec's.
+"""
+import argparse
+import ast
+import sys
+
+from .spec import FloeSpec, spec_field_names
+
+
+def _value(text):
+    """A number if ``text`` reads as one, else the text (the spec checks the type)."""
+    try:
+        return ast.literal_eval(text)
+    except (ValueError, SyntaxError):
+        return text
+
+
+def parser():
+    p = argparse.ArgumentParser(
+        prog="floe.py", description="Notched sea-ice floe cracked by a flat jack (YADE).",
+        epilog="Any FloeSpec field is an option; see icefloe/spec.py for units.")
+    for name in spec_field_names():
+        flag = "--" + name.replace("_", "-")
+        if name == "hydrophone":
+            p.add_argument(flag, nargs=3, type=_value, metavar=("X", "Y", "Z"),
+                           help="hydrophone position, m (default: L+1.75, L/2, 5)")
+        elif name == "acoustics":
+            p.add_argument("--no-acoustics", dest="acoustics", action="store_false",
+                           default=None, help="skip the hydrophone record")
+        else:
+            p.add_argument(flag, dest=name, type=_value, default=None)
+    return p
+
+
+def table_params(defaults):
+    """``defaults`` overridden by a ``yade-batch`` table row, when YADE gives one."""
+    try:
+        from yade import utils
+        import yade.params
+    except ImportError:
+        return dict(defaults)
+    names = spec_field_names()
+    utils.readParamsFromTable(noTableOk=True, **{n: defaults.get(n) for n in names})
+    return {n: getattr(yade.params.table, n) for n in names}
+
+
+def spec_from_args(argv, defaults):
+    """A checked FloeSpec from command-line ``argv`` over ``defaults`` (dict)."""
+    values = table_params(defaults)
+    args = vars(parser().parse_args(argv))
+    values.update({k: v for k, v in args.items() if v is not None})
+    # unset derived values (notch, particles, jack, hydrophone) follow the size
+    values = {k: v for k, v in values.items() if v is not None}
+    return FloeSpec(**values).check()
+
+
+def main(argv=None, **defaults):
+    """Run a floe from the command line; exit status 2 on bad input."""
+    from .scenario import run
+    argv = sys.argv[1:] if argv is None else argv
+    try:
+        spec = spec_from_args(argv, defaults)
+    except (ValueError, TypeError) as exc:
+        print(f"floe: bad input: {exc}", file=sys.stderr)
+        raise SystemExit(2)
+    return run(spec)

@@ -1,0 +1,104 @@
+"""The linear lattice: stiffness matrix, stable time step, elastic moduli.
+
+The undamaged particle system is a truss (the paper: "in effect equivalent to a
+truss") of links with axial stiffness ``k = E A / l``.  Its 2N x 2N stiffness
+matrix gives
+
+- the stable explicit step: central differences (the paper's eq. 1, YADE's
+  leap-frog) are stable for ``Δt < 2/ω_max``, ``ω_max²`` the largest eigenvalue
+  of ``M⁻¹K``, found here by power iteration;
+- the macroscopic Young's modulus and Poisson's ratio by a static virtual test;
+- the elastic compliance of the jack's COD gauge, used by the servo's feed-forward.
+"""
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+
+def stiffness_matrix(pos, links, k):
+    """Sparse 2N x 2N stiffness of a truss of links ``links`` with stiffness ``k``.
+
+    Degrees of freedom ordered (u0x, u0y, u1x, u1y, ...).
+    """
+    n = len(pos)
+    d = pos[links[:, 1]] - pos[links[:, 0]]
+    e = d / np.linalg.norm(d, axis=1)[:, None]
+    rows, cols, vals = [], [], []
+    for a in range(2):
+        for b in range(2):
+            kab = k * e[:, a] * e[:, b]
+            for (p, q, s) in ((0, 0, 1.0), (1, 1, 1.0), (0, 1, -1.0), (1, 0, -1.0)):
+                rows.append(2 * links[:, p] + a)
+                cols.append(2 * links[:, q] + b)
+                vals.append(s * kab)
+    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(2 * n, 2 * n))
+
+
+def max_angular_frequency(K, mass, iterations=3000, rtol=1e-6, seed=0):
+    """Largest ω (rad/s) of the lumped-mass system ``M ü + K u = 0``.
+
+    Power iteration on the symmetric ``M^-½ K M^-½``.  The Rayleigh quotient
+    approaches ``ω_max²`` from below; iteration stops when it changes by less than
+    ``rtol`` over 50 steps.  Unlike a Gershgorin row-sum bound, which the
+    lumped truss overestimates about fourfold, this is the true limit.
+    """
+    m2 = np.repeat(mass, 2)
+    s = 1.0 / np.sqrt(m2)
+    A = sp.diags(s) @ K @ sp.diags(s)
+    v = np.random.default_rng(seed).standard_normal(A.shape[0])
+    v /= np.linalg.norm(v)
+    lam = old = 0.0
+    for i in range(iterations):
+        w = A @ v
+        lam = float(v @ w)
+        v = w / np.linalg.norm(w)
+        if i % 50 == 49:
+            if abs(lam - old) <= rtol * lam:
+                break
+            old = lam
+    return np.sqrt(lam)
+
+
+def gershgorin_time_step(K, mass):
+    """The cruder bound ``2/ω`` with ``ω² ≤ max_i Σ_j |K_ij| / m_i`` (for comparison), s."""
+    rowsum = np.asarray(abs(K).sum(axis=1)).ravel() / np.repeat(mass, 2)
+    return 2.0 / np.sqrt(rowsum.max())
+
+
+def uniaxial_moduli(pos, links, k, size, thickness, band=None):
+    """Young's modulus (Pa) and Poisson's ratio of a square lattice in plane stress.
+
+    Virtual test: particles in a band of width ``band`` (default 1 m) along the
+    left edge have ``ux = 0``, those along the right edge ``ux = δ``, all else free
+    (one particle also has ``uy = 0`` against rigid sliding).  Stress = reaction /
+    (L H); strains from least-squares fits of ``ux(x)`` and ``uy(y)`` over the
+    particles away from the bands, so the bands' stiffening does not enter.
+    """
+    band = 1.0 if band is None else band
+    n = len(pos)
+    K = stiffness_matrix(pos, links, k).tocsr()
+    delta = 1e-4 * size
+    left = pos[:, 0] < band
+    right = pos[:, 0] > size - band
+    fixed = np.zeros(2 * n, bool)
+    fixed[2 * np.flatnonzero(left | right)] = True
+    pin = np.flatnonzero(left)[np.argmin(np.abs(pos[left, 1] - size / 2))]
+    fixed[2 * pin + 1] = True
+    u = np.zeros(2 * n)
+    u[2 * np.flatnonzero(right)] = delta
+    free = ~fixed
+    rhs = -K[free][:, fixed] @ u[fixed]
+    u[free] = spla.spsolve(K[free][:, free].tocsc(), rhs)
+    f = K @ u
+    force = f[2 * np.flatnonzero(right)].sum()
+    inner = (pos[:, 0] > 2 * band) & (pos[:, 0] < size - 2 * band)
+    eps_x = np.polyfit(pos[inner, 0], u[2 * np.flatnonzero(inner)], 1)[0]
+    eps_y = np.polyfit(pos[inner, 1], u[2 * np.flatnonzero(inner) + 1], 1)[0]
+    young = force / (size * thickness) / eps_x
+    return young, -eps_y / eps_x
+
+
+def longitudinal_wave_speed(young, poisson, density):
+    """Plane-stress P-wave speed √(E / (ρ (1 − ν²))) of the lattice as a plate, m/s."""
+    return np.sqrt(young / (density * (1.0 - poisson**2)))

@@ -1,0 +1,98 @@
+"""The paper's interparticle link law and its mapping onto YADE's CPM law.
+
+The paper (section "Simulation of ice fracture test by random particle system",
+Fig. 2): links carry normal force only; in tension a triangle, rising with the
+micro-modulus ``E`` to the micro-strength ``ft`` at strain ``εp = ft/E`` and falling
+linearly to zero at ``εb = 1.2 εp``; in compression a cap at ``fc = 6 ft`` with a
+residual plateau.  Micro values: ``ft = 0.4 MPa``, ``E = 5,000 MPa``.
+
+YADE's ``Law2_ScGeom_CpmPhys_Cpm`` gives exactly that with
+``damLaw = 0`` (linear softening: ``σ = E εp (εb − κ)/(εb − εp)`` on the envelope,
+secant unloading), ``poisson = 0`` (``G = 0``: no shear force), per-link
+``epsCrackOnset = εp`` and ``epsFracture = εb``, and on the law functor
+``epsSoft = −fc/E`` with ``relKnSoft = 0`` (perfectly plastic cap).  CPM deletes
+the link in the step its damage exceeds 1, i.e. when ``εN > εb`` in tension.
+
+Cross-section rule.  Every link gets the same cross-section ``A = H b``: the
+plate thickness ``H`` times a width ``b`` chosen so that the lattice under a
+uniform (affine) strain is as stiff as a continuum of modulus ``E``.  For links
+of axial stiffness ``E A / l`` the affine plane-stress modulus of an isotropic
+random network is ``E_aff = E Σ b l / (3 Area)``, so ``b = 3 Area / Σ l``.  The
+lattice relaxes below the affine bound; :func:`icefloe.lattice.uniaxial_moduli`
+measures what it really gives.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class LinkSet:
+    """Per-link properties, arrays of length M (SI units).
+
+    area      cross-section A, m²
+    strength  tensile micro-strength ft of each link, Pa
+    eps_peak  strain at peak force εp = ft/E
+    eps_break strain at zero force εb (link breaks beyond it)
+    young     micro-modulus E, Pa (one value)
+    """
+    area: np.ndarray
+    strength: np.ndarray
+    eps_peak: np.ndarray
+    eps_break: np.ndarray
+    young: float
+
+    def stiffness(self, length):
+        """Axial stiffness E A / l of each link, N/m."""
+        return self.young * self.area / length
+
+    def fracture_energy(self, length):
+        """Energy a link dissipates by breaking completely in tension, J.
+
+        The area under the triangle: ½ · (ft A) · (εb l).  CPM unloads a damaged
+        link along the secant, so whatever the path, a broken link has spent the
+        whole triangle.
+        """
+        return 0.5 * self.strength * self.area * self.eps_break * length
+
+
+def link_width(length, floe_area):
+    """The width b = 3 Area / Σ l of the cross-section rule (module docstring), m."""
+    return 3.0 * floe_area / float(np.sum(length))
+
+
+def lognormal_strengths(n, mean, cov, rng):
+    """``n`` positive link strengths with the given mean and coefficient of variation.
+
+    Lognormal, so no link is weaker than zero; ``cov = 0`` gives the mean for all.
+    """
+    if cov == 0:
+        return np.full(n, float(mean))
+    s2 = np.log1p(cov * cov)
+    return mean * np.exp(rng.normal(-0.5 * s2, np.sqrt(s2), n))
+
+
+def make_links(length, floe_area, thickness, young, strength, ductility, cov, rng):
+    """Link properties for links of initial lengths ``length`` (m).
+
+    ``ductility`` is εb/εp (the paper: 1.2), ``cov`` the coefficient of variation
+    of the link strength, drawn from ``rng``.
+    """
+    area = np.full(len(length), thickness * link_width(length, floe_area))
+    ft = lognormal_strengths(len(length), strength, cov, rng)
+    eps_peak = ft / young
+    return LinkSet(area=area, strength=ft, eps_peak=eps_peak,
+                   eps_break=ductility * eps_peak, young=float(young))
+
+
+def triangle_force(strain, strength, young, ductility, area):
+    """Normal force of a virgin link loaded monotonically in tension to ``strain``, N.
+
+    The paper's envelope (Fig. 2), for checking the YADE law against.
+    """
+    eps_p = strength / young
+    eps_b = ductility * eps_p
+    rising = young * strain
+    falling = strength * (eps_b - strain) / (eps_b - eps_p)
+    sigma = np.where(strain <= eps_p, rising, np.clip(falling, 0.0, None))
+    return sigma * area

@@ -1,0 +1,160 @@
+"""Random particle system of a square floe with a notch (the paper's Fig. 3).
+
+Particles are placed by random sequential addition: candidate centres are drawn
+uniformly over the floe and kept when no particle already placed is closer than
+``lmin``.  Every pair closer than ``lmax`` is a link.  The notch is the cut along
+``y = L/2`` from the left edge to ``x = a0``; links crossing it are removed.
+
+Coordinates follow DESIGN.md: origin at the floe's lower-left corner, x right, y up.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+#: The paper's particle density: 1,024 particles on the 30 m x 30 m floe.
+PAPER_DENSITY_PER_M2 = 1024 / 30.0**2
+
+
+@dataclass
+class Packing:
+    """A particle system in the floe plane.
+
+    pos     (N, 2) particle centres, m
+    links   (M, 2) particle index pairs, i < j
+    length  (M,) initial link lengths, m
+    area    (N,) each particle's share of the floe's area (its Voronoi cell), m²
+    size    floe side L, m
+    notch   notch length a0, m (0: no notch)
+    cut     (K, 2) the pairs closer than ``lmax`` that the notch separates
+    """
+    pos: np.ndarray
+    links: np.ndarray
+    length: np.ndarray
+    area: np.ndarray
+    size: float
+    notch: float
+    cut: np.ndarray
+
+    @property
+    def direction(self):
+        """(M, 2) unit vectors from the first to the second particle of each link."""
+        d = self.pos[self.links[:, 1]] - self.pos[self.links[:, 0]]
+        return d / self.length[:, None]
+
+    @property
+    def coordination(self):
+        """Mean number of links per particle."""
+        return 2.0 * len(self.links) / len(self.pos)
+
+
+def random_sequential(width, height, n, lmin, rng, max_attempts=200):
+    """Place ``n`` centres in ``[0, width] x [0, height]`` no closer than ``lmin``.
+
+    A hash grid of cell ``lmin/√2`` holds at most one centre per cell, so each
+    candidate is checked against the 5 x 5 cells around it only.  Raises
+    ``ValueError`` when ``max_attempts * n`` candidates did not suffice (the
+    requested density is near or above the jamming limit of random addition,
+    about 0.547 disk coverage).
+    """
+    cell = lmin / np.sqrt(2.0)
+    nx, ny = int(np.ceil(width / cell)) + 1, int(np.ceil(height / cell)) + 1
+    grid = -np.ones((nx + 4, ny + 4), dtype=np.int64)   # 2-cell margin: no bounds checks
+    pos = np.empty((n, 2))
+    lmin2 = lmin * lmin
+    placed = 0
+    budget = max_attempts * n
+    # Candidates are drawn in batches: one call to the generator per batch keeps
+    # the sequence (and so the packing) a function of the seed alone.
+    while placed < n:
+        if budget <= 0:
+            raise ValueError(f"particles: cannot place {n} particles {lmin} m apart "
+                             f"in {width} m x {height} m (only {placed} fitted)")
+        batch = rng.random((4096, 2)) * (width, height)
+        budget -= len(batch)
+        for x, y in batch:
+            i, j = int(x / cell) + 2, int(y / cell) + 2
+            near = grid[i - 2:i + 3, j - 2:j + 3]
+            near = near[near >= 0]
+            if near.size:
+                d = pos[near] - (x, y)
+                if np.min(np.einsum("ij,ij->i", d, d)) < lmin2:
+                    continue
+            grid[i, j] = placed
+            pos[placed] = x, y
+            placed += 1
+            if placed == n:
+                break
+    return pos
+
+
+def find_links(pos, lmax):
+    """All index pairs (i < j) closer than ``lmax``, sorted, and their lengths."""
+    pairs = cKDTree(pos).query_pairs(lmax, output_type="ndarray")
+    pairs = np.sort(pairs, axis=1)
+    pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+    length = np.linalg.norm(pos[pairs[:, 1]] - pos[pairs[:, 0]], axis=1)
+    keep = length < lmax
+    return pairs[keep], length[keep]
+
+
+def crosses_notch(pos, links, notch, y_notch):
+    """True for links whose segment crosses the cut ``y = y_notch, 0 <= x <= notch``."""
+    p, q = pos[links[:, 0]], pos[links[:, 1]]
+    below_p, below_q = p[:, 1] < y_notch, q[:, 1] < y_notch
+    straddles = below_p != below_q
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = (y_notch - p[:, 1]) / (q[:, 1] - p[:, 1])
+    x_cross = p[:, 0] + s * (q[:, 0] - p[:, 0])
+    return straddles & (x_cross <= notch)
+
+
+def area_shares(pos, width, height, resolution=0.05):
+    """Each particle's share of the rectangle ``[0, width] x [0, height]``, m².
+
+    The Voronoi cells clipped to the floe, measured on a sample grid of spacing
+    ``resolution`` (each sample belongs to its nearest centre) and scaled so the
+    shares add up to the floe's area exactly.  With the default 5 cm grid a cell
+    of about 0.9 m² is resolved to about 1 %.
+    """
+    xs = np.arange(resolution / 2, width, resolution)
+    ys = np.arange(resolution / 2, height, resolution)
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    _, owner = cKDTree(pos).query(np.column_stack([gx.ravel(), gy.ravel()]))
+    counts = np.bincount(owner, minlength=len(pos)).astype(float)
+    return counts * (width * height / counts.sum())
+
+
+def square_floe(size, notch, n, lmin, lmax, rng):
+    """The paper's specimen: a square floe of side ``size`` with a notch ``notch``.
+
+    Returns a :class:`Packing` with the links across the notch removed.
+    """
+    pos = random_sequential(size, size, n, lmin, rng)
+    return _finish(pos, size, notch, lmax)
+
+
+def rotated_floe(size, n, lmin, lmax, angle, rng):
+    """An un-notched square cut from a larger random packing turned by ``angle``.
+
+    The same seed gives the same parent packing for every angle, so comparing
+    angles compares one random material in different orientations (the paper's
+    argument for a random lattice: its response does not depend on rotation).
+    ``n`` is the number of particles wanted on the square; the parent, a square
+    of side ``size·√2`` around it, holds the same density.
+    """
+    big = size * np.sqrt(2.0)
+    parent = random_sequential(big, big, int(round(n * 2.0)), lmin, rng)
+    c, s = np.cos(angle), np.sin(angle)
+    centred = parent - big / 2
+    turned = centred @ np.array([[c, s], [-s, c]]) + size / 2
+    inside = np.all((turned >= 0) & (turned <= size), axis=1)
+    return _finish(turned[inside], size, 0.0, lmax)
+
+
+def _finish(pos, size, notch, lmax):
+    links, length = find_links(pos, lmax)
+    cut = crosses_notch(pos, links, notch, size / 2) if notch > 0 else np.zeros(len(links), bool)
+    return Packing(pos=pos, links=links[~cut], length=length[~cut],
+                   area=area_shares(pos, size, size), size=size, notch=notch,
+                   cut=links[cut])

@@ -1,0 +1,349 @@
+"""The YADE scene of a notched floe, its time loop, and a run's outputs.
+
+:func:`prepare` turns a :class:`~icefloe.spec.FloeSpec` into a :class:`Model`
+(packing, links, masses, faces, stable step, compliance) with numpy alone;
+:func:`build_scene` puts a model into YADE; :func:`simulate` runs the loop;
+:func:`run` does all of it and writes ``breaks.csv``, ``history.csv``,
+``run.json``, the figures, and the acoustic record.
+
+The scene (DESIGN.md, "The particle model"): spheres in the plane z = 0 with z
+and all rotations blocked, masses ``ρ H × area share``; one cohesive CPM link
+per packing link, made explicitly (no collider: the links are the lattice).  A
+broken link whose particles later come closer than two radii makes a new,
+non-cohesive CPM contact (compression only), as closing crack faces would.
+"""
+from dataclasses import dataclass
+import json
+import os
+import platform
+import sys
+import time
+
+import numpy as np
+
+from . import __version__, breaklog, jack, lattice, links, packing
+from .spec import FloeSpec
+
+#: Sphere radius as a fraction of ``lmin``: less than half, so particles touch
+#: (and a broken link can make a contact) only when squeezed below ``0.8 lmin``.
+RADIUS_FRACTION = 0.4
+
+
+@dataclass
+class Model:
+    """Everything a run needs that numpy can compute before YADE starts."""
+    spec: FloeSpec
+    packing: packing.Packing
+    links: links.LinkSet
+    mass: np.ndarray          # kg per particle
+    faces: jack.NotchFaces
+    omega_max: float          # rad/s, largest natural frequency of the lattice
+    dt: float                 # s, the step used
+    dt_gershgorin: float      # s, the cruder bound, for comparison
+    compliance: float         # m/N, static COD per jack force
+    young: float              # Pa, lattice modulus from the static virtual test
+    poisson: float            # lattice Poisson's ratio
+
+    @property
+    def tip(self):
+        return (self.spec.notch, self.spec.size / 2)
+
+
+def prepare(spec):
+    """Packing, links, masses, stable step and compliance for ``spec`` (checked)."""
+    rng = np.random.default_rng(spec.seed)
+    pk = packing.square_floe(spec.size, spec.notch, spec.particles, spec.lmin, spec.lmax, rng)
+    ls = links.make_links(pk.length, spec.size**2, spec.thickness, spec.young, spec.strength,
+                          spec.ductility, spec.strength_cov, rng)
+    mass = spec.density * spec.thickness * pk.area
+    k = ls.stiffness(pk.length)
+    K = lattice.stiffness_matrix(pk.pos, pk.links, k)
+    omega = lattice.max_angular_frequency(K, mass)
+    faces = jack.notch_faces(pk, spec.jack_length, spec.gauge_halfwidth)
+    young, poisson = lattice.uniaxial_moduli(pk.pos, pk.links, k, spec.size, spec.thickness)
+    return Model(spec=spec, packing=pk, links=ls, mass=mass, faces=faces, omega_max=omega,
+                 dt=spec.dt_safety * 2.0 / omega,
+                 dt_gershgorin=lattice.gershgorin_time_step(K, mass),
+                 compliance=jack.gauge_compliance(pk, k, faces),
+                 young=young, poisson=poisson)
+
+
+def build_scene(O, pos, pairs, mass, ls, spec, dt):
+    """Fill YADE's ``O`` with particles ``pos`` (N, 2), links ``pairs`` (M, 2).
+
+    ``ls`` is the :class:`~icefloe.links.LinkSet`, ``mass`` (N,) kg.  Returns the
+    CPM law functor.  Body ids equal particle indices.
+    """
+    from yade import utils
+    from yade.wrapper import (CpmMat, ForceResetter, Ig2_Sphere_Sphere_ScGeom,
+                              InteractionLoop, Ip2_CpmMat_CpmMat_CpmPhys,
+                              Law2_ScGeom_CpmPhys_Cpm, NewtonIntegrator)
+    O.reset()
+    # poisson = 0 makes G = 0: normal force only.  sigmaT/epsCrackOnset here are
+    # placeholders overwritten per link below; damLaw 0 is the linear softening.
+    mat = O.materials.append(CpmMat(young=ls.young, poisson=0.0, frictionAngle=0.0,
+                                    sigmaT=float(np.mean(ls.strength)),
+                                    epsCrackOnset=float(np.mean(ls.eps_peak)),
+                                    relDuctility=float(spec.ductility), damLaw=0,
+                                    density=spec.density))
+    radius = RADIUS_FRACTION * spec.lmin
+    for (x, y), m in zip(pos, mass):
+        b = utils.sphere((float(x), float(y), 0.0), radius, material=mat)
+        b.state.mass = float(m)
+        b.state.blockedDOFs = "zXYZ"
+        O.bodies.append(b)
+    # The compression cap fc = compression·ft with a perfectly plastic plateau.
+    law = Law2_ScGeom_CpmPhys_Cpm(epsSoft=-spec.compression * spec.strength / spec.young,
+                                  relKnSoft=0.0)
+    O.engines = [ForceResetter(),
+                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom()],
+                                 [Ip2_CpmMat_CpmMat_CpmPhys(cohesiveThresholdIter=1)],
+                                 [law]),
+                 NewtonIntegrator(damping=spec.damping)]
+    for i, j in pairs:
+        utils.createInteraction(int(i), int(j))
+    # CPM sets refLength, crossSection, kn and epsFracture in a link's first step
+    # (at rest, so that step moves nothing); the per-link values go in after it.
+    O.dt = dt
+    O.step()
+    for k, (i, j) in enumerate(pairs):
+        ph = O.interactions[int(i), int(j)].phys
+        ph.crossSection = float(ls.area[k])
+        ph.epsCrackOnset = float(ls.eps_peak[k])
+        ph.epsFracture = float(ls.eps_break[k])
+        ph.undamagedCohesion = float(ls.strength[k])
+        ph.kn = ph.crossSection * ph.E / ph.refLength
+    return law
+
+
+class JackDriver:
+    """Applies the servo's jack force to YADE's bodies and reads the gauges."""
+
+    def __init__(self, O, faces, servo):
+        self.O, self.faces, self.servo = O, faces, servo
+        self.gauge_ids = np.unique(np.concatenate([faces.upper_gauge, faces.lower_gauge,
+                                                   faces.upper_mouth, faces.lower_mouth]))
+        self.y = np.zeros(int(max(self.gauge_ids)) + 1)
+        self._read()
+        self.cod0 = jack.opening(self.y, faces.upper_gauge, faces.lower_gauge)
+        self.cmod0 = jack.opening(self.y, faces.upper_mouth, faces.lower_mouth)
+        self.cod = self.cmod = self.force = 0.0
+
+    def _read(self):
+        bodies = self.O.bodies
+        for i in self.gauge_ids:
+            self.y[i] = bodies[int(i)].state.pos[1]
+
+    def update(self, t):
+        """At servo time ``t`` (s): read COD and CMOD (m), set and apply the force (N)."""
+        self._read()
+        f = self.faces
+        self.cod = jack.opening(self.y, f.upper_gauge, f.lower_gauge) - self.cod0
+        self.cmod = jack.opening(self.y, f.upper_mouth, f.lower_mouth) - self.cmod0
+        self.force = self.servo.update(t, self.cod)
+        forces = self.O.forces
+        up, down = self.force / len(f.upper_jack), -self.force / len(f.lower_jack)
+        for i in f.upper_jack:
+            forces.setPermF(int(i), (0.0, up, 0.0))
+        for i in f.lower_jack:
+            forces.setPermF(int(i), (0.0, down, 0.0))
+        return self.force
+
+
+def simulate(O, model, log, history_path, progress=print):
+    """Run the time loop for ``model.spec.duration``; return timings and counts.
+
+    Each step: the servo every ``servo_every`` steps (before the step), one
+    ``O.step()``, then the break detector.  The wall time inside ``O.step()`` is
+    YADE's own; the rest of the loop is icefrac's engines.  Times in the outputs
+    count from the first loaded step (``t_origin``: the scene's set-up step).
+    """
+    spec = model.spec
+    servo = jack.CodServo(spec.cod_rate, model.compliance, spec.servo_every * model.dt,
+                          spec.servo_filter, spec.servo_kp, spec.servo_ki)
+    driver = JackDriver(O, model.faces, servo)
+    detector = breaklog.BreakDetector(O, model.packing.links, model.packing.length,
+                                      model.links.fracture_energy(model.packing.length),
+                                      model.tip, log, t_origin=O.time)
+    n_steps = int(np.ceil(spec.duration / model.dt))
+    t_origin = O.time
+    step_time = 0.0
+    clock = time.perf_counter
+    start = last = clock()
+    with open(history_path, "w") as hist:
+        hist.write("t_s,jack_force_n,cod_m,cmod_m,broken_links,cod_target_m\n")
+        for n in range(n_steps):
+            if n % spec.servo_every == 0:
+                driver.update(O.time - t_origin)
+            if n % spec.history_every == 0:
+                t = O.time - t_origin
+                hist.write(f"{t!r},{driver.force!r},{driver.cod!r},{driver.cmod!r},"
+                           f"{log.count},{servo.target(t)!r}\n")
+            t0 = clock()
+            O.step()
+            step_time += clock() - t0
+            detector.check()
+            now = clock()
+            if now - last >= spec.progress_every:
+                last = now
+                done = (n + 1) / n_steps
+                progress(f"t = {O.time - t_origin:7.3f} s of {spec.duration:g} s, "
+                         f"{log.count} breaks, jack {driver.force / 1e6:6.3f} MN, "
+                         f"ETA {(now - start) * (1 - done) / done:5.1f} s")
+                hist.flush()
+    wall = clock() - start
+    return {"steps": n_steps, "wall_s": wall, "yade_step_s": step_time,
+            "engines_s": wall - step_time, "broken_links": log.count}
+
+
+def versions():
+    """Versions of the software a run used."""
+    import matplotlib
+    import scipy
+    out = {"icefloe": __version__, "python": sys.version.split()[0], "numpy": np.__version__,
+           "scipy": scipy.__version__, "matplotlib": matplotlib.__version__,
+           "platform": platform.platform()}
+    try:
+        import yade.config
+        out["yade"] = yade.config.version
+    except ImportError:
+        out["yade"] = None
+    return out
+
+
+def model_summary(model):
+    """The numbers of a model that go into ``run.json``."""
+    pk = model.packing
+    return {"particles": len(pk.pos), "links": len(pk.links), "links_cut_by_notch": len(pk.cut),
+            "mean_coordination": pk.coordination,
+            "link_cross_section_m2": float(model.links.area[0]),
+            "link_width_m": float(model.links.area[0] / model.spec.thickness),
+            "total_mass_kg": float(model.mass.sum()),
+            "omega_max_rad_s": model.omega_max, "dt_s": model.dt,
+            "dt_stable_s": 2.0 / model.omega_max, "dt_gershgorin_s": model.dt_gershgorin,
+            "dt_paper_s": 3.0e-4,
+            "lattice_young_pa": model.young, "lattice_poisson": model.poisson,
+            "p_wave_speed_m_s": float(lattice.longitudinal_wave_speed(
+                model.young, model.poisson, model.spec.density)),
+            "gauge_compliance_m_per_n": model.compliance,
+            "jack_particles": [len(model.faces.upper_jack), len(model.faces.lower_jack)],
+            "gauge_particles": [len(model.faces.upper_gauge), len(model.faces.lower_gauge)]}
+
+
+def load_results(history):
+    """Peak load, its time, and the time the load fell to half of it after the peak."""
+    t, force = history["t_s"], history["jack_force_n"]
+    ipk = int(np.argmax(force))
+    after = np.flatnonzero(force[ipk:] <= 0.5 * force[ipk])
+    t50 = float(t[ipk + after[0]]) if after.size else None
+    return {"peak_load_n": float(force[ipk]), "peak_time_s": float(t[ipk]),
+            "half_post_peak_time_s": t50}
+
+
+def servo_error(history, t_end):
+    """Largest |COD − ramp| over (0.1 t_end, t_end], relative to the ramp there."""
+    t, cod, goal = history["t_s"], history["cod_m"], history["cod_target_m"]
+    window = (t > 0.1 * t_end) & (t <= t_end)
+    return float(np.max(np.abs(cod[window] - goal[window]) / goal[window]))
+
+
+def read_history(path):
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    return {name: data[name] for name in data.dtype.names}
+
+
+def write_json(path, record):
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(record, f, indent=2, default=_jsonable)
+    os.replace(tmp, path)
+
+
+def _jsonable(value):
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"not JSON serialisable: {type(value)}")
+
+
+def synthesize_acoustics(breaks_path, out_dir, progress=print):
+    """Make the hydrophone record with ``icefrac_acoustics``; report what happened.
+
+    The acoustics package is optional at run time: when it cannot be imported the
+    run still finishes, and the returned status says the step was skipped and why.
+    """
+    try:
+        from icefrac_acoustics import cli
+    except ImportError as exc:
+        reason = f"icefrac_acoustics is not available ({exc})"
+        progress(f"acoustics step SKIPPED: {reason}; breaks.csv and run.json are ready "
+                 f"for `icefrac-acoustics synth {breaks_path} --out {out_dir}`")
+        return {"status": "skipped", "reason": reason}
+    cli.main(["synth", str(breaks_path), "--out", str(out_dir)])
+    return {"status": "done"}
+
+
+def run(spec, progress=print):
+    """A whole run for ``spec``: check, model, YADE loop, outputs.  Returns run.json's dict."""
+    spec.check()
+    from yade import O
+    stages = {}
+    clock = time.perf_counter
+    t0 = clock()
+    model = prepare(spec)
+    stages["model_s"] = clock() - t0
+    os.makedirs(spec.out, exist_ok=True)
+    paths = {name: os.path.join(spec.out, name) for name in
+             ("breaks.csv", "history.csv", "run.json")}
+    record = {"parameters": spec.as_dict(), "seed": spec.seed,
+              "hydrophone_xyz_m": list(spec.hydrophone), "ice_thickness_m": spec.thickness,
+              "floe_size_m": spec.size, "notch_m": spec.notch,
+              "notch_tip_m": list(model.tip), "versions": versions(),
+              "model": model_summary(model), "stages_s": stages,
+              "damping": {"kind": "YADE NewtonIntegrator local (non-viscous) damping",
+                          "coefficient": spec.damping},
+              "status": "running"}
+    write_json(paths["run.json"], record)
+    s = record["model"]
+    progress(f"icefloe: {s['particles']} particles, {s['links']} links "
+             f"(coordination {s['mean_coordination']:.2f}), lattice E = "
+             f"{model.young / 1e6:.0f} MPa, nu = {model.poisson:.3f}, "
+             f"dt = {model.dt * 1e3:.4f} ms (stable {s['dt_stable_s'] * 1e3:.4f} ms; "
+             f"paper 0.3 ms)")
+    t0 = clock()
+    build_scene(O, model.packing.pos, model.packing.links, model.mass, model.links, spec, model.dt)
+    stages["scene_s"] = clock() - t0
+    log = breaklog.BreakLog(paths["breaks.csv"])
+    try:
+        loop = simulate(O, model, log, paths["history.csv"], progress)
+    finally:
+        log.close()
+    stages["simulate_s"] = loop["wall_s"]
+    history = read_history(paths["history.csv"])
+    results = load_results(history)
+    results.update({"breaks": loop["broken_links"], "steps": loop["steps"],
+                    "steps_per_s": loop["steps"] / loop["wall_s"],
+                    "yade_step_s": loop["yade_step_s"], "engines_s": loop["engines_s"],
+                    "engines_percent_of_yade": 100.0 * loop["engines_s"] / loop["yade_step_s"],
+                    "servo_max_rel_error_before_peak": servo_error(history, results["peak_time_s"])})
+    record["results"] = results
+    write_json(paths["run.json"], record)
+    t0 = clock()
+    from . import plots
+    plots.all_figures(model, paths["breaks.csv"], history, results,
+                      os.path.join(spec.out, "figures"))
+    stages["figures_s"] = clock() - t0
+    if spec.acoustics:
+        t0 = clock()
+        record["acoustics"] = synthesize_acoustics(paths["breaks.csv"], spec.out, progress)
+        stages["acoustics_s"] = clock() - t0
+    else:
+        record["acoustics"] = {"status": "skipped", "reason": "acoustics disabled (--no-acoustics)"}
+    record["status"] = "finished"
+    write_json(paths["run.json"], record)
+    progress(f"icefloe: {results['breaks']} breaks; peak load {results['peak_load_n'] / 1e6:.3f} MN "
+             f"at {results['peak_time_s']:.3f} s; {loop['steps']} steps at "
+             f"{results['steps_per_s']:.0f} steps/s; engines "
+             f"{results['engines_percent_of_yade']:.1f} % of YADE's step; outputs in {spec.out}")
+    return record

@@ -1,0 +1,134 @@
+"""Parameters of a floe run and their checks.
+
+:class:`FloeSpec` holds every input of a run in SI units; :meth:`FloeSpec.check`
+rejects bad input with a ``ValueError`` naming the parameter, before anything is
+built or written.  Defaults are the paper's 30 m test.
+"""
+from dataclasses import asdict, dataclass, fields
+import numbers
+import os
+
+from .packing import PAPER_DENSITY_PER_M2
+
+
+@dataclass
+class FloeSpec:
+    """One run.  Lengths m, times s, stresses Pa, densities kg/m³.
+
+    Geometry and packing (the paper's "Simulation of ice fracture test"):
+    ``size`` floe side L; ``notch`` a0 (None: L/3); ``thickness`` H;
+    ``lmin``/``lmax`` minimum particle distance and link range; ``particles``
+    count (None: the paper's density, 1,024 on 30 m x 30 m).
+
+    Link law (Fig. 2): ``young`` micro-modulus E, ``strength`` micro-strength ft,
+    ``ductility`` εb/εp, ``compression`` fc/ft, ``strength_cov`` coefficient of
+    variation of the link strengths.
+
+    Dynamics: ``density`` of the ice; ``damping`` YADE's local damping
+    coefficient (NewtonIntegrator.damping); ``dt_safety`` fraction of the stable
+    step 2/ω_max used; ``duration`` of the record.
+
+    Loading (Fig. 6): ``cod_rate`` of the COD ramp at a0/5 from the mouth, m/s;
+    ``jack_length`` of the flat jack along the notch from the mouth (None: 0.4 a0,
+    centred on the COD gauge); ``gauge_halfwidth`` of the COD gauge along each
+    face; ``servo_every`` steps between servo updates (the hydraulic loop rate);
+    ``servo_filter`` time constant of the COD filter; ``servo_kp`` (–) and
+    ``servo_ki`` (1/s) proportional and integral gains on the COD error, in
+    units of the elastic compliance.
+
+    Output: ``out`` folder, ``history_every`` steps between history rows,
+    ``hydrophone`` position (None: on the symmetry line 1.75 m beyond the far
+    edge, 5 m deep), ``acoustics`` whether to synthesise the pressure record.
+    """
+    size: float = 30.0
+    notch: float = None
+    thickness: float = 1.75
+    lmin: float = 0.75
+    lmax: float = 1.5
+    particles: int = None
+    young: float = 5.0e9
+    strength: float = 0.4e6
+    ductility: float = 1.2
+    compression: float = 6.0
+    strength_cov: float = 0.2
+    density: float = 900.0
+    damping: float = 0.2
+    dt_safety: float = 0.9
+    duration: float = 12.0
+    cod_rate: float = 1.0e-3
+    jack_length: float = None
+    gauge_halfwidth: float = 1.0
+    servo_every: int = 10
+    servo_filter: float = 5.0e-3
+    servo_kp: float = 0.5
+    servo_ki: float = 20.0
+    seed: int = 1
+    out: str = "out/floe30m"
+    history_every: int = 10
+    hydrophone: list = None
+    acoustics: bool = True
+    progress_every: float = 2.0
+
+    def __post_init__(self):
+        if self.notch is None:
+            self.notch = self.size / 3.0 if _is_real(self.size) else self.size
+        if self.particles is None and _is_real(self.size):
+            self.particles = int(round(PAPER_DENSITY_PER_M2 * self.size**2))
+        if self.jack_length is None and _is_real(self.notch):
+            self.jack_length = 0.4 * self.notch
+        if self.hydrophone is None and _is_real(self.size):
+            self.hydrophone = [self.size + 1.75, self.size / 2, 5.0]
+
+    def check(self):
+        """Raise ``ValueError("<name>: ...")`` for the first bad parameter."""
+        positive = ("size", "notch", "thickness", "lmin", "lmax", "young", "strength",
+                    "compression", "density", "duration", "cod_rate", "jack_length",
+                    "gauge_halfwidth", "servo_filter", "dt_safety", "progress_every")
+        for name in positive:
+            value = getattr(self, name)
+            if not _is_real(value) or not value > 0:
+                raise ValueError(f"{name}: must be a positive number, got {value!r}")
+        for name in ("strength_cov", "damping", "servo_kp", "servo_ki"):
+            value = getattr(self, name)
+            if not _is_real(value) or value < 0:
+                raise ValueError(f"{name}: must be a number >= 0, got {value!r}")
+        for name in ("seed", "particles", "servo_every", "history_every"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+                raise ValueError(f"{name}: must be an integer, got {value!r}")
+        for name in ("particles", "servo_every", "history_every"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name}: must be at least 1, got {getattr(self, name)!r}")
+        if self.seed < 0:
+            raise ValueError(f"seed: must be >= 0, got {self.seed!r}")
+        if self.notch >= self.size:
+            raise ValueError(f"notch: {self.notch} m must be shorter than the floe side "
+                             f"size = {self.size} m")
+        if self.lmin >= self.lmax:
+            raise ValueError(f"lmin: {self.lmin} m must be less than lmax = {self.lmax} m")
+        if self.ductility <= 1:
+            raise ValueError(f"ductility: εb/εp must exceed 1, got {self.ductility!r}")
+        if self.damping >= 1:
+            raise ValueError(f"damping: must be below 1, got {self.damping!r}")
+        if self.dt_safety >= 1:
+            raise ValueError(f"dt_safety: must be below 1, got {self.dt_safety!r}")
+        if self.jack_length > self.notch:
+            raise ValueError(f"jack_length: {self.jack_length} m exceeds the notch "
+                             f"({self.notch} m)")
+        if len(self.hydrophone) != 3 or not all(_is_real(v) for v in self.hydrophone):
+            raise ValueError(f"hydrophone: must be three numbers x, y, z, got {self.hydrophone!r}")
+        if os.path.exists(self.out) and not os.path.isdir(self.out):
+            raise ValueError(f"out: {self.out!r} exists and is not a folder")
+        return self
+
+    def as_dict(self):
+        return asdict(self)
+
+
+def _is_real(value):
+    return isinstance(value, numbers.Real) and not isinstance(value, bool) and value == value
+
+
+def spec_field_names():
+    """Names of all :class:`FloeSpec` parameters, in order."""
+    return [f.name for f in fields(FloeSpec)]
