@@ -36,7 +36,7 @@ from scipy import special
 MODELS = ("exact", "asymptotic", "two-layer")
 
 # Gauss–Legendre nodes per contour panel.
-_NODES_PER_PANEL = 16
+_NODES_PER_PANEL = 24
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(_NODES_PER_PANEL)
 # J0 on the contour grows like exp(ε r); allowing exp(6.9) = 1e3 costs three of
 # the sixteen digits of double precision.
@@ -146,22 +146,21 @@ class _WavenumberIntegral:
     each call then costs one Bessel table and one matrix product.
     """
 
-    def __init__(self, kernel, medium, freq_hz, source_depth_m, receiver_depth_m,
+    def __init__(self, kernel, medium, omega, source_depth_m, receiver_depth_m,
                  max_range_m):
-        omega = 2.0 * np.pi * freq_hz
         r_max = max(float(max_range_m), 1e-3)
         depth = min(_CONTOUR_GROWTH / r_max, _MAX_CONTOUR_DEPTH)
         panel = min(2.0 * np.pi / r_max, depth)
         separation = receiver_depth_m - source_depth_m
         slowest = min(medium.ice.speed_m_s, medium.water.speed_m_s,
                       medium.seafloor.speed_m_s)
-        k_limit = 1.1 * omega / slowest + _EVANESCENT_DECADES / separation
+        k_limit = 1.1 * np.abs(omega) / slowest + _EVANESCENT_DECADES / separation
         self.max_range_m = r_max
         self.n_freq = omega.size
         self.nodes, weights = _contour(float(k_limit.max()), depth, panel)
         # Frequencies in blocks, each integrated only as far as it needs.
         self.blocks = []
-        order = np.argsort(omega)
+        order = np.argsort(omega.real)
         for block in np.array_split(order, max(1, omega.size // 64)):
             n = int(np.searchsorted(self.nodes.real, k_limit[block].max()))
             g = kernel(medium, omega[block, None], self.nodes[None, :n],
@@ -199,14 +198,14 @@ def direct_ray_parameter(medium, range_m, source_depth_m, receiver_depth_m):
     return 0.5 * (p_lo + p_hi)
 
 
-def _stationary_phase(medium, freq_hz, range_m, source_depth_m, receiver_depth_m):
+def _stationary_phase(medium, omega, range_m, source_depth_m, receiver_depth_m):
     """Paper's eq. 7: G ≈ √(k₀/(r|Ψ''|)) g(k₀) e^{i(k₀r − π/2)}.
 
     From G = ½∫ g(k) H₀⁽¹⁾(kr) k dk over the whole real axis, the large-kr
     form of H₀⁽¹⁾, and the phase Ψ(k) = kr + γ₁(H₁ − h) + γ₂ζ of the direct
     path, stationary at k₀, where Ψ'' = −(H₁ − h)k₁²/γ₁³ − ζk₂²/γ₂³.
     """
-    omega = 2.0 * np.pi * freq_hz[:, None]
+    omega = omega[:, None]
     r = range_m[None, :]
     k0 = omega * direct_ray_parameter(medium, r, source_depth_m, receiver_depth_m)
     k1 = omega / medium.ice.speed_m_s
@@ -237,26 +236,34 @@ class TransferFunction:
     max_range_m : float
         The largest horizontal range it will be called with, m; it sets the
         integration contour.
+    damping_per_s : float
+        σ ≥ 0, 1/s: evaluate at the complex frequencies ω = 2πf + iσ, the
+        spectrum of the response times e^{−σt} (used by :mod:`.synthesis`
+        against wrap-around); with σ > 0, f = 0 is allowed.
     """
 
     def __init__(self, medium, freq_hz, source_depth_m, receiver_depth_m, model="exact",
-                 max_range_m=100.0):
+                 max_range_m=100.0, damping_per_s=0.0):
         if model not in MODELS:
             raise ValueError(f"model must be one of {MODELS}, got {model!r}")
+        if not (np.isfinite(damping_per_s) and damping_per_s >= 0):
+            raise ValueError(f"damping_per_s must be >= 0, got {damping_per_s!r}")
         freq_hz = np.atleast_1d(np.asarray(freq_hz, dtype=float))
-        if freq_hz.ndim != 1 or not np.all(np.isfinite(freq_hz) & (freq_hz > 0)):
+        lowest_ok = (freq_hz >= 0) if damping_per_s > 0 else (freq_hz > 0)
+        if freq_hz.ndim != 1 or not np.all(np.isfinite(freq_hz) & lowest_ok):
             raise ValueError("freq_hz must be a 1-D array of positive, finite frequencies")
         if not (np.isfinite(max_range_m) and max_range_m > 0):
             raise ValueError(f"max_range_m must be positive, got {max_range_m!r}")
         medium.check_source_depth(source_depth_m)
         medium.check_receiver_depth(receiver_depth_m)
         self.medium, self.freq_hz, self.model = medium, freq_hz, model
+        self.omega = 2.0 * np.pi * freq_hz + 1j * damping_per_s
         self.source_depth_m, self.receiver_depth_m = source_depth_m, receiver_depth_m
         if model == "asymptotic":
             self._integral = None
         else:
             kernel = three_layer_kernel if model == "exact" else two_layer_kernel
-            self._integral = _WavenumberIntegral(kernel, medium, freq_hz, source_depth_m,
+            self._integral = _WavenumberIntegral(kernel, medium, self.omega, source_depth_m,
                                                  receiver_depth_m, max_range_m)
 
     def __call__(self, range_m):
@@ -265,7 +272,7 @@ class TransferFunction:
         if range_m.ndim != 1 or not np.all(np.isfinite(range_m) & (range_m > 0)):
             raise ValueError("range_m must be a 1-D array of positive, finite ranges")
         if self._integral is None:
-            return _stationary_phase(self.medium, self.freq_hz, range_m,
+            return _stationary_phase(self.medium, self.omega, range_m,
                                      self.source_depth_m, self.receiver_depth_m)
         return self._integral(range_m)
 

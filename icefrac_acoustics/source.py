@@ -83,15 +83,17 @@ def haskell_rate_spectrum(omega_rad_s, rise_time_s, roughening_amplitude,
         e^{iωT/2} sinc(ωT/2) [1 − (1 − ε)(ωT/2nπ)²] / [1 − (ωT/2nπ)²]
 
     evaluated as e^{ix}[sinc x + ε(−1)^{n+1} x/(nπ + x) sinc(x − nπ)],
-    x = ωT/2, which has no 0/0 at the roughening frequency x = nπ.
+    x = ωT/2, which has no 0/0 at the roughening frequency x = nπ. Analytic
+    in ω, so it also takes complex frequencies (see :mod:`.synthesis`).
     """
-    omega = np.asarray(omega_rad_s, dtype=float)
+    omega = np.asarray(omega_rad_s)
     n = int(roughening_frequency)
-    x = 0.5 * np.abs(omega) * rise_time_s
+    # A real G'(t) has X(−ω*) = X(ω)*: evaluate on Re ω ≥ 0, where nπ + x ≠ 0.
+    mirror = omega.real < 0
+    x = 0.5 * np.where(mirror, -np.conj(omega), omega) * rise_time_s
     ripple = (-1) ** (n + 1) * x / (n * np.pi + x) * np.sinc(x / np.pi - n)
     spectrum = np.exp(1j * x) * (np.sinc(x / np.pi) + roughening_amplitude * ripple)
-    # A real G'(t) has X(−ω) = conj X(ω).
-    return np.where(omega < 0, np.conj(spectrum), spectrum)
+    return np.where(mirror, np.conj(spectrum), spectrum)
 
 
 def moving_crack_factor(omega_rad_s, delay_s):
@@ -100,7 +102,7 @@ def moving_crack_factor(omega_rad_s, delay_s):
     Paper's eqs. 8–9 with eq. 8's 1/τ kept; tends to −iω (a time derivative)
     as τ → 0. Written as −iω e^{iωτ/2} sinc(ωτ/2) to stay finite at τ = 0.
     """
-    omega = np.asarray(omega_rad_s, dtype=float)
+    omega = np.asarray(omega_rad_s)
     tau = np.asarray(delay_s, dtype=float)
     return -1j * omega * np.exp(0.5j * omega * tau) * np.sinc(omega * tau / (2.0 * np.pi))
 

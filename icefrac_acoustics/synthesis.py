@@ -27,6 +27,9 @@ from .source import CrackSource, jump_spectrum
 # band-limited onset is not cut.
 _LEAD_SAMPLES = 32
 _BATCH = 256  # jumps per FFT batch
+# What of a jump's response outlives its window comes back onto the window's
+# start at most this much weakened (see the complex frequency in synthesize).
+_WRAP_SUPPRESSION = 0.03
 
 
 @dataclass
@@ -51,18 +54,17 @@ class Record:
     meta: dict = field(default_factory=dict)
 
 
-def antialias_response(freq_hz, fs_hz, order=8, corner_fraction=0.4):
+def antialias_response(omega_rad_s, fs_hz, order=8, corner_fraction=0.4):
     """Causal Butterworth low-pass of a recorder's anti-alias filter.
 
     A record is the pressure as a digitiser sees it: band-limited below the
     Nyquist frequency. A causal filter keeps the onset causal; cutting the
-    spectrum bare at Nyquist would ring before each arrival.
-    Returned for the exp(−iωt) convention (the conjugate of H(iω)).
+    spectrum bare at Nyquist would ring before each arrival. H(s) with
+    s = −iω, the Laplace variable of the exp(−iωt) convention; ω may be complex.
     """
-    s = 1j * np.asarray(freq_hz) / (corner_fraction * fs_hz)
+    s = -1j * np.asarray(omega_rad_s) / (2.0 * np.pi * corner_fraction * fs_hz)
     poles = np.exp(1j * np.pi * (2 * np.arange(1, order + 1) + order - 1) / (2 * order))
-    response = np.prod(-poles[:, None] / (s[None, :] - poles[:, None]), axis=0)
-    return np.conj(response)
+    return np.prod(-poles[:, None] / (s[None, :] - poles[:, None]), axis=0)
 
 
 def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
@@ -151,18 +153,24 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
         warnings.warn(f"{cut} jump window(s) run past the record's end at "
                       f"{n_samples * dt:.6g} s and are cut there", stacklevel=2)
 
-    freq = np.fft.rfftfreq(n_window, dt)[1:]  # the DC term of a pressure is zero
-    omega = 2.0 * np.pi * freq
+    # Complex frequencies ω + iσ give the spectrum of the window times e^{−σt}:
+    # what rings on past the window's end comes back, wrapped onto its start,
+    # weakened by e^{−σ T_w}; multiplying the window by e^{σt} undoes the rest.
+    damping = math.log(1.0 / _WRAP_SUPPRESSION) / (n_window * dt)
+    freq = np.fft.rfftfreq(n_window, dt)
+    omega = 2.0 * np.pi * freq + 1j * damping
+    undamp = np.exp(damping * np.arange(n_window) * dt)
     setup_s = time.perf_counter() - clock
     clock = time.perf_counter()
     transfer = TransferFunction(medium, freq, h, zh, model,
-                                max_range_m=float(r.max()) if n_events else 1.0)
-    filter_response = antialias_response(freq, fs_hz) if antialias else 1.0
+                                max_range_m=float(r.max()) if n_events else 1.0,
+                                damping_per_s=damping)
+    filter_response = antialias_response(omega, fs_hz) if antialias else np.ones(freq.size)
     table_s = time.perf_counter() - clock
 
     clock = time.perf_counter()
     pressure = np.zeros(n_samples)
-    spectra = pyfftw.empty_aligned((_BATCH, freq.size + 1), dtype="complex128")
+    spectra = pyfftw.empty_aligned((_BATCH, freq.size), dtype="complex128")
     inverse = pyfftw.builders.irfft(spectra, n=n_window, axis=1, threads=1,
                                     planner_effort="FFTW_ESTIMATE")
     bar = Progress(n_events, "synthesis", enabled=progress)
@@ -173,12 +181,12 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
         spectrum = (transfer(r[batch])
                     * jump_spectrum(omega[:, None], table["length_m"][batch],
                                     table["opening_m"][batch], cos_angle[batch], medium, source)
-                    * np.exp(1j * omega[:, None] * offset) * np.reshape(filter_response, (-1, 1)))
+                    * np.exp(1j * omega[:, None] * offset) * filter_response[:, None])
         # numpy's and FFTW's transforms use exp(−iωt) forward, the conjugate
         # of this package's convention; 1/dt turns the spectrum into samples.
         spectra[:] = 0.0
-        spectra[:count, 1:] = np.conj(spectrum.T) / dt
-        windows = inverse()
+        spectra[:count] = np.conj(spectrum.T) / dt
+        windows = inverse() * undamp
         for j, n0 in enumerate(start[batch]):
             lo, hi = max(n0, 0), min(n0 + n_window, n_samples)
             if hi > lo:
@@ -196,6 +204,7 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
         "source_depth_m": h,
         "window_samples": n_window,
         "window_s": n_window * dt,
+        "damping_per_s": damping,
         "events": n_events,
         "cut_windows": cut,
         "antialias": "butterworth order 8 at 0.4 fs" if antialias else None,

@@ -1,0 +1,169 @@
+"""Crack jumps → hydrophone record: conventions, causality, linearity, energy."""
+import numpy as np
+import pytest
+
+from icefrac_acoustics import (COLUMNS, HalfSpace, Layer, Medium, jump_spectrum,
+                               rms_history, spectrum, synthesize)
+from icefrac_acoustics.synthesis import antialias_response
+
+HYDROPHONE = (31.75, 15.0, 5.0)
+FS = 20000.0
+
+
+def jumps(t, x, y=15.0, length=1.2, opening=1e-4):
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    n = t.size
+    full = lambda v: np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()  # noqa: E731
+    return {"t_s": t, "iter": np.arange(n, dtype=float), "id1": np.arange(n, dtype=float),
+            "id2": np.arange(n, dtype=float) + 1, "x_m": full(x), "y_m": full(y),
+            "length_m": full(length), "nx": np.zeros(n), "ny": np.ones(n),
+            "opening_m": full(opening), "energy_j": np.ones(n)}
+
+
+def test_record_spectrum_is_source_times_field_in_free_space():
+    """End to end through the FFTs and shifts: in a uniform stack the record's
+    spectrum is S(ω) times the monopole-plus-image field at the jump's time."""
+    medium = Medium(Layer(1.75, 1025.0, 1440.0), Layer(28.25, 1025.0, 1440.0),
+                    HalfSpace(1025.0, 1440.0))
+    t0, x = 0.0123, 25.0
+    rec = synthesize(jumps(t0, x), medium, HYDROPHONE, fs_hz=FS, window_s=0.1,
+                     duration_s=0.2)
+    f, spec = spectrum(rec.p_pa, FS)
+    keep = (f > 20) & (f < 6000)
+    f, spec = f[keep], spec[keep]
+    omega = 2 * np.pi * f
+    r, h, z = 31.75 - x, 0.875, 5.0
+    direct, image = np.hypot(r, z - h), np.hypot(r, z + h)
+    k = omega / 1440.0
+    field = np.exp(1j * k * direct) / direct - np.exp(1j * k * image) / image
+    cos_angle = r / direct  # the jump runs along +x, toward the hydrophone
+    expected = jump_spectrum(omega, 1.2, 1e-4, cos_angle, medium) * field \
+        * np.exp(1j * omega * t0) * antialias_response(omega, FS)
+    assert np.max(np.abs(spec - expected)) / np.max(np.abs(expected)) < 1e-3
+
+
+def test_nothing_arrives_before_the_fastest_possible_travel_time():
+    medium = Medium.default()
+    t0, x = 0.05, 18.0
+    rec = synthesize(jumps(t0, x), medium, HYDROPHONE, fs_hz=FS, duration_s=0.4)
+    slant = np.hypot(31.75 - x, 5.0 - 0.875)
+    first = t0 + slant / medium.max_speed_m_s
+    early = rec.p_pa[rec.t_s < first]
+    assert np.abs(rec.p_pa).max() > 0
+    assert np.abs(early).max() < 1e-3 * np.abs(rec.p_pa).max()
+
+
+def test_antialias_filter_is_causal_and_unity_at_low_frequency():
+    omega = 2 * np.pi * np.fft.rfftfreq(4096, 1 / FS)
+    response = antialias_response(omega, FS)
+    assert abs(response[0] - 1) < 1e-12
+    corner = antialias_response(np.array([2 * np.pi * 0.4 * FS]), FS)[0]
+    assert abs(corner) == pytest.approx(2 ** -0.5, rel=1e-9)  # −3 dB at the corner
+    # exp(−iωt) convention: the time response is the inverse FFT of the conjugate;
+    # its end is the time just before t = 0.
+    impulse = np.fft.irfft(np.conj(response), 4096)
+    assert np.abs(impulse[-400:]).max() < 1e-3 * np.abs(impulse).max()
+
+
+def test_two_jumps_are_the_sum_of_each_alone():
+    medium = Medium.default()
+    kwargs = dict(fs_hz=FS, duration_s=0.5)
+    both = synthesize({k: np.concatenate([a, b]) for (k, a), b in
+                       zip(jumps(0.01, 20.0).items(), jumps(0.13, 26.0, y=14.2).values())},
+                      medium, HYDROPHONE, **kwargs)
+    one = synthesize(jumps(0.01, 20.0), medium, HYDROPHONE, **kwargs)
+    two = synthesize(jumps(0.13, 26.0, y=14.2), medium, HYDROPHONE, **kwargs)
+    # Each run's contour is set by its own farthest jump, so the sum agrees to
+    # the quadrature's accuracy, not to round-off.
+    assert np.max(np.abs(both.p_pa - one.p_pa - two.p_pa)) < 1e-5 * np.abs(both.p_pa).max()
+
+
+def test_pressure_scales_linearly_with_the_opening():
+    medium = Medium.default()
+    small = synthesize(jumps(0.02, 22.0, opening=1e-4), medium, HYDROPHONE, fs_hz=FS)
+    large = synthesize(jumps(0.02, 22.0, opening=3e-4), medium, HYDROPHONE, fs_hz=FS)
+    f, s_small = spectrum(small.p_pa, FS)
+    _, s_large = spectrum(large.p_pa, FS)
+    assert np.allclose(s_large, 3 * s_small, rtol=1e-9, atol=1e-12 * np.abs(s_large).max())
+
+
+def test_default_window_holds_the_reverberation():
+    medium = Medium.default()
+    ev = jumps(0.01, 10.0)  # the farthest jump on the 30 m floe's crack line
+    short = synthesize(ev, medium, HYDROPHONE, fs_hz=FS, duration_s=1.0)
+    long = synthesize(ev, medium, HYDROPHONE, fs_hz=FS, duration_s=1.0, window_s=0.8)
+    assert np.sum((short.p_pa - long.p_pa) ** 2) < 1e-4 * np.sum(long.p_pa ** 2)
+
+
+def test_parseval_between_record_and_spectrum():
+    rec = synthesize(jumps([0.01, 0.07], [12.0, 27.0]), Medium.default(), HYDROPHONE,
+                     fs_hz=FS, duration_s=0.3)
+    f, spec = spectrum(rec.p_pa, FS)
+    n, df = rec.p_pa.size, f[1] - f[0]
+    weights = np.full(f.size, 2.0)
+    weights[0] = 1.0
+    if n % 2 == 0:
+        weights[-1] = 1.0
+    assert np.sum(rec.p_pa ** 2) / FS == pytest.approx(df * np.sum(weights * np.abs(spec) ** 2),
+                                                        rel=1e-10)
+
+
+def test_rms_history_of_a_sine_is_amplitude_over_root_two():
+    fs, amplitude = 8000.0, 3.5
+    t = np.arange(int(2.0 * fs)) / fs
+    times, rms = rms_history(amplitude * np.sin(2 * np.pi * 250.0 * t), fs, window_s=0.012)
+    assert times.size == int(2.0 / 0.012)
+    assert np.allclose(rms, amplitude / np.sqrt(2), rtol=1e-3)
+
+
+def test_no_jumps_gives_silence_of_the_asked_length():
+    rec = synthesize({c: np.empty(0) for c in COLUMNS}, Medium.default(), HYDROPHONE,
+                     fs_hz=FS, duration_s=0.25)
+    assert rec.p_pa.size == 5000 and not rec.p_pa.any()
+
+
+def test_windows_past_the_end_are_cut_and_counted():
+    with pytest.warns(UserWarning, match="cut"):
+        rec = synthesize(jumps(0.09, 20.0), Medium.default(), HYDROPHONE, fs_hz=FS,
+                         duration_s=0.1)
+    assert rec.meta["cut_windows"] == 1 and rec.p_pa.size == 2000
+
+
+def test_record_without_duration_is_extended_to_hold_every_window():
+    rec = synthesize(jumps([0.0, 1.3], 20.0), Medium.default(), HYDROPHONE, fs_hz=FS)
+    assert rec.meta["duration_extended"] and rec.t_s[-1] > 1.3 + 0.19
+
+
+def _broken(column, value, row=1):
+    ev = jumps([0.01, 0.02, 0.03], 20.0)
+    ev[column] = ev[column].copy()
+    ev[column][row] = value
+    return ev
+
+
+@pytest.mark.parametrize("events, message", [
+    ({k: v for k, v in jumps(0.01, 20.0).items() if k != "opening_m"}, "missing column.*opening_m"),
+    (_broken("x_m", np.nan), "x_m has a non-finite value in row 2"),
+    (_broken("length_m", -1.0), "length_m must be positive.*row 2"),
+    (_broken("opening_m", -1e-4), "opening_m must be non-negative"),
+    (_broken("t_s", 0.001), "sorted in time order"),
+])
+def test_bad_events_are_refused_naming_what_is_wrong(events, message):
+    with pytest.raises(ValueError, match=message):
+        synthesize(events, Medium.default(), HYDROPHONE, fs_hz=FS)
+
+
+@pytest.mark.parametrize("hydrophone, message", [
+    ((31.75, 15.0, 1.0), "receiver depth.*not in the water"),
+    ((31.75, 15.0, 35.0), "receiver depth.*not in the water"),
+    ((31.75, 15.0), "three numbers"),
+    ((np.nan, 15.0, 5.0), "finite")])
+def test_hydrophone_outside_the_water_is_refused(hydrophone, message):
+    with pytest.raises(ValueError, match=message):
+        synthesize(jumps(0.01, 20.0), Medium.default(), hydrophone, fs_hz=FS)
+
+
+def test_record_too_short_for_the_jumps_is_refused():
+    with pytest.raises(ValueError, match="ends before 1 of the 2 crack jumps"):
+        synthesize(jumps([0.01, 0.5], 20.0), Medium.default(), HYDROPHONE, fs_hz=FS,
+                   duration_s=0.3)
