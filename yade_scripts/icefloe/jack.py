@@ -1,30 +1,33 @@
 """The flat jack in the notch and its closed-loop COD servo (the paper's Fig. 6).
 
 The field tests pressed a hydraulic flat jack into the notch near its mouth and
-drove it so that the crack opening displacement (COD) measured at ``a0/5`` from
-the mouth followed a linear ramp.  Here:
+drove it in closed loop so that the crack opening displacement (COD) measured
+at ``a0/5`` from the mouth followed a linear ramp.  Here:
 
-- the jack is a pair of equal and opposite forces spread evenly over the
-  particles of the two notch faces from the mouth to ``jack_length``;
+- the jack is a set of stiff, compression-only springs across the notch, each
+  joining a particle of the upper face to one of the lower face, from the mouth
+  to ``jack_length``: the jack's oil column.  It pushes the faces apart and
+  cannot pull them together;
+- the servo, like a servo-valve, sets the jack's stroke (the springs' free
+  length) every few steps, at a hydraulic loop's rate; the jack force is what
+  the springs then carry;
 - the COD is the difference of the mean ``y`` of the gauge particles of the
   upper and lower faces (those within ``gauge_halfwidth`` of ``x = a0/5``) minus
-  its initial value, so single-particle vibration averages out;
-- the servo runs every few steps (a hydraulic loop's rate), low-pass filters
-  the COD, and sets the jack force to the elastic feed-forward
-  ``target / C`` plus a gentle PI correction in the same units, ``C`` being the
-  lattice's static compliance COD/force (:func:`gauge_compliance`).  The force
-  stays between updates (YADE's permanent forces).
+  its initial value, so single-particle vibration averages out, and the servo
+  low-pass filters it.
 
-The jack centred on the gauge (the default ``jack_length = 0.4 a0``) puts the load
-resultant where the COD is controlled; the paper notes the delay a separation of
-the two makes, which a feedback loop turns into oscillation.
+Why a stiff jack and not a force set each step: a crack in this very brittle
+lattice (εb/εp = 1.2) releases the floe's stored energy faster than any loop a
+few milliseconds slow can take the force off; under a force-driven jack the
+crack ran dynamically, branched and turned off the symmetry line.  A stiff jack
+unloads in the step the faces move, as the paper's loading did (it tied the
+load point to the COD point through the first vibration mode), and the crack
+grows stably along the line.  The default jack, ``jack_length = 0.4 a0``, is
+centred on the gauge, so the load acts where the COD is controlled.
 """
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse.linalg as spla
-
-from .lattice import stiffness_matrix
 
 
 @dataclass
@@ -74,51 +77,38 @@ def opening(pos_y, upper, lower):
     return float(np.mean(pos_y[upper]) - np.mean(pos_y[lower]))
 
 
-def gauge_compliance(packing, k, faces):
-    """Static COD at the gauge per newton of jack force, m/N.
+def jack_pairs(pos, faces):
+    """Upper/lower face particle pairs carrying the jack springs, (P, 2) int.
 
-    Solves ``K u = f`` for a unit jack load on the free-floating lattice; the load
-    is self-equilibrated, so pinning three degrees of freedom on the far edge
-    (x and y of one particle, x of another) only removes rigid-body motion.
+    Each jack particle of either face is paired with the nearest (in x) jack
+    particle of the other face, so every jack particle is pushed.
     """
-    n = len(packing.pos)
-    K = stiffness_matrix(packing.pos, packing.links, k).tocsr()
-    f = np.zeros(2 * n)
-    f[2 * faces.upper_jack + 1] = 1.0 / len(faces.upper_jack)
-    f[2 * faces.lower_jack + 1] = -1.0 / len(faces.lower_jack)
-    far = np.argsort(-packing.pos[:, 0])[:20]
-    a = far[np.argmin(packing.pos[far, 1])]
-    b = far[np.argmax(packing.pos[far, 1])]
-    free = np.ones(2 * n, bool)
-    free[[2 * a, 2 * a + 1, 2 * b]] = False
-    u = np.zeros(2 * n)
-    u[free] = spla.spsolve(K[free][:, free].tocsc(), f[free])
-    uy = u[1::2]
-    return float(np.mean(uy[faces.upper_gauge]) - np.mean(uy[faces.lower_gauge]))
+    up, lo = faces.upper_jack, faces.lower_jack
+    pairs = {(int(u), int(lo[np.argmin(np.abs(pos[lo, 0] - pos[u, 0]))])) for u in up}
+    pairs |= {(int(up[np.argmin(np.abs(pos[up, 0] - pos[l, 0]))]), int(l)) for l in lo}
+    return np.array(sorted(pairs))
 
 
 class CodServo:
-    """PI servo with elastic feed-forward on a low-pass filtered COD.
+    """PI servo on the jack stroke with feed-forward, on a low-pass filtered COD.
 
     ``update(t, cod)`` is called every ``interval`` seconds with the measured
-    COD (m) and returns the jack force (N, >= 0: a flat jack only pushes):
+    COD (m) and returns the stroke (m).  In velocity form, with ``g = rate·t`` the
+    ramp and ``e = g − cod_f`` the error of the COD through a first-order filter
+    of time constant ``filter_time``:
 
-        e = rate·t − cod_f,    F = (rate·t + kp·e + ki·∫e dt) / C
+        Δs = Δg + kp·Δe + ki·e·Δt
 
-    with ``cod_f`` the COD through a first-order filter of time constant
-    ``filter_time`` and ``C`` the elastic compliance (m/N).  While the lattice is
-    elastic the feed-forward alone holds the ramp; the integral takes up the
-    growing compliance of the cracking floe.  The integral stops growing while
-    the force is clipped at zero (no wind-up).
+    The feed-forward ``Δg`` moves the stroke with the ramp (the jack sits on
+    the gauge, so stroke and COD nearly agree); the PI terms take up the
+    springs' and the floe's deformation between the two.
     """
 
-    def __init__(self, rate, compliance, interval, filter_time, kp, ki):
-        self.rate, self.compliance, self.interval = rate, compliance, interval
+    def __init__(self, rate, interval, filter_time, kp, ki):
+        self.rate, self.interval = rate, interval
         self.kp, self.ki = kp, ki
         self.alpha = interval / (filter_time + interval)
-        self.cod_f = 0.0
-        self.integral = 0.0
-        self.force = 0.0
+        self.cod_f = self.goal = self.error = self.stroke = 0.0
 
     def target(self, t):
         return self.rate * t
@@ -127,9 +117,6 @@ class CodServo:
         self.cod_f += self.alpha * (cod - self.cod_f)
         goal = self.target(t)
         e = goal - self.cod_f
-        trial = self.integral + e * self.interval
-        force = (goal + self.kp * e + self.ki * trial) / self.compliance
-        if force > 0.0:
-            self.integral = trial
-        self.force = max(force, 0.0)
-        return self.force
+        self.stroke += (goal - self.goal) + self.kp * (e - self.error) + self.ki * e * self.interval
+        self.goal, self.error = goal, e
+        return self.stroke

@@ -7,8 +7,7 @@ matrix gives
 - the stable explicit step: central differences (the paper's eq. 1, YADE's
   leap-frog) are stable for ``Δt < 2/ω_max``, ``ω_max²`` the largest eigenvalue
   of ``M⁻¹K``, found here by power iteration;
-- the macroscopic Young's modulus and Poisson's ratio by a static virtual test;
-- the elastic compliance of the jack's COD gauge, used by the servo's feed-forward.
+- the macroscopic Young's modulus and Poisson's ratio by a static virtual test.
 """
 import numpy as np
 import scipy.sparse as sp

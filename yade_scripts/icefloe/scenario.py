@@ -1,7 +1,7 @@
 """The YADE scene of a notched floe, its time loop, and a run's outputs.
 
 :func:`prepare` turns a :class:`~icefloe.spec.FloeSpec` into a :class:`Model`
-(packing, links, masses, faces, stable step, compliance) with numpy alone;
+(packing, links, masses, jack, stable step) with numpy alone;
 :func:`build_scene` puts a model into YADE; :func:`simulate` runs the loop;
 :func:`run` does all of it and writes ``breaks.csv``, ``history.csv``,
 ``run.json``, the figures, and the acoustic record.
@@ -27,6 +27,10 @@ from .spec import FloeSpec
 #: Sphere radius as a fraction of ``lmin``: less than half, so particles touch
 #: (and a broken link can make a contact) only when squeezed below ``0.8 lmin``.
 RADIUS_FRACTION = 0.4
+#: The jack springs' tensile limit strain: their pull stays below 1e-2 Pa.
+JACK_TENSILE_STRAIN = 1.0e-12
+#: ... and a breaking strain (CPM's epsFracture) no jack spring reaches.
+JACK_NEVER_BREAKS = 1.0e3
 
 
 @dataclass
@@ -37,10 +41,11 @@ class Model:
     links: links.LinkSet
     mass: np.ndarray          # kg per particle
     faces: jack.NotchFaces
-    omega_max: float          # rad/s, largest natural frequency of the lattice
+    jack_pairs: np.ndarray    # (P, 2) particles joined by the jack's springs
+    jack_area: float          # m², cross-section of each jack spring
+    omega_max: float          # rad/s, largest natural frequency (lattice + jack)
     dt: float                 # s, the step used
     dt_gershgorin: float      # s, the cruder bound, for comparison
-    compliance: float         # m/N, static COD per jack force
     young: float              # Pa, lattice modulus from the static virtual test
     poisson: float            # lattice Poisson's ratio
 
@@ -50,29 +55,36 @@ class Model:
 
 
 def prepare(spec):
-    """Packing, links, masses, stable step and compliance for ``spec`` (checked)."""
+    """Packing, links, masses, jack and stable step for ``spec`` (checked)."""
     rng = np.random.default_rng(spec.seed)
     pk = packing.square_floe(spec.size, spec.notch, spec.particles, spec.lmin, spec.lmax, rng)
     ls = links.make_links(pk.length, spec.size**2, spec.thickness, spec.young, spec.strength,
                           spec.ductility, spec.strength_cov, rng)
     mass = spec.density * spec.thickness * pk.area
     k = ls.stiffness(pk.length)
-    K = lattice.stiffness_matrix(pk.pos, pk.links, k)
-    omega = lattice.max_angular_frequency(K, mass)
     faces = jack.notch_faces(pk, spec.jack_length, spec.gauge_halfwidth)
+    pairs = jack.jack_pairs(pk.pos, faces)
+    # each jack spring as stiff as a lattice link of the same length
+    jack_area = float(ls.area[0])
+    jack_len = np.linalg.norm(pk.pos[pairs[:, 1]] - pk.pos[pairs[:, 0]], axis=1)
+    K = lattice.stiffness_matrix(pk.pos, np.vstack([pk.links, pairs]),
+                                 np.concatenate([k, spec.young * jack_area / jack_len]))
+    omega = lattice.max_angular_frequency(K, mass)
     young, poisson = lattice.uniaxial_moduli(pk.pos, pk.links, k, spec.size, spec.thickness)
-    return Model(spec=spec, packing=pk, links=ls, mass=mass, faces=faces, omega_max=omega,
-                 dt=spec.dt_safety * 2.0 / omega,
+    return Model(spec=spec, packing=pk, links=ls, mass=mass, faces=faces, jack_pairs=pairs,
+                 jack_area=jack_area, omega_max=omega, dt=spec.dt_safety * 2.0 / omega,
                  dt_gershgorin=lattice.gershgorin_time_step(K, mass),
-                 compliance=jack.gauge_compliance(pk, k, faces),
                  young=young, poisson=poisson)
 
 
-def build_scene(O, pos, pairs, mass, ls, spec, dt):
+def build_scene(O, pos, pairs, mass, ls, spec, dt, jack_pairs=(), jack_area=0.0):
     """Fill YADE's ``O`` with particles ``pos`` (N, 2), links ``pairs`` (M, 2).
 
-    ``ls`` is the :class:`~icefloe.links.LinkSet`, ``mass`` (N,) kg.  Returns the
-    CPM law functor.  Body ids equal particle indices.
+    ``ls`` is the :class:`~icefloe.links.LinkSet`, ``mass`` (N,) kg.  The jack's
+    springs join ``jack_pairs`` with cross-section ``jack_area``: CPM links that
+    never break and carry no tension (their tensile strength is negligible,
+    and CPM damages a link in tension only), so they push and never pull.
+    Returns the CPM law functor.  Body ids equal particle indices.
     """
     from yade import utils
     from yade.wrapper import (CpmMat, ForceResetter, Ig2_Sphere_Sphere_ScGeom,
@@ -100,7 +112,7 @@ def build_scene(O, pos, pairs, mass, ls, spec, dt):
                                  [Ip2_CpmMat_CpmMat_CpmPhys(cohesiveThresholdIter=1)],
                                  [law]),
                  NewtonIntegrator(damping=spec.damping)]
-    for i, j in pairs:
+    for i, j in list(pairs) + list(jack_pairs):
         utils.createInteraction(int(i), int(j))
     # CPM sets refLength, crossSection, kn and epsFracture in a link's first step
     # (at rest, so that step moves nothing); the per-link values go in after it.
@@ -113,21 +125,34 @@ def build_scene(O, pos, pairs, mass, ls, spec, dt):
         ph.epsFracture = float(ls.eps_break[k])
         ph.undamagedCohesion = float(ls.strength[k])
         ph.kn = ph.crossSection * ph.E / ph.refLength
+    for i, j in jack_pairs:
+        ph = O.interactions[int(i), int(j)].phys
+        ph.crossSection = float(jack_area)
+        ph.epsCrackOnset = JACK_TENSILE_STRAIN
+        ph.epsFracture = JACK_NEVER_BREAKS
+        ph.undamagedCohesion = spec.young * JACK_TENSILE_STRAIN
+        ph.kn = ph.crossSection * ph.E / ph.refLength
     return law
 
 
 class JackDriver:
-    """Applies the servo's jack force to YADE's bodies and reads the gauges."""
+    """Sets the jack's stroke from the servo and reads gauges and jack force."""
 
-    def __init__(self, O, faces, servo):
+    def __init__(self, O, faces, jack_pairs, servo):
         self.O, self.faces, self.servo = O, faces, servo
         self.gauge_ids = np.unique(np.concatenate([faces.upper_gauge, faces.lower_gauge,
                                                    faces.upper_mouth, faces.lower_mouth]))
-        self.y = np.zeros(int(max(self.gauge_ids)) + 1)
+        self.y = np.zeros(len(O.bodies))
         self._read()
         self.cod0 = jack.opening(self.y, faces.upper_gauge, faces.lower_gauge)
         self.cmod0 = jack.opening(self.y, faces.upper_mouth, faces.lower_mouth)
         self.cod = self.cmod = self.force = 0.0
+        # the springs' phys objects stay valid: jack springs never break
+        self.springs = [O.interactions[int(i), int(j)].phys for i, j in jack_pairs]
+        self.refpd0 = [ph.refPD for ph in self.springs]
+        pos = np.array([[O.bodies[int(i)].state.pos[1] for i in p] for p in jack_pairs])
+        self.ny = [abs(float(dy)) / ph.refLength for dy, ph in zip(pos[:, 1] - pos[:, 0],
+                                                                     self.springs)]
 
     def _read(self):
         bodies = self.O.bodies
@@ -135,18 +160,18 @@ class JackDriver:
             self.y[i] = bodies[int(i)].state.pos[1]
 
     def update(self, t):
-        """At servo time ``t`` (s): read COD and CMOD (m), set and apply the force (N)."""
+        """At servo time ``t`` (s): read COD, CMOD (m) and force (N); set the stroke."""
         self._read()
         f = self.faces
         self.cod = jack.opening(self.y, f.upper_gauge, f.lower_gauge) - self.cod0
         self.cmod = jack.opening(self.y, f.upper_mouth, f.lower_mouth) - self.cmod0
-        self.force = self.servo.update(t, self.cod)
-        forces = self.O.forces
-        up, down = self.force / len(f.upper_jack), -self.force / len(f.lower_jack)
-        for i in f.upper_jack:
-            forces.setPermF(int(i), (0.0, up, 0.0))
-        for i in f.lower_jack:
-            forces.setPermF(int(i), (0.0, down, 0.0))
+        # force of the last step: compressive spring forces' components across the notch
+        self.force = sum(max(-ph.Fn, 0.0) * ny for ph, ny in zip(self.springs, self.ny))
+        stroke = self.servo.update(t, self.cod)
+        # CPM's strain is (refPD − penetrationDepth)/refLength: lowering refPD by
+        # the stroke's share along the spring lengthens its free length by it
+        for ph, pd0, ny in zip(self.springs, self.refpd0, self.ny):
+            ph.refPD = pd0 - stroke * ny
         return self.force
 
 
@@ -159,9 +184,9 @@ def simulate(O, model, log, history_path, progress=print):
     count from the first loaded step (``t_origin``: the scene's set-up step).
     """
     spec = model.spec
-    servo = jack.CodServo(spec.cod_rate, model.compliance, spec.servo_every * model.dt,
+    servo = jack.CodServo(spec.cod_rate, spec.servo_every * model.dt,
                           spec.servo_filter, spec.servo_kp, spec.servo_ki)
-    driver = JackDriver(O, model.faces, servo)
+    driver = JackDriver(O, model.faces, model.jack_pairs, servo)
     detector = breaklog.BreakDetector(O, model.packing.links, model.packing.length,
                                       model.links.fracture_energy(model.packing.length),
                                       model.tip, log, t_origin=O.time)
@@ -171,14 +196,14 @@ def simulate(O, model, log, history_path, progress=print):
     clock = time.perf_counter
     start = last = clock()
     with open(history_path, "w") as hist:
-        hist.write("t_s,jack_force_n,cod_m,cmod_m,broken_links,cod_target_m\n")
+        hist.write("t_s,jack_force_n,cod_m,cmod_m,broken_links,cod_target_m,stroke_m\n")
         for n in range(n_steps):
             if n % spec.servo_every == 0:
                 driver.update(O.time - t_origin)
             if n % spec.history_every == 0:
                 t = O.time - t_origin
                 hist.write(f"{t!r},{driver.force!r},{driver.cod!r},{driver.cmod!r},"
-                           f"{log.count},{servo.target(t)!r}\n")
+                           f"{log.count},{servo.target(t)!r},{servo.stroke!r}\n")
             t0 = clock()
             O.step()
             step_time += clock() - t0
@@ -225,8 +250,8 @@ def model_summary(model):
             "lattice_young_pa": model.young, "lattice_poisson": model.poisson,
             "p_wave_speed_m_s": float(lattice.longitudinal_wave_speed(
                 model.young, model.poisson, model.spec.density)),
-            "gauge_compliance_m_per_n": model.compliance,
             "jack_particles": [len(model.faces.upper_jack), len(model.faces.lower_jack)],
+            "jack_springs": len(model.jack_pairs), "jack_spring_area_m2": model.jack_area,
             "gauge_particles": [len(model.faces.upper_gauge), len(model.faces.lower_gauge)]}
 
 
@@ -312,7 +337,8 @@ def run(spec, progress=print):
              f"dt = {model.dt * 1e3:.4f} ms (stable {s['dt_stable_s'] * 1e3:.4f} ms; "
              f"paper 0.3 ms)")
     t0 = clock()
-    build_scene(O, model.packing.pos, model.packing.links, model.mass, model.links, spec, model.dt)
+    build_scene(O, model.packing.pos, model.packing.links, model.mass, model.links, spec,
+                model.dt, model.jack_pairs, model.jack_area)
     stages["scene_s"] = clock() - t0
     log = breaklog.BreakLog(paths["breaks.csv"])
     try:

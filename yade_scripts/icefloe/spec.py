@@ -33,8 +33,8 @@ class FloeSpec:
     centred on the COD gauge); ``gauge_halfwidth`` of the COD gauge along each
     face; ``servo_every`` steps between servo updates (the hydraulic loop rate);
     ``servo_filter`` time constant of the COD filter; ``servo_kp`` (–) and
-    ``servo_ki`` (1/s) proportional and integral gains on the COD error, in
-    units of the elastic compliance.
+    ``servo_ki`` (1/s) proportional and integral gains from the COD error to
+    the jack stroke (see :class:`icefloe.jack.CodServo`).
 
     Output: ``out`` folder, ``history_every`` steps between history rows,
     ``hydrophone`` position (None: on the symmetry line 1.75 m beyond the far
@@ -60,8 +60,8 @@ class FloeSpec:
     gauge_halfwidth: float = 1.0
     servo_every: int = 10
     servo_filter: float = 5.0e-3
-    servo_kp: float = 0.5
-    servo_ki: float = 20.0
+    servo_kp: float = 0.3
+    servo_ki: float = 10.0
     seed: int = 1
     out: str = "out/floe30m"
     history_every: int = 10
