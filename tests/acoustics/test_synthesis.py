@@ -54,15 +54,16 @@ def test_nothing_arrives_before_the_fastest_possible_travel_time():
 
 
 def test_antialias_filter_is_causal_and_unity_at_low_frequency():
-    omega = 2 * np.pi * np.fft.rfftfreq(4096, 1 / FS)
+    fine = 40 * FS  # sampled far past its corner, so the spectrum ends near zero
+    omega = 2 * np.pi * np.fft.rfftfreq(1 << 16, 1 / fine)
     response = antialias_response(omega, FS)
     assert abs(response[0] - 1) < 1e-12
     corner = antialias_response(np.array([2 * np.pi * 0.4 * FS]), FS)[0]
     assert abs(corner) == pytest.approx(2 ** -0.5, rel=1e-9)  # −3 dB at the corner
-    # exp(−iωt) convention: the time response is the inverse FFT of the conjugate;
-    # its end is the time just before t = 0.
-    impulse = np.fft.irfft(np.conj(response), 4096)
-    assert np.abs(impulse[-400:]).max() < 1e-3 * np.abs(impulse).max()
+    # exp(−iωt) convention: the time response is the inverse FFT of the
+    # conjugate; the end of the array is the time just before t = 0.
+    impulse = np.fft.irfft(np.conj(response), 1 << 16)
+    assert np.abs(impulse[-2000:]).max() < 1e-6 * np.abs(impulse).max()
 
 
 def test_two_jumps_are_the_sum_of_each_alone():
