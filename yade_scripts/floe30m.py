@@ -1,4 +1,4 @@
-"""The 30 m floe (notch 30/3 m, ice 1.75 m, 12 s): `yade yade_scripts/floe30m.py [options]`.
+"""The 30 m floe (notch 10 m, ice 1.75 m, 12 s): `yade yade_scripts/floe30m.py [options]`.
 
 Same options as floe.py; these defaults only set the size and the output folder.
 """

@@ -1,6 +1,9 @@
-"""The 3 m floe (notch 3/3 m, ice 1.75 m, 12 s): `yade yade_scripts/floe3m.py [options]`.
+"""The 3 m floe (notch 1 m, ice 1.75 m, 12 s): `yade yade_scripts/floe3m.py [options]`.
 
-Same options as floe.py; these defaults only set the size and the output folder.
+Same options as floe.py.  With the paper's 0.75 m spacing a 3 m floe would hold
+about ten particles and its notch faces none for a jack, so this floe uses a
+quarter of it (lmin 0.1875 m, lmax 0.375 m: 164 particles, as many as the 12 m
+floe); override with --lmin/--lmax.
 """
 import os
 import sys
@@ -9,4 +12,4 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
 from icefloe.cli import main   # noqa: E402
 
-main(size=3.0, out="out/floe3m")
+main(size=3.0, lmin=0.1875, lmax=0.375, out="out/floe3m")

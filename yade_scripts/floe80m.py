@@ -1,4 +1,4 @@
-"""The 80 m floe (notch 80/3 m, ice 1.75 m, 12 s): `yade yade_scripts/floe80m.py [options]`.
+"""The 80 m floe (notch 26.7 m, ice 1.75 m, 12 s): `yade yade_scripts/floe80m.py [options]`.
 
 Same options as floe.py; these defaults only set the size and the output folder.
 """

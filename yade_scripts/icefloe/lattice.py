@@ -68,14 +68,16 @@ def gershgorin_time_step(K, mass):
 def uniaxial_moduli(pos, links, k, size, thickness, band=None):
     """Young's modulus (Pa) and Poisson's ratio of a square lattice in plane stress.
 
-    Virtual test: particles in a band of width ``band`` (default 1 m) along the
+    Virtual test: particles in a band of width ``band`` (default: the longest
+    link, so a band particle's links reach the gauge region) along the
     left edge have ``ux = 0``, those along the right edge ``ux = δ``, all else free
     (one particle also has ``uy = 0`` against rigid sliding).  Stress = reaction /
     (L H); strains from least-squares fits of ``ux(x)`` and ``uy(y)`` over the
     particles away from the bands, so the bands' stiffening does not enter.
     """
-    band = 1.0 if band is None else band
     n = len(pos)
+    if band is None:
+        band = float(np.max(np.linalg.norm(pos[links[:, 1]] - pos[links[:, 0]], axis=1)))
     K = stiffness_matrix(pos, links, k).tocsr()
     delta = 1e-4 * size
     left = pos[:, 0] < band

@@ -14,6 +14,8 @@ from scipy.spatial import cKDTree
 
 #: The paper's particle density: 1,024 particles on the 30 m x 30 m floe.
 PAPER_DENSITY_PER_M2 = 1024 / 30.0**2
+#: The paper's minimum particle distance, m.
+PAPER_LMIN = 0.75
 
 
 @dataclass

@@ -65,12 +65,16 @@ def prepare(spec):
     faces = jack.notch_faces(pk, spec.jack_length, spec.gauge_halfwidth)
     pairs = jack.jack_pairs(pk.pos, faces)
     # each jack spring as stiff as a lattice link of the same length
-    jack_area = float(ls.area[0])
+    link_area = jack_area = float(ls.area[0])
     jack_len = np.linalg.norm(pk.pos[pairs[:, 1]] - pk.pos[pairs[:, 0]], axis=1)
     K = lattice.stiffness_matrix(pk.pos, np.vstack([pk.links, pairs]),
                                  np.concatenate([k, spec.young * jack_area / jack_len]))
     omega = lattice.max_angular_frequency(K, mass)
-    young, poisson = lattice.uniaxial_moduli(pk.pos, pk.links, k, spec.size, spec.thickness)
+    # the material's moduli: the same lattice without the notch cut
+    whole = np.vstack([pk.links, pk.cut])
+    whole_len = np.linalg.norm(pk.pos[whole[:, 1]] - pk.pos[whole[:, 0]], axis=1)
+    young, poisson = lattice.uniaxial_moduli(pk.pos, whole, spec.young * link_area / whole_len,
+                                             spec.size, spec.thickness)
     return Model(spec=spec, packing=pk, links=ls, mass=mass, faces=faces, jack_pairs=pairs,
                  jack_area=jack_area, omega_max=omega, dt=spec.dt_safety * 2.0 / omega,
                  dt_gershgorin=lattice.gershgorin_time_step(K, mass),

@@ -8,7 +8,7 @@ from dataclasses import asdict, dataclass, fields
 import numbers
 import os
 
-from .packing import PAPER_DENSITY_PER_M2
+from .packing import PAPER_DENSITY_PER_M2, PAPER_LMIN
 
 
 @dataclass
@@ -18,7 +18,8 @@ class FloeSpec:
     Geometry and packing (the paper's "Simulation of ice fracture test"):
     ``size`` floe side L; ``notch`` a0 (None: L/3); ``thickness`` H;
     ``lmin``/``lmax`` minimum particle distance and link range; ``particles``
-    count (None: the paper's density, 1,024 on 30 m x 30 m).
+    count (None: the paper's density, 1,024 on 30 m x 30 m at lmin = 0.75 m,
+    scaled by (0.75 m / lmin)² for other spacings).
 
     Link law (Fig. 2): ``young`` micro-modulus E, ``strength`` micro-strength ft,
     ``ductility`` εb/εp, ``compression`` fc/ft, ``strength_cov`` coefficient of
@@ -55,7 +56,7 @@ class FloeSpec:
     damping: float = 0.2
     dt_safety: float = 0.9
     duration: float = 12.0
-    cod_rate: float = 1.0e-3
+    cod_rate: float = 2.0e-3
     jack_length: float = None
     gauge_halfwidth: float = 1.0
     servo_every: int = 10
@@ -72,8 +73,10 @@ class FloeSpec:
     def __post_init__(self):
         if self.notch is None:
             self.notch = self.size / 3.0 if _is_real(self.size) else self.size
-        if self.particles is None and _is_real(self.size):
-            self.particles = int(round(PAPER_DENSITY_PER_M2 * self.size**2))
+        if self.particles is None and _is_real(self.size) and _is_real(self.lmin) and self.lmin > 0:
+            # the paper's density, scaled with the spacing: (0.75 m / lmin)² more
+            self.particles = int(round(PAPER_DENSITY_PER_M2 * self.size**2
+                                       * (PAPER_LMIN / self.lmin)**2))
         if self.jack_length is None and _is_real(self.notch):
             self.jack_length = 0.4 * self.notch
         if self.hydrophone is None and _is_real(self.size):
