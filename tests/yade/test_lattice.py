@@ -1,0 +1,81 @@
+"""Linear lattice: stable step, moduli, isotropy (pure numpy/scipy)."""
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from icefloe import lattice, links, packing
+from icefloe.spec import FloeSpec
+
+
+def triangular_lattice(nx, ny, a):
+    pos = np.array([[a * (i + 0.5 * (j % 2)), a * np.sqrt(3) / 2 * j]
+                    for j in range(ny) for i in range(nx)])
+    pairs, _ = packing.find_links(pos, 1.01 * a)
+    return pos, pairs
+
+
+def test_triangular_lattice_moduli_closed_form():
+    """Regular triangular truss: E = 2k/(√3 H), ν = 1/3 in plane stress."""
+    a, k, H = 1.0, 1.0e9, 2.0
+    pos, pairs = triangular_lattice(41, 47, a)
+    width = pos[:, 0].max()
+    pos = pos - pos.min(axis=0)
+    # square-ish block; uniaxial_moduli uses x-extent = size, cross-section size·H
+    size = width
+    pos = pos[pos[:, 1] <= size]
+    pairs, _ = packing.find_links(pos, 1.01 * a)
+    E, nu = lattice.uniaxial_moduli(pos, pairs, np.full(len(pairs), k), size, H)
+    assert E == pytest.approx(2 * k / (np.sqrt(3) * H), rel=0.03)
+    assert nu == pytest.approx(1 / 3, abs=0.02)
+
+
+@pytest.fixture(scope="module")
+def floe():
+    spec = FloeSpec()
+    rng = np.random.default_rng(7)
+    pk = packing.square_floe(spec.size, spec.notch, spec.particles, spec.lmin, spec.lmax, rng)
+    ls = links.make_links(pk.length, spec.size**2, spec.thickness, spec.young, spec.strength,
+                          spec.ductility, spec.strength_cov, rng)
+    return spec, pk, ls
+
+
+def test_power_iteration_finds_the_highest_frequency(floe):
+    spec, pk, ls = floe
+    mass = spec.density * spec.thickness * pk.area
+    K = lattice.stiffness_matrix(pk.pos, pk.links, ls.stiffness(pk.length))
+    s = sp.diags(1 / np.sqrt(np.repeat(mass, 2)))
+    lam = spla.eigsh(s @ K @ s, k=1, which="LA")[0][0]
+    omega = lattice.max_angular_frequency(K, mass)
+    assert omega == pytest.approx(np.sqrt(lam), rel=1e-4)
+    # the stable step is near the paper's 0.3 ms, and Gershgorin's bound is cruder
+    assert 0.2e-3 < 2 / omega < 0.4e-3
+    assert lattice.gershgorin_time_step(K, mass) < 2 / omega
+
+
+def test_modulus_and_poisson_in_range(floe):
+    """Affine cross-section rule: relaxed modulus a little below E, ν near 1/3."""
+    spec, pk, ls = floe
+    whole = np.vstack([pk.links, pk.cut])
+    length = np.linalg.norm(pk.pos[whole[:, 1]] - pk.pos[whole[:, 0]], axis=1)
+    E, nu = lattice.uniaxial_moduli(pk.pos, whole, spec.young * ls.area[0] / length,
+                                    spec.size, spec.thickness)
+    assert 0.8 * spec.young < E < spec.young
+    assert 0.25 < nu < 0.45
+
+
+@pytest.mark.parametrize("angle", [0.41, 1.1])
+def test_rotated_packing_has_the_same_modulus(angle):
+    """The same random packing turned by an arbitrary angle: E within 5 %."""
+    spec = FloeSpec()
+
+    def modulus(theta):
+        pk = packing.rotated_floe(spec.size, spec.particles, spec.lmin, spec.lmax, theta,
+                                  np.random.default_rng(11))
+        k = spec.young * spec.thickness * links.link_width(pk.length, spec.size**2) / pk.length
+        return lattice.uniaxial_moduli(pk.pos, pk.links, k, spec.size, spec.thickness)
+
+    E0, nu0 = modulus(0.0)
+    E1, nu1 = modulus(angle)
+    assert E1 == pytest.approx(E0, rel=0.05)
+    assert nu1 == pytest.approx(nu0, abs=0.05)
