@@ -76,7 +76,7 @@ def test_two_jumps_are_the_sum_of_each_alone():
     two = synthesize(jumps(0.13, 26.0, y=14.2), medium, HYDROPHONE, **kwargs)
     # Each run's contour is set by its own farthest jump, so the sum agrees to
     # the quadrature's accuracy, not to round-off.
-    assert np.max(np.abs(both.p_pa - one.p_pa - two.p_pa)) < 1e-5 * np.abs(both.p_pa).max()
+    assert np.max(np.abs(both.p_pa - one.p_pa - two.p_pa)) < 1e-8 * np.abs(both.p_pa).max()
 
 
 def test_pressure_scales_linearly_with_the_opening():
