@@ -11,10 +11,10 @@ at ``a0/5`` from the mouth followed a linear ramp.  Here:
 - the servo, like a servo-valve, sets the jack's stroke (the springs' free
   length) every few steps, at a hydraulic loop's rate; the jack force is what
   the springs then carry;
-- the COD is the difference of the mean ``y`` of the gauge particles of the
+- the COD is the difference of the median ``y`` of the gauge particles of the
   upper and lower faces (those within ``gauge_halfwidth`` of ``x = a0/5``) minus
-  its initial value, so single-particle vibration averages out, and the servo
-  low-pass filters it.
+  its initial value, and the servo low-pass filters it, so the vibration of
+  single particles does not drive the loop.
 
 Why a stiff jack and not a force set each step: a crack in this very brittle
 lattice (εb/εp = 1.2) releases the floe's stored energy faster than any loop a
@@ -73,8 +73,12 @@ def notch_faces(packing, jack_length, gauge_halfwidth):
 
 
 def opening(pos_y, upper, lower):
-    """Mean y of the ``upper`` particles minus mean y of the ``lower`` ones, m."""
-    return float(np.mean(pos_y[upper]) - np.mean(pos_y[lower]))
+    """Median y of the ``upper`` particles minus median y of the ``lower`` ones, m.
+
+    The median, not the mean: a gauge particle that a crack near the mouth sets
+    loose must not carry the reading away with it.
+    """
+    return float(np.median(pos_y[upper]) - np.median(pos_y[lower]))
 
 
 def jack_pairs(pos, faces):

@@ -5,6 +5,9 @@ uniformly over the floe and kept when no particle already placed is closer than
 ``lmin``.  Every pair closer than ``lmax`` is a link.  The notch is the cut along
 ``y = L/2`` from the left edge to ``x = a0``; links crossing it are removed.
 
+Particles left with fewer than two links are dropped (a normal-only link lets a
+particle on one link swing freely).
+
 Coordinates follow DESIGN.md: origin at the floe's lower-left corner, x right, y up.
 """
 from dataclasses import dataclass
@@ -157,6 +160,20 @@ def rotated_floe(size, n, lmin, lmax, angle, rng):
 def _finish(pos, size, notch, lmax):
     links, length = find_links(pos, lmax)
     cut = crosses_notch(pos, links, notch, size / 2) if notch > 0 else np.zeros(len(links), bool)
+    # A particle held by a single normal-only link is a mechanism (it swings
+    # freely about it) and one held by none floats off: drop them, until every
+    # particle left has at least two links.
+    while True:
+        degree = np.bincount(links[~cut].ravel(), minlength=len(pos))
+        weak = degree < 2
+        if not weak.any():
+            break
+        keep = np.flatnonzero(~weak)
+        index = -np.ones(len(pos), dtype=np.int64)
+        index[keep] = np.arange(len(keep))
+        pos = pos[keep]
+        both = ~weak[links].any(axis=1)
+        links, length, cut = index[links[both]], length[both], cut[both]
     return Packing(pos=pos, links=links[~cut], length=length[~cut],
                    area=area_shares(pos, size, size), size=size, notch=notch,
                    cut=links[cut])

@@ -1,0 +1,98 @@
+"""Short notched runs end to end: outputs, servo tracking, crack path, determinism.
+
+The floe is small (12 m, particles at 0.5-1.0 m, 0.8 s of record) so the runs
+take seconds.  Link strengths are uniform here (strength_cov 0): the problem is
+then symmetric about y = L/2, and a crack off the line would mean the jack, the
+servo or the lattice broke the symmetry, not that a weak link lay off the line.
+"""
+import json
+import os
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, run_yade
+from icefloe import breaklog
+
+ARGS = ["--size", "12", "--lmin", "0.5", "--lmax", "1.0", "--duration", "0.8",
+        "--cod-rate", "5e-3", "--strength-cov", "0", "--no-acoustics", "--progress-every", "0.2"]
+SCRIPT = os.path.join(ROOT, "yade_scripts", "floe.py")
+
+
+def _run(tmp_path_factory, name, *extra):
+    d = tmp_path_factory.mktemp(name)
+    p = run_yade(SCRIPT, *ARGS, "--out", d / "out", *extra, cwd=d)
+    return d / "out", p.stdout
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    return _run(tmp_path_factory, "run")
+
+
+def _history(out):
+    data = np.genfromtxt(out / "history.csv", delimiter=",", names=True)
+    return {n: data[n] for n in data.dtype.names}
+
+
+def test_outputs_and_run_record(run):
+    out, stdout = run
+    for name in ("breaks.csv", "history.csv", "run.json", "figures/particle_system.png",
+                 "figures/broken_links.png", "figures/load_cod.png"):
+        assert (out / name).is_file(), name
+    rec = json.loads((out / "run.json").read_text())
+    assert rec["status"] == "finished"
+    assert rec["hydrophone_xyz_m"] == [13.75, 6.0, 5.0]
+    assert rec["ice_thickness_m"] == 1.75 and rec["seed"] == 1
+    assert rec["parameters"]["lmin"] == 0.5
+    assert rec["versions"]["yade"].startswith("2023")
+    assert rec["model"]["particles"] > 0 and rec["model"]["links"] > 0
+    assert rec["model"]["dt_s"] < rec["model"]["dt_stable_s"]
+    assert {"model_s", "scene_s", "simulate_s", "figures_s"} <= set(rec["stages_s"])
+    assert rec["acoustics"]["status"] == "skipped"
+    header = (out / "breaks.csv").read_text().splitlines()[0]
+    assert header == ",".join(breaklog.COLUMNS)
+    h = _history(out)
+    assert set(h) >= {"t_s", "jack_force_n", "cod_m", "cmod_m", "broken_links"}
+    # progress lines: simulated time, breaks so far, time left
+    assert "ETA" in stdout and "breaks" in stdout
+
+
+def test_cod_follows_the_ramp_before_the_peak(run):
+    out, _ = run
+    h = _history(out)
+    peak = int(np.argmax(h["jack_force_n"]))
+    t_peak = h["t_s"][peak]
+    assert 0.1 < t_peak < 0.7                       # the run reached and passed its peak
+    window = (h["t_s"] > 0.1 * t_peak) & (h["t_s"] <= t_peak)
+    err = np.abs(h["cod_m"][window] - h["cod_target_m"][window]) / h["cod_target_m"][window]
+    assert err.max() < 0.05
+
+
+def test_breaks_start_at_the_tip_and_run_along_the_symmetry_line(run):
+    out, _ = run
+    rec = json.loads((out / "run.json").read_text())
+    L, a0 = rec["floe_size_m"], rec["notch_m"]
+    b = breaklog.read_breaks(str(out / "breaks.csv"))
+    assert len(b["t_s"]) >= 10
+    assert np.all(np.diff(b["t_s"]) >= 0)
+    # the first crack jumps are at the tip
+    first = np.hypot(b["x_m"][:3] - a0, b["y_m"][:3] - L / 2)
+    assert np.all(first < 1.0)
+    # all of them ahead of the tip, close to the line, and the crack advances
+    assert np.all(b["x_m"] > a0 - 0.5)
+    assert np.all(np.abs(b["y_m"] - L / 2) < L / 8)
+    assert b["x_m"].max() > a0 + 0.5 * (L - a0)
+    # each jump crosses its link, pointing away from the tip
+    t = np.column_stack([b["tx"], b["ty"]])
+    n = np.column_stack([b["nx"], b["ny"]])
+    assert np.allclose(np.einsum("ij,ij->i", t, n), 0, atol=1e-9)
+    assert np.all((b["x_m"] - a0) * b["tx"] + (b["y_m"] - L / 2) * b["ty"] >= 0)
+    # the logged energy is the links' triangle area: positive, tens of joules
+    assert np.all(b["energy_j"] > 0) and np.all(b["opening_m"] > 0)
+
+
+def test_same_seed_same_breaks(run, tmp_path_factory):
+    out, _ = run
+    again, _ = _run(tmp_path_factory, "again")
+    assert (again / "breaks.csv").read_bytes() == (out / "breaks.csv").read_bytes()
