@@ -20,6 +20,6 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 # The project itself, editable, into Debian's Python (the one YADE runs).
-$sudo /usr/bin/python3 -m pip install --quiet --no-deps --no-build-isolation \
+$sudo /usr/bin/python3 -m pip install --quiet --no-deps --no-build-isolation --root-user-action=ignore \
   --break-system-packages -e "$here"
 echo "install.sh: icefrac installed for /usr/bin/python3 and yade"
