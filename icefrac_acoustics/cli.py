@@ -1,4 +1,5 @@
-"""Command line: ``python3 -m icefrac_acoustics synth BREAKS.csv --out DIR``."""
+"""Command line: ``python3 -m icefrac_acoustics synth BREAKS.csv --out DIR``
+and ``python3 -m icefrac_acoustics report ROOT [--table TABLE]``."""
 import argparse
 import json
 import pathlib
@@ -7,6 +8,7 @@ import sys
 from .medium import Medium
 from .green import MODELS
 from .output import write_record
+from .report import build_report, read_batch_table
 from .synthesis import synthesize
 
 
@@ -38,7 +40,27 @@ def _parser():
                        help="field model (default exact)")
     synth.add_argument("--window", type=float, default=0.2, metavar="S",
                        help="window per jump, s (default 0.2)")
+    report = commands.add_parser("report", help="size-effect report from finished floe runs")
+    report.add_argument("root", type=pathlib.Path, help="folder holding the run folders")
+    report.add_argument("--out", type=pathlib.Path,
+                        help="report folder (default ROOT/report)")
+    report.add_argument("--table", type=pathlib.Path,
+                        help="yade-batch table whose 'out' column lists the runs expected")
     return parser
+
+
+def _report(args):
+    expected = ()
+    try:
+        if args.table:
+            expected = [row["out"] for row in read_batch_table(args.table) if "out" in row]
+        path, failures = build_report(args.root, args.out, expected=expected)
+    except (ValueError, OSError) as error:
+        raise SystemExit(f"icefrac_acoustics report: {error}") from None
+    print(f"wrote {path}")
+    for folder, reason in failures:
+        print(f"  failed run: {reason}", file=sys.stderr)
+    return 1 if failures else 0
 
 
 def _run_json(breaks):
@@ -53,6 +75,8 @@ def _run_json(breaks):
 
 def main(argv=None):
     args = _parser().parse_args(argv)
+    if args.command == "report":
+        return _report(args)
     run = _run_json(args.breaks)
     hydrophone = args.hydrophone or run.get("hydrophone_xyz_m")
     if hydrophone is None:
