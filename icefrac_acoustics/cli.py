@@ -1,6 +1,7 @@
 """Command line: ``python3 -m icefrac_acoustics synth BREAKS.csv --out DIR``
 and ``python3 -m icefrac_acoustics report ROOT [--table TABLE]``."""
 import argparse
+import dataclasses
 import json
 import pathlib
 import sys
@@ -31,7 +32,8 @@ def _parser():
     synth.add_argument("--out", type=pathlib.Path, required=True, help="output folder")
     synth.add_argument("--hydrophone", type=_hydrophone_arg, metavar="X,Y,Z",
                        help="hydrophone position, m (default: hydrophone_xyz_m of the "
-                            "run.json beside BREAKS)")
+                            "run.json beside BREAKS, which may also give "
+                            "ice_thickness_m and ice_density_kg_m3)")
     synth.add_argument("--fs", type=float, default=20000.0, metavar="HZ",
                        help="sampling rate, Hz (default 20000)")
     synth.add_argument("--duration", type=float, metavar="S",
@@ -83,6 +85,9 @@ def main(argv=None):
         raise SystemExit("icefrac_acoustics: no hydrophone position: pass --hydrophone X,Y,Z "
                          f"or give hydrophone_xyz_m in {args.breaks.with_name('run.json')}")
     medium = Medium.default(ice_thickness_m=run.get("ice_thickness_m", 1.75))
+    if "ice_density_kg_m3" in run:
+        medium = dataclasses.replace(medium, ice=dataclasses.replace(
+            medium.ice, density_kg_m3=run["ice_density_kg_m3"]))
     try:
         record = synthesize(args.breaks, medium, hydrophone, fs_hz=args.fs,
                             duration_s=args.duration, model=args.model, window_s=args.window)

@@ -10,6 +10,7 @@ windows' inverse transforms run in batches through one reused FFTW plan.
 """
 from dataclasses import asdict, dataclass, field
 import math
+import os
 import time
 import warnings
 
@@ -109,11 +110,8 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
     Record
     """
     clock = time.perf_counter()
-    if not isinstance(events, dict) and not hasattr(events, "dtype") \
-            and not hasattr(events, "columns"):
-        table = read_breaks(events)
-    else:
-        table = validate_breaks(events)
+    table = (read_breaks(events) if isinstance(events, (str, os.PathLike))
+             else validate_breaks(events))
     for name, value in (("fs_hz", fs_hz), ("window_s", window_s)):
         if not (np.isfinite(value) and value > 0):
             raise ValueError(f"{name} must be positive, got {value!r}")
@@ -131,7 +129,10 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
     slant = np.hypot(r, zh - h)
     tx, ty = jump_directions(table)
     cos_angle = (tx * dx + ty * dy) / slant
-    earliest = table["t_s"] + slant / medium.max_speed_m_s
+    # No sound can arrive before the jump's nearest point is reached at the
+    # fastest speed in the stack.
+    nearest = np.maximum(slant - 0.5 * table["length_m"], 0.0)
+    earliest = table["t_s"] + nearest / medium.max_speed_m_s
     start = np.floor(earliest * fs_hz).astype(np.int64) - _LEAD_SAMPLES
 
     n_events = table["t_s"].size
