@@ -6,7 +6,9 @@ import os
 import sys
 
 # YADE runs scripts with __file__ set to its own launcher; argv[0] is the script.
-sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
+# The checkout's packages (icefloe here, icefrac_acoustics one level up) come first.
+HERE = os.path.dirname(os.path.abspath(sys.argv[0]))
+sys.path[:0] = [HERE, os.path.dirname(HERE)]
 from icefloe.cli import main   # noqa: E402
 
 main(size=12.0, out="out/floe12m")

@@ -12,11 +12,11 @@ link dissipated, ``(tx, ty)`` the unit crack-jump direction: perpendicular to th
 link, pointing away from the notch tip (``+x`` side for breaks behind the tip).
 
 Detection (:class:`BreakDetector`): YADE's CPM law removes a link in the step
-its strain passes εb and leaves a non-real interaction behind.  The detector is
-called once per step, after the step; it asks only
-``O.interactions.countReal()`` and scans the links one by one only when that
-count has changed, so the record is step-exact at the cost of one cheap call per
-step.  Positions and time are taken back to the start of the step, which is what
+its strain passes εb and leaves a non-real interaction behind.  After every
+step the time loop compares ``O.interactions.countReal()`` (about 15 µs on the
+30 m floe) with the detector's count and calls :meth:`BreakDetector.check`,
+which scans the links one by one (about 2 ms), only when it changed; so the
+record is step-exact at the cost of one cheap call per step.  Positions and time are taken back to the start of the step, which is what
 the law saw when it broke the link (leap-frog: ``x_n = x_{n+1} − v_{n+½} Δt``).
 """
 import csv
@@ -92,7 +92,7 @@ class BreakDetector:
         self.log = log
         self.alive = np.ones(len(links), bool)
         self.n_real = O.interactions.countReal()
-        self.broken_iter = np.full(len(links), -1, dtype=np.int64)
+        self.scans = 0
 
     def check(self):
         """Log the links broken in the step just made; return how many."""
@@ -101,6 +101,7 @@ class BreakDetector:
         if n_real == self.n_real:
             return 0
         self.n_real = n_real
+        self.scans += 1
         intrs = O.interactions
         idx = [k for k in np.flatnonzero(self.alive)
                if not intrs[int(self.links[k, 0]), int(self.links[k, 1])].isReal]
@@ -109,7 +110,6 @@ class BreakDetector:
         idx = np.asarray(idx)
         self.alive[idx] = False
         iteration = O.iter - 1
-        self.broken_iter[idx] = iteration
         dt = O.dt
         ids = self.links[idx]
         p1 = np.array([self._start_of_step(i, dt) for i in ids[:, 0]])

@@ -26,6 +26,7 @@ grows stably along the line.  The default jack, ``jack_length = 0.4 a0``, is
 centred on the gauge, so the load acts where the COD is controlled.
 """
 from dataclasses import dataclass
+from statistics import median
 
 import numpy as np
 
@@ -75,10 +76,12 @@ def notch_faces(packing, jack_length, gauge_halfwidth):
 def opening(pos_y, upper, lower):
     """Median y of the ``upper`` particles minus median y of the ``lower`` ones, m.
 
-    The median, not the mean: a gauge particle that a crack near the mouth sets
-    loose must not carry the reading away with it.
+    ``pos_y`` maps particle index to y (an array or a dict).  The median, not
+    the mean: a gauge particle that a crack near the mouth sets loose must not
+    carry the reading away with it.  (``statistics.median`` on a handful of
+    values costs a microsecond, numpy's tens: this runs in the time loop.)
     """
-    return float(np.median(pos_y[upper]) - np.median(pos_y[lower]))
+    return median([pos_y[i] for i in upper]) - median([pos_y[i] for i in lower])
 
 
 def jack_pairs(pos, faces):

@@ -144,12 +144,15 @@ class JackDriver:
 
     def __init__(self, O, faces, jack_pairs, servo):
         self.O, self.faces, self.servo = O, faces, servo
-        self.gauge_ids = np.unique(np.concatenate([faces.upper_gauge, faces.lower_gauge,
-                                                   faces.upper_mouth, faces.lower_mouth]))
-        self.y = np.zeros(len(O.bodies))
+        # plain ints and a dict: this runs in the time loop, numpy scalars are slow there
+        self.gauges = {name: [int(i) for i in getattr(faces, name)] for name in
+                       ("upper_gauge", "lower_gauge", "upper_mouth", "lower_mouth")}
+        self.gauge_ids = sorted(set(sum(self.gauges.values(), [])))
+        self.y = {}
         self._read()
-        self.cod0 = jack.opening(self.y, faces.upper_gauge, faces.lower_gauge)
-        self.cmod0 = jack.opening(self.y, faces.upper_mouth, faces.lower_mouth)
+        g = self.gauges
+        self.cod0 = jack.opening(self.y, g["upper_gauge"], g["lower_gauge"])
+        self.cmod0 = jack.opening(self.y, g["upper_mouth"], g["lower_mouth"])
         self.cod = self.cmod = self.force = 0.0
         # the springs' phys objects stay valid: jack springs never break
         self.springs = [O.interactions[int(i), int(j)].phys for i, j in jack_pairs]
@@ -161,14 +164,14 @@ class JackDriver:
     def _read(self):
         bodies = self.O.bodies
         for i in self.gauge_ids:
-            self.y[i] = bodies[int(i)].state.pos[1]
+            self.y[i] = bodies[i].state.pos[1]
 
     def update(self, t):
         """At servo time ``t`` (s): read COD, CMOD (m) and force (N); set the stroke."""
         self._read()
-        f = self.faces
-        self.cod = jack.opening(self.y, f.upper_gauge, f.lower_gauge) - self.cod0
-        self.cmod = jack.opening(self.y, f.upper_mouth, f.lower_mouth) - self.cmod0
+        g = self.gauges
+        self.cod = jack.opening(self.y, g["upper_gauge"], g["lower_gauge"]) - self.cod0
+        self.cmod = jack.opening(self.y, g["upper_mouth"], g["lower_mouth"]) - self.cmod0
         # force of the last step: compressive spring forces' components across the notch
         self.force = sum(max(-ph.Fn, 0.0) * ny for ph, ny in zip(self.springs, self.ny))
         stroke = self.servo.update(t, self.cod)
@@ -182,47 +185,51 @@ class JackDriver:
 def simulate(O, model, log, history_path, progress=print):
     """Run the time loop for ``model.spec.duration``; return timings and counts.
 
-    Each step: the servo every ``servo_every`` steps (before the step), one
-    ``O.step()``, then the break detector.  The wall time inside ``O.step()`` is
-    YADE's own; the rest of the loop is icefrac's engines.  Times in the outputs
-    count from the first loaded step (``t_origin``: the scene's set-up step).
+    In blocks of ``servo_every`` steps: the servo and a history row, then per
+    step one ``O.step()`` and the break check.  The wall time inside
+    ``O.step()`` is YADE's own; the rest of the loop is icefrac's engines.
+    Times in the outputs count from the first loaded step (``t_origin``: the
+    scene's set-up step comes before it).
     """
     spec = model.spec
-    servo = jack.CodServo(spec.cod_rate, spec.servo_every * model.dt,
-                          spec.servo_filter, spec.servo_kp, spec.servo_ki)
+    every = spec.servo_every
+    servo = jack.CodServo(spec.cod_rate, every * model.dt, spec.servo_filter,
+                          spec.servo_kp, spec.servo_ki)
     driver = JackDriver(O, model.faces, model.jack_pairs, servo)
     detector = breaklog.BreakDetector(O, model.packing.links, model.packing.length,
                                       model.links.fracture_energy(model.packing.length),
                                       model.tip, log, t_origin=O.time)
-    n_steps = int(np.ceil(spec.duration / model.dt))
+    n_blocks = int(np.ceil(spec.duration / (model.dt * every)))
     t_origin = O.time
+    step, count_real = O.step, O.interactions.countReal
     step_time = 0.0
     clock = time.perf_counter
     start = last = clock()
     with open(history_path, "w") as hist:
         hist.write("t_s,jack_force_n,cod_m,cmod_m,broken_links,cod_target_m,stroke_m\n")
-        for n in range(n_steps):
-            if n % spec.servo_every == 0:
-                driver.update(O.time - t_origin)
-            if n % spec.history_every == 0:
-                t = O.time - t_origin
-                hist.write(f"{t!r},{driver.force!r},{driver.cod!r},{driver.cmod!r},"
-                           f"{log.count},{servo.target(t)!r},{servo.stroke!r}\n")
-            t0 = clock()
-            O.step()
-            step_time += clock() - t0
-            detector.check()
+        for block in range(n_blocks):
+            t = O.time - t_origin
+            driver.update(t)
+            hist.write(f"{t!r},{driver.force!r},{driver.cod!r},{driver.cmod!r},"
+                       f"{log.count},{servo.target(t)!r},{servo.stroke!r}\n")
+            for _ in range(every):
+                t0 = clock()
+                step()
+                step_time += clock() - t0
+                if count_real() != detector.n_real:
+                    detector.check()
             now = clock()
             if now - last >= spec.progress_every:
                 last = now
-                done = (n + 1) / n_steps
+                done = (block + 1) / n_blocks
                 progress(f"t = {O.time - t_origin:7.3f} s of {spec.duration:g} s, "
                          f"{log.count} breaks, jack {driver.force / 1e6:6.3f} MN, "
                          f"ETA {(now - start) * (1 - done) / done:5.1f} s")
                 hist.flush()
     wall = clock() - start
-    return {"steps": n_steps, "wall_s": wall, "yade_step_s": step_time,
-            "engines_s": wall - step_time, "broken_links": log.count}
+    return {"steps": n_blocks * every, "wall_s": wall, "yade_step_s": step_time,
+            "engines_s": wall - step_time, "broken_links": log.count,
+            "break_scans": detector.scans}
 
 
 def versions():
@@ -356,6 +363,7 @@ def run(spec, progress=print):
                     "steps_per_s": loop["steps"] / loop["wall_s"],
                     "yade_step_s": loop["yade_step_s"], "engines_s": loop["engines_s"],
                     "engines_percent_of_yade": 100.0 * loop["engines_s"] / loop["yade_step_s"],
+                    "break_scans": loop["break_scans"],
                     "servo_max_rel_error_before_peak": servo_error(history, results["peak_time_s"])})
     record["results"] = results
     write_json(paths["run.json"], record)

@@ -37,7 +37,7 @@ class FloeSpec:
     ``servo_ki`` (1/s) proportional and integral gains from the COD error to
     the jack stroke (see :class:`icefloe.jack.CodServo`).
 
-    Output: ``out`` folder, ``history_every`` steps between history rows,
+    Output: ``out`` folder (history rows at every servo update),
     ``hydrophone`` position (None: on the symmetry line 1.75 m beyond the far
     edge, 5 m deep), ``acoustics`` whether to synthesise the pressure record.
     """
@@ -65,7 +65,6 @@ class FloeSpec:
     servo_ki: float = 10.0
     seed: int = 1
     out: str = "out/floe30m"
-    history_every: int = 10
     hydrophone: list = None
     acoustics: bool = True
     progress_every: float = 2.0
@@ -95,11 +94,11 @@ class FloeSpec:
             value = getattr(self, name)
             if not _is_real(value) or value < 0:
                 raise ValueError(f"{name}: must be a number >= 0, got {value!r}")
-        for name in ("seed", "particles", "servo_every", "history_every"):
+        for name in ("seed", "particles", "servo_every"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Integral):
                 raise ValueError(f"{name}: must be an integer, got {value!r}")
-        for name in ("particles", "servo_every", "history_every"):
+        for name in ("particles", "servo_every"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name}: must be at least 1, got {getattr(self, name)!r}")
         if self.seed < 0:
