@@ -115,8 +115,9 @@ def load_run(folder):
 def read_batch_table(path):
     """Rows of a ``yade-batch`` parameter table as dicts of strings.
 
-    The first line that is not blank or a ``#`` comment names the columns;
-    a value ``=`` repeats the row above (YADE's convention).
+    The first line that is not blank or a ``#`` comment names the columns
+    (a trailing ``!``, YADE's mark of the columns that name a job, is
+    dropped); a value ``=`` repeats the row above (YADE's convention).
     """
     rows, header = [], None
     for line in pathlib.Path(path).read_text().splitlines():
@@ -124,7 +125,7 @@ def read_batch_table(path):
         if not words:
             continue
         if header is None:
-            header = words
+            header = [word[:-1] if word.endswith("!") else word for word in words]
             continue
         if len(words) != len(header):
             raise ValueError(f"{path}: a row has {len(words)} values for {len(header)} "

@@ -80,7 +80,7 @@ def test_no_runs_at_all_is_a_clear_error(tmp_path):
 
 def test_batch_table_repeats_values_and_rejects_ragged_rows(tmp_path):
     table = tmp_path / "t.table"
-    table.write_text("size seed\n3 1\n= 2  # same size\n")
+    table.write_text("size! seed\n3 1\n= 2  # same size\n")
     assert read_batch_table(table) == [{"size": "3", "seed": "1"}, {"size": "3", "seed": "2"}]
     table.write_text("size seed\n3\n")
     with pytest.raises(ValueError, match="1 values for 2 columns"):
