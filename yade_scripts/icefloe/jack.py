@@ -10,9 +10,11 @@ at ``a0/5`` from the mouth followed a linear ramp.  Here:
   cannot pull them together;
 - the servo, like a servo-valve, sets the jack's stroke (the springs' free
   length) every few steps, at a hydraulic loop's rate; the jack force is what
-  the springs then carry;
+  the springs then carry.  The springs' small components along the notch
+  (they join particles not exactly facing each other) are cancelled at each
+  update, so the jack pushes normal to the faces: pure mode I;
 - the COD is the difference of the median ``y`` of the gauge particles of the
-  upper and lower faces (those within ``gauge_halfwidth`` of ``x = a0/5``) minus
+  upper and lower faces (the ``gauge_particles`` nearest to ``x = a0/5``) minus
   its initial value, and the servo low-pass filters it, so the vibration of
   single particles does not drive the loop.
 
@@ -37,7 +39,7 @@ class NotchFaces:
 
     ``upper_*`` lie above the notch (push +y), ``lower_*`` below (push −y).
     ``*_jack`` carry the jack, ``*_gauge`` measure the COD at a0/5,
-    ``*_mouth`` the mouth opening (CMOD) within one gauge half-width of x = 0.
+    ``*_mouth`` the mouth opening (CMOD).
     """
     upper_jack: np.ndarray
     lower_jack: np.ndarray
@@ -47,30 +49,36 @@ class NotchFaces:
     lower_mouth: np.ndarray
 
 
-def notch_faces(packing, jack_length, gauge_halfwidth):
-    """Select the face particles: those that lost a link to the notch cut."""
+def notch_faces(packing, jack_length, gauge_particles):
+    """Select the face particles: those that lost a link to the notch cut.
+
+    The jack takes every face particle from the mouth to ``jack_length``; the
+    COD gauge the ``gauge_particles`` face particles nearest to ``x = a0/5`` on
+    each face, the CMOD gauge the two nearest to the mouth.
+    """
     face = np.unique(packing.cut)
     if face.size == 0:
         raise ValueError("notch: the notch cuts no link, so it has no faces for the jack")
-    x, y = packing.pos[face, 0], packing.pos[face, 1]
+    y = packing.pos[face, 1]
     upper, lower = face[y > packing.size / 2], face[y < packing.size / 2]
-    gauge_x = packing.notch / 5.0
+    x = packing.pos[:, 0]
 
-    def pick(ids, lo, hi):
-        xs = packing.pos[ids, 0]
-        chosen = ids[(xs >= lo) & (xs <= hi)]
+    def jack_side(ids):
+        chosen = ids[x[ids] <= jack_length]
         if chosen.size == 0:
-            raise ValueError(f"jack_length/gauge_halfwidth: no face particle between "
-                             f"x = {lo:.2f} m and {hi:.2f} m")
+            raise ValueError(f"jack_length: no notch-face particle within {jack_length:.2f} m "
+                             f"of the mouth")
         return chosen
 
+    def nearest(ids, x0, k):
+        return np.sort(ids[np.argsort(np.abs(x[ids] - x0))[:k]])
+
+    gauge_x = packing.notch / 5.0
     return NotchFaces(
-        upper_jack=pick(upper, 0.0, jack_length),
-        lower_jack=pick(lower, 0.0, jack_length),
-        upper_gauge=pick(upper, gauge_x - gauge_halfwidth, gauge_x + gauge_halfwidth),
-        lower_gauge=pick(lower, gauge_x - gauge_halfwidth, gauge_x + gauge_halfwidth),
-        upper_mouth=pick(upper, 0.0, gauge_halfwidth),
-        lower_mouth=pick(lower, 0.0, gauge_halfwidth))
+        upper_jack=jack_side(upper), lower_jack=jack_side(lower),
+        upper_gauge=nearest(upper, gauge_x, gauge_particles),
+        lower_gauge=nearest(lower, gauge_x, gauge_particles),
+        upper_mouth=nearest(upper, 0.0, 2), lower_mouth=nearest(lower, 0.0, 2))
 
 
 def opening(pos_y, upper, lower):

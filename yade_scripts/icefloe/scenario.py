@@ -62,7 +62,7 @@ def prepare(spec):
                           spec.ductility, spec.strength_cov, rng)
     mass = spec.density * spec.thickness * pk.area
     k = ls.stiffness(pk.length)
-    faces = jack.notch_faces(pk, spec.jack_length, spec.gauge_halfwidth)
+    faces = jack.notch_faces(pk, spec.jack_length, spec.gauge_particles)
     pairs = jack.jack_pairs(pk.pos, faces)
     # each jack spring as stiff as a lattice link of the same length
     link_area = jack_area = float(ls.area[0])
@@ -157,9 +157,13 @@ class JackDriver:
         # the springs' phys objects stay valid: jack springs never break
         self.springs = [O.interactions[int(i), int(j)].phys for i, j in jack_pairs]
         self.refpd0 = [ph.refPD for ph in self.springs]
-        pos = np.array([[O.bodies[int(i)].state.pos[1] for i in p] for p in jack_pairs])
-        self.ny = [abs(float(dy)) / ph.refLength for dy, ph in zip(pos[:, 1] - pos[:, 0],
-                                                                     self.springs)]
+        pos = np.array([[tuple(O.bodies[int(i)].state.pos)[:2] for i in p] for p in jack_pairs])
+        d = pos[:, 1] - pos[:, 0]                     # upper -> lower
+        n = d / np.linalg.norm(d, axis=1)[:, None]
+        self.ny = [abs(float(v)) for v in n[:, 1]]
+        self.nx = [float(v) for v in n[:, 0]]
+        self.pairs = [(int(i), int(j)) for i, j in jack_pairs]
+        self.jack_ids = sorted({i for p in self.pairs for i in p})
 
     def _read(self):
         bodies = self.O.bodies
@@ -173,7 +177,18 @@ class JackDriver:
         self.cod = jack.opening(self.y, g["upper_gauge"], g["lower_gauge"]) - self.cod0
         self.cmod = jack.opening(self.y, g["upper_mouth"], g["lower_mouth"]) - self.cmod0
         # force of the last step: compressive spring forces' components across the notch
-        self.force = sum(max(-ph.Fn, 0.0) * ny for ph, ny in zip(self.springs, self.ny))
+        push = [max(-ph.Fn, 0.0) for ph in self.springs]
+        self.force = sum(c * ny for c, ny in zip(push, self.ny))
+        # A flat jack pushes normal to the faces; a spring pushes along its own,
+        # slightly tilted line.  Permanent forces cancel the springs' x-parts
+        # (as of this update), so the jack loads in pure mode I.
+        fx = dict.fromkeys(self.jack_ids, 0.0)
+        for (up, lo), c, nx in zip(self.pairs, push, self.nx):
+            fx[up] += c * nx
+            fx[lo] -= c * nx
+        forces = self.O.forces
+        for i, f in fx.items():
+            forces.setPermF(i, (f, 0.0, 0.0))
         stroke = self.servo.update(t, self.cod)
         # CPM's strain is (refPD − penetrationDepth)/refLength: lowering refPD by
         # the stroke's share along the spring lengthens its free length by it

@@ -31,8 +31,8 @@ class FloeSpec:
 
     Loading (Fig. 6): ``cod_rate`` of the COD ramp at a0/5 from the mouth, m/s;
     ``jack_length`` of the flat jack along the notch from the mouth (None: 0.4 a0,
-    centred on the COD gauge); ``gauge_halfwidth`` of the COD gauge along each
-    face; ``servo_every`` steps between servo updates (the hydraulic loop rate);
+    centred on the COD gauge); ``gauge_particles`` per face averaged (median)
+    by the COD gauge; ``servo_every`` steps between servo updates (the hydraulic loop rate);
     ``servo_filter`` time constant of the COD filter; ``servo_kp`` (–) and
     ``servo_ki`` (1/s) proportional and integral gains from the COD error to
     the jack stroke (see :class:`icefloe.jack.CodServo`).
@@ -58,7 +58,7 @@ class FloeSpec:
     duration: float = 12.0
     cod_rate: float = 2.0e-3
     jack_length: float = None
-    gauge_halfwidth: float = 1.0
+    gauge_particles: int = 3
     servo_every: int = 10
     servo_filter: float = 5.0e-3
     servo_kp: float = 0.3
@@ -85,7 +85,7 @@ class FloeSpec:
         """Raise ``ValueError("<name>: ...")`` for the first bad parameter."""
         positive = ("size", "notch", "thickness", "lmin", "lmax", "young", "strength",
                     "compression", "density", "duration", "cod_rate", "jack_length",
-                    "gauge_halfwidth", "servo_filter", "dt_safety", "progress_every")
+                    "servo_filter", "dt_safety", "progress_every")
         for name in positive:
             value = getattr(self, name)
             if not _is_real(value) or not value > 0:
@@ -94,11 +94,11 @@ class FloeSpec:
             value = getattr(self, name)
             if not _is_real(value) or value < 0:
                 raise ValueError(f"{name}: must be a number >= 0, got {value!r}")
-        for name in ("seed", "particles", "servo_every"):
+        for name in ("seed", "particles", "servo_every", "gauge_particles"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Integral):
                 raise ValueError(f"{name}: must be an integer, got {value!r}")
-        for name in ("particles", "servo_every"):
+        for name in ("particles", "servo_every", "gauge_particles"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name}: must be at least 1, got {getattr(self, name)!r}")
         if self.seed < 0:
