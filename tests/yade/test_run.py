@@ -92,7 +92,34 @@ def test_breaks_start_at_the_tip_and_run_along_the_symmetry_line(run):
     assert np.all(b["energy_j"] > 0) and np.all(b["opening_m"] > 0)
 
 
-def test_same_seed_same_breaks(run, tmp_path_factory):
+def test_same_seed_same_breaks_and_the_acoustics_step(run, tmp_path_factory):
+    """The repeat also runs the acoustics step: it is made, or skipped with a reason."""
     out, _ = run
-    again, _ = _run(tmp_path_factory, "again")
+    d = tmp_path_factory.mktemp("again")
+    args = [a for a in ARGS if a != "--no-acoustics"]
+    p = run_yade(SCRIPT, *args, "--out", d / "out", cwd=d)
+    again = d / "out"
     assert (again / "breaks.csv").read_bytes() == (out / "breaks.csv").read_bytes()
+    rec = json.loads((again / "run.json").read_text())
+    if rec["acoustics"]["status"] == "done":
+        for name in ("pressure.npz", "pressure.wav", "rms.csv"):
+            assert (again / name).is_file(), name
+    else:
+        assert rec["acoustics"]["status"] == "skipped"
+        assert "icefrac_acoustics" in rec["acoustics"]["reason"]
+        assert "acoustics step SKIPPED" in p.stdout
+
+
+def test_yade_batch_table(tmp_path):
+    """yade-batch feeds table columns named like FloeSpec fields to the script."""
+    import subprocess
+    table = tmp_path / "table.txt"
+    table.write_text("description seed size lmin lmax duration out acoustics\n"
+                     f"a 3 12.0 0.5 1.0 0.02 '{tmp_path / 'a'}' False\n"
+                     f"b 4 12.0 0.5 1.0 0.02 '{tmp_path / 'b'}' False\n")
+    p = subprocess.run(["yade-batch", "-j", "2", "--log", "@.log",
+                        str(table), SCRIPT], capture_output=True, text=True, timeout=120,
+                       cwd=tmp_path)
+    assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
+    seeds = [json.loads((tmp_path / r / "run.json").read_text())["seed"] for r in "ab"]
+    assert seeds == [3, 4]
