@@ -79,3 +79,32 @@ def test_rotated_packing_has_the_same_modulus(angle):
     E1, nu1 = modulus(angle)
     assert E1 == pytest.approx(E0, rel=0.05)
     assert nu1 == pytest.approx(nu0, abs=0.05)
+
+
+def test_crack_parallel_tension_ahead_of_the_tip():
+    """The floe under the jack has a positive T-stress: ahead of the tip the
+    stress along the crack line exceeds the opening stress.
+
+    The static lattice of the 30 m floe under a unit jack load: averaged over
+    particles within 1.5 m of the line, σxx > σyy from 3 m ahead of the tip on,
+    and σxx stays tensile.  This makes a straight crack directionally unstable
+    (Cotterell and Rice), which is why cracks drift off the line in long runs.
+    """
+    from icefloe import jack
+    spec = FloeSpec()
+    pk = packing.square_floe(spec.size, spec.notch, spec.particles, spec.lmin, spec.lmax,
+                             np.random.default_rng(spec.seed))
+    k = spec.young * spec.thickness * links.link_width(pk.length, spec.size**2) / pk.length
+    faces = jack.notch_faces(pk, 0.4 * spec.notch, 3)
+    K = lattice.stiffness_matrix(pk.pos, pk.links, k)
+    u = lattice.static_displacements(K, jack.unit_jack_load(len(pk.pos), faces),
+                                     jack.far_edge_pins(pk.pos))
+    S = lattice.particle_stresses(pk.pos, pk.links, k, u, pk.area, spec.thickness)
+    near_line = np.abs(pk.pos[:, 1] - spec.size / 2) < 1.5
+    for ahead in (3.0, 5.0, 8.0):
+        sel = near_line & (np.abs(pk.pos[:, 0] - spec.notch - ahead) < 1.5)
+        sxx, syy = S[sel, 0, 0].mean(), S[sel, 1, 1].mean()
+        assert sxx > 0 and sxx > syy, (ahead, sxx, syy)
+    # and right at the tip the opening stress is the larger one
+    tip = near_line & (np.abs(pk.pos[:, 0] - spec.notch - 0.75) < 0.75)
+    assert S[tip, 1, 1].mean() > S[tip, 0, 0].mean()

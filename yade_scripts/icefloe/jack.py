@@ -135,3 +135,21 @@ class CodServo:
         self.stroke += (goal - self.goal) + self.kp * (e - self.error) + self.ki * e * self.interval
         self.goal, self.error = goal, e
         return self.stroke
+
+
+def unit_jack_load(n, faces):
+    """Force vector (2n,) of a unit jack force pushing the two faces apart along y, N."""
+    f = np.zeros(2 * n)
+    f[2 * faces.upper_jack + 1] = 1.0 / len(faces.upper_jack)
+    f[2 * faces.lower_jack + 1] = -1.0 / len(faces.lower_jack)
+    return f
+
+
+def far_edge_pins(pos):
+    """Three degrees of freedom that stop rigid motion of a free floe: x, y of the
+    lowest and x of the highest of the particles nearest the far edge (indices
+    into a (2n,) vector).  A self-equilibrated load then deforms it as if free.
+    """
+    far = np.argsort(-pos[:, 0])[:20]
+    a, b = far[np.argmin(pos[far, 1])], far[np.argmax(pos[far, 1])]
+    return [2 * a, 2 * a + 1, 2 * b]

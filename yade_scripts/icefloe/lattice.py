@@ -103,3 +103,32 @@ def uniaxial_moduli(pos, links, k, size, thickness, band=None):
 def longitudinal_wave_speed(young, poisson, density):
     """Plane-stress P-wave speed √(E / (ρ (1 − ν²))) of the lattice as a plate, m/s."""
     return np.sqrt(young / (density * (1.0 - poisson**2)))
+
+
+def static_displacements(K, f, pinned):
+    """Solve ``K u = f`` with the degrees of freedom ``pinned`` (indices) held at 0."""
+    free = np.ones(K.shape[0], bool)
+    free[pinned] = False
+    K = K.tocsr()
+    u = np.zeros(K.shape[0])
+    u[free] = spla.spsolve(K[free][:, free].tocsc(), f[free])
+    return u
+
+
+def particle_stresses(pos, links, k, u, area, thickness):
+    """Plane stress tensor at each particle (N, 2, 2), Pa, from displacements ``u``.
+
+    Each link's force ``F`` contributes ``F l n⊗n`` shared equally by its two
+    particles, divided by the particle's volume ``area · thickness`` (the
+    standard discrete average σ = (1/V) Σ f ⊗ l).
+    """
+    d = pos[links[:, 1]] - pos[links[:, 0]]
+    length = np.linalg.norm(d, axis=1)
+    n = d / length[:, None]
+    du = u.reshape(-1, 2)[links[:, 1]] - u.reshape(-1, 2)[links[:, 0]]
+    force = k * np.einsum("ij,ij->i", du, n)
+    contrib = 0.5 * (force * length)[:, None, None] * np.einsum("ij,ik->ijk", n, n)
+    S = np.zeros((len(pos), 2, 2))
+    for end in (0, 1):
+        np.add.at(S, links[:, end], contrib)
+    return S / (area * thickness)[:, None, None]
