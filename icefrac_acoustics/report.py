@@ -181,42 +181,62 @@ def build_report(root, out_dir=None, rms_window_s=0.012, expected=()):
     return report, failures
 
 
+def _spacing(run):
+    return run.info.get("parameters", {}).get("lmin")
+
+
 def _size_effect_section(by_size, out_dir):
-    sizes = np.array(sorted(by_size))
-    thickness = {s: by_size[s][0].thickness_m for s in sizes}
-    strength = by_size[sizes[0]][0].info.get("parameters", {}).get("strength", 0.4e6)
-    all_d = np.array([r.size_m for s in sizes for r in by_size[s]])
-    all_p = np.array([r.peak_load_n for s in sizes for r in by_size[s]])
-    all_sigma = nominal_strength(all_p, all_d, np.array([thickness[d] for d in all_d]))
-    fig, (ax_p, ax_s) = plt.subplots(1, 2, figsize=(11, 4.2))
-    ax_p.loglog(all_d, all_p, "o", color="0.6", ms=4, label="each seed")
-    mean_p = np.array([np.mean([r.peak_load_n for r in by_size[s]]) for s in sizes])
-    std_p = np.array([np.std([r.peak_load_n for r in by_size[s]]) for s in sizes])
-    ax_p.errorbar(sizes, mean_p, yerr=std_p, fmt="s-", color="C0", capsize=3,
-                  label="mean ± s.d. over seeds")
-    ax_p.set(xlabel="floe side D (m)", ylabel="peak jack force P (N)", title="Peak load")
-    ax_s.loglog(all_d, all_sigma, "o", color="0.6", ms=4, label="each seed")
-    mean_s = np.array([np.mean(all_sigma[all_d == s]) for s in sizes])
-    std_s = np.array([np.std(all_sigma[all_d == s]) for s in sizes])
-    ax_s.errorbar(sizes, mean_s, yerr=std_s, fmt="s", color="C0", capsize=3,
-                  label="mean ± s.d. over seeds")
+    runs = [r for size in sorted(by_size) for r in by_size[size]]
+    # The spacing is a material property: fit only the runs that share the
+    # spacing of the largest floe; others are shown, not fitted.
+    spacing = _spacing(runs[-1])
+    fitted = [r for r in runs if _spacing(r) == spacing]
+    others = [r for r in runs if _spacing(r) != spacing]
+    strength = runs[-1].info.get("parameters", {}).get("strength", 0.4e6)
+
+    def points(group):
+        d = np.array([r.size_m for r in group])
+        p = np.array([r.peak_load_n for r in group])
+        return d, p, nominal_strength(p, d, np.array([r.thickness_m for r in group]))
+
+    fig, (ax_p, ax_s) = plt.subplots(1, 2, figsize=(11, 4.4))
+    d, p, sigma = points(fitted)
+    sizes = np.unique(d)
+    for ax, values, label in ((ax_p, p, "peak jack force P (N)"),
+                              (ax_s, sigma, "nominal strength σN = P/(bD) (Pa)")):
+        ax.loglog(d, values, "o", color="0.6", ms=4, label="each seed")
+        mean = [np.mean(values[d == s]) for s in sizes]
+        spread = [np.std(values[d == s]) for s in sizes]
+        ax.errorbar(sizes, mean, yerr=spread, fmt="s", color="C0", capsize=3,
+                    label=f"mean ± s.d. over seeds (lmin = {spacing} m)")
+        ax.set(xlabel="floe side D (m)", ylabel=label)
+    if others:
+        d_o, p_o, sigma_o = points(others)
+        for ax, values in ((ax_p, p_o), (ax_s, sigma_o)):
+            ax.loglog(d_o, values, "^", mfc="none", color="C1",
+                      label="other spacing, not fitted")
     lines = ["## Peak load and nominal strength against size", ""]
+    if others:
+        lines += [f"Runs at a particle spacing other than lmin = {spacing} m (sides "
+                  f"{', '.join(sorted({f'{r.size_m:g}' for r in others}))} m) are another "
+                  "material: shown, not fitted.", ""]
     try:
-        fit = fit_size_effect(all_d, all_sigma, strength)
-        d = np.geomspace(sizes.min() / 2, sizes.max() * 2, 100)
-        ax_s.loglog(d, fit(d), "-", color="C3",
+        fit = fit_size_effect(d, sigma, strength)
+        span = np.geomspace(min(r.size_m for r in runs) / 2, sizes.max() * 2, 100)
+        ax_s.loglog(span, fit(span), "-", color="C3",
                     label=f"σN = B ft/√(1 + D/D0): B = {fit.b:.3g}, D0 = {fit.d0_m:.3g} m")
-        lines += [f"Bažant's size-effect law fitted to all runs: **B = {fit.b:.4g}**, "
-                  f"**D0 = {fit.d0_m:.4g} m** (ft = {strength / 1e6:g} MPa; RMS relative "
-                  f"misfit {100 * fit.rms_relative_error:.1f} %).", ""]
+        lines += [f"Bažant's size-effect law fitted to the {len(fitted)} runs at "
+                  f"lmin = {spacing} m: **B = {fit.b:.4g}**, **D0 = {fit.d0_m:.4g} m** "
+                  f"(ft = {strength / 1e6:g} MPa; RMS relative misfit "
+                  f"{100 * fit.rms_relative_error:.1f} %).", ""]
     except ValueError as error:
         lines += [f"Bažant's law could not be fitted: {error}.", ""]
-    ax_s.set(xlabel="floe side D (m)", ylabel="nominal strength σN = P/(bD) (Pa)",
-             title="Nominal strength")
-    fig.text(0.5, 0.01, FIELD_DATA_NOTE, ha="center", fontsize=8)
+    ax_p.set_title("Peak load")
+    ax_s.set_title("Nominal strength")
     for ax in (ax_p, ax_s):
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
+    fig.text(0.5, 0.01, FIELD_DATA_NOTE, ha="center", fontsize=8)
     fig.tight_layout(rect=(0, 0.05, 1, 1))
     _save(fig, out_dir / "size_effect.png", layout=False)
     lines += ["![size effect](size_effect.png)", "", FIELD_DATA_NOTE, ""]
