@@ -51,7 +51,8 @@ class LinkSet:
 
         The area under the triangle: ½ · (ft A) · (εb l).  CPM unloads a damaged
         link along the secant, so whatever the path, a broken link has spent the
-        whole triangle.
+        whole triangle.  Plastic work on the compression cap, if the link was
+        ever crushed before it broke, is not included (it is not a crack jump).
         """
         return 0.5 * self.strength * self.area * self.eps_break * length
 

@@ -25,9 +25,15 @@ class FloeSpec:
     ``ductility`` εb/εp, ``compression`` fc/ft, ``strength_cov`` coefficient of
     variation of the link strengths.
 
-    Dynamics: ``density`` of the ice; ``damping`` YADE's local damping
-    coefficient (NewtonIntegrator.damping); ``dt_safety`` fraction of the stable
-    step 2/ω_max used; ``duration`` of the record.
+    Dynamics: ``density`` of the ice (900 kg/m³: with E = 5 GPa and ν = 0.3 it
+    gives the paper's 2,745 m/s P-wave speed); ``damping`` YADE's local
+    (non-viscous) damping coefficient, NewtonIntegrator.damping.  The paper's
+    viscous link stress has no counterpart in YADE's CPM law; local damping
+    takes the ringing out of the lattice after each break.  Without it (0) the
+    30 m floe's peak load rises by about a third and the COD overshoots the
+    ramp by 14 % before the peak (benchmarks/bench_floe.py compares the two).
+    ``dt_safety`` fraction of the stable step 2/ω_max used; ``duration`` of the
+    record.
 
     Loading (Fig. 6): ``cod_rate`` of the COD ramp at a0/5 from the mouth, m/s;
     ``jack_length`` of the flat jack along the notch from the mouth (None: 0.4 a0,
