@@ -8,6 +8,7 @@ script's defaults, then FloeSpec's.
 import argparse
 import ast
 import sys
+import time
 
 from .spec import FloeSpec, spec_field_names
 
@@ -60,12 +61,18 @@ def spec_from_args(argv, defaults):
 
 
 def main(argv=None, **defaults):
-    """Run a floe from the command line; exit status 2 on bad input."""
-    from .scenario import run
+    """Run a floe from the command line; exit status 2 on bad input.
+
+    Bad input includes what only the packing reveals (too many particles for
+    the spacing, a jack with no face particle); nothing is written then.
+    """
+    from .scenario import prepare, run
     argv = sys.argv[1:] if argv is None else argv
+    t0 = time.perf_counter()
     try:
         spec = spec_from_args(argv, defaults)
+        model = prepare(spec)
     except (ValueError, TypeError) as exc:
         print(f"floe: bad input: {exc}", file=sys.stderr)
         raise SystemExit(2)
-    return run(spec)
+    return run(spec, model, model_s=time.perf_counter() - t0)

@@ -335,15 +335,21 @@ def synthesize_acoustics(breaks_path, out_dir, progress=print):
     return {"status": "done"}
 
 
-def run(spec, progress=print):
-    """A whole run for ``spec``: check, model, YADE loop, outputs.  Returns run.json's dict."""
+def run(spec, model=None, model_s=None, progress=print):
+    """A whole run for ``spec``: check, model, YADE loop, outputs.  Returns run.json's dict.
+
+    ``model`` is :func:`prepare`'s result when the caller already has it (made
+    in ``model_s`` seconds).  Nothing is written before the spec and the model
+    are known to be good.
+    """
     spec.check()
     from yade import O
-    stages = {}
     clock = time.perf_counter
     t0 = clock()
-    model = prepare(spec)
-    stages["model_s"] = clock() - t0
+    if model is None:
+        model = prepare(spec)
+        model_s = clock() - t0
+    stages = {"model_s": model_s}
     os.makedirs(spec.out, exist_ok=True)
     paths = {name: os.path.join(spec.out, name) for name in
              ("breaks.csv", "history.csv", "run.json")}
