@@ -42,11 +42,16 @@ def test_defaults_follow_the_size(tmp_path):
     assert spec.particles == round(1024 * (12 / 30) ** 2)
 
 
-def test_yade_script_exits_with_the_message_and_writes_nothing(tmp_path):
+@pytest.mark.parametrize("argv, name", [
+    (["--size", "12", "--notch", "12"], "notch"),
+    # found only when the packing is made: more particles than fit 0.75 m apart
+    (["--size", "12", "--particles", "400"], "particles"),
+])
+def test_yade_script_exits_with_the_message_and_writes_nothing(tmp_path, argv, name):
     out = tmp_path / "run"
     p = subprocess.run(["yade", "-n", "-x", os.path.join(ROOT, "yade_scripts", "floe.py"),
-                        "--size", "12", "--notch", "12", "--out", str(out)],
+                        *argv, "--out", str(out)],
                        capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert p.returncode != 0
-    assert "notch:" in p.stderr
+    assert f"bad input: {name}:" in p.stderr
     assert not out.exists()
