@@ -82,7 +82,8 @@ class BreakDetector:
     ``links`` (M, 2) body ids of the cohesive links, ``length`` their initial
     lengths, ``energy`` what each dissipates when broken (J), ``tip`` the notch
     tip (x, y), ``t_origin`` the YADE time logged as t = 0 (s).  Call
-    :meth:`check` once after every ``O.step()``.
+    :meth:`check` after a step in which ``countReal()`` changed (it counts
+    again itself, so calling it after every step is right too, only slower).
     """
 
     def __init__(self, O, links, length, energy, tip, log, t_origin=0.0):

@@ -24,7 +24,11 @@ few milliseconds slow can take the force off; under a force-driven jack the
 crack ran dynamically, branched and turned off the symmetry line.  A stiff jack
 unloads in the step the faces move, as the paper's loading did (it tied the
 load point to the COD point through the first vibration mode), and the crack
-grows stably along the line.  The default jack, ``jack_length = 0.4 a0``, is
+grows jump by jump from the tip across the ligament.  It still drifts off the
+line over the ligament: ahead of the tip this specimen carries more tension
+along the crack line than across it (a positive T-stress, see
+:func:`icefloe.lattice.particle_stresses` and tests/yade/test_lattice.py), which
+makes a straight path unstable.  The default jack, ``jack_length = 0.4 a0``, is
 centred on the gauge, so the load acts where the COD is controlled.
 """
 from dataclasses import dataclass
