@@ -30,6 +30,8 @@ def parser():
         if name == "hydrophone":
             p.add_argument(flag, nargs=3, type=_value, metavar=("X", "Y", "Z"),
                            help="hydrophone position, m (default: L+1.75, L/2, 5)")
+        elif name == "out":
+            p.add_argument(flag, dest=name, default=None, help="output folder")
         elif name == "acoustics":
             p.add_argument("--no-acoustics", dest="acoustics", action="store_false",
                            default=None, help="skip the hydrophone record")

@@ -125,6 +125,8 @@ class FloeSpec:
                              f"({self.notch} m)")
         if len(self.hydrophone) != 3 or not all(_is_real(v) for v in self.hydrophone):
             raise ValueError(f"hydrophone: must be three numbers x, y, z, got {self.hydrophone!r}")
+        if not isinstance(self.out, str) or not self.out:
+            raise ValueError(f"out: must be a folder name, got {self.out!r}")
         if os.path.exists(self.out) and not os.path.isdir(self.out):
             raise ValueError(f"out: {self.out!r} exists and is not a folder")
         return self
