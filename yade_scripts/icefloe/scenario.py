@@ -355,6 +355,7 @@ def run(spec, model=None, model_s=None, progress=print):
              ("breaks.csv", "history.csv", "run.json")}
     record = {"parameters": spec.as_dict(), "seed": spec.seed,
               "hydrophone_xyz_m": list(spec.hydrophone), "ice_thickness_m": spec.thickness,
+              "ice_density_kg_m3": spec.density,
               "floe_size_m": spec.size, "notch_m": spec.notch,
               "notch_tip_m": list(model.tip), "versions": versions(),
               "model": model_summary(model), "stages_s": stages,
