@@ -1,6 +1,7 @@
 """Command line: ``python3 -m icefrac_acoustics synth BREAKS.csv --out DIR``
 and ``python3 -m icefrac_acoustics report ROOT [--table TABLE]``."""
 import argparse
+import ast
 import dataclasses
 import json
 import pathlib
@@ -51,11 +52,24 @@ def _parser():
     return parser
 
 
+def _table_outs(path):
+    """The ``out`` folders a yade-batch table's jobs write (YADE evaluates each
+    value as Python, so a folder is a quoted string there)."""
+    outs = []
+    for row in read_batch_table(path):
+        if "out" in row:
+            try:
+                outs.append(str(ast.literal_eval(row["out"])))
+            except (ValueError, SyntaxError):
+                outs.append(row["out"])
+    return outs
+
+
 def _report(args):
     expected = ()
     try:
         if args.table:
-            expected = [row["out"] for row in read_batch_table(args.table) if "out" in row]
+            expected = _table_outs(args.table)
         path, failures = build_report(args.root, args.out, expected=expected)
     except (ValueError, OSError) as error:
         raise SystemExit(f"icefrac_acoustics report: {error}") from None
