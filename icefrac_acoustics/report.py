@@ -14,8 +14,9 @@
 
 Only files are read: no YADE here.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import json
+import warnings
 import pathlib
 
 import matplotlib
@@ -26,7 +27,9 @@ import numpy as np  # noqa: E402
 
 from .analysis import rms_history  # noqa: E402
 from .events import read_breaks  # noqa: E402
+from .medium import Medium  # noqa: E402
 from .sizeeffect import fit_size_effect, nominal_strength  # noqa: E402
+from .synthesis import synthesize  # noqa: E402
 
 RUN_FILES = ("run.json", "breaks.csv", "history.csv", "pressure.npz")
 HISTORY_COLUMNS = ("t_s", "jack_force_n", "cod_m")
@@ -72,13 +75,24 @@ class Run:
     def wall_time_s(self):
         return float(sum(self.info.get("stages_s", {}).values()))
 
-    def jump_distance_m(self):
-        """Median slant distance from the crack jumps to the hydrophone, m."""
+    def jump_distances_m(self):
+        """Slant distance from each crack jump to the hydrophone, m."""
         x, y, z = self.info["hydrophone_xyz_m"]
-        if not self.breaks["x_m"].size:
-            return float("nan")
         r = np.hypot(x - self.breaks["x_m"], y - self.breaks["y_m"])
-        return float(np.median(np.hypot(r, z - 0.5 * self.thickness_m)))
+        return np.hypot(r, z - 0.5 * self.thickness_m)
+
+    def record_at_distance(self, distance_m):
+        """The record with every jump made as loud as if it were ``distance_m``
+        from the hydrophone: its opening scaled by R/distance (spherical
+        spreading); paths and reverberation stay those of its real place."""
+        scaled = dict(self.breaks, opening_m=self.breaks["opening_m"]
+                      * self.jump_distances_m() / distance_m)
+        medium = Medium.default(ice_thickness_m=self.thickness_m)
+        if "ice_density_kg_m3" in self.info:
+            medium = replace(medium, ice=replace(
+                medium.ice, density_kg_m3=self.info["ice_density_kg_m3"]))
+        return synthesize(scaled, medium, self.info["hydrophone_xyz_m"], fs_hz=self.fs_hz,
+                          duration_s=self.p_pa.size / self.fs_hz, progress=False)
 
 
 def load_run(folder):
@@ -246,21 +260,25 @@ def _size_effect_section(by_size, out_dir):
 def _rms_section(by_size, out_dir, window_s):
     fig, (ax_real, ax_norm) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
     lines = ["## RMS pressure histories (Fig. 13)", "",
-             f"T̄ = {1e3 * window_s:g} ms; first seed of each size. Below, each history is "
-             f"scaled by R/{REFERENCE_DISTANCE_M:g} m, R the median distance from its crack "
-             "jumps to the hydrophone (spherical spreading), so that sizes compare at one "
+             f"T̄ = {1e3 * window_s:g} ms; first seed of each size. Below, the record made "
+             f"again with each crack jump as loud as if it were {REFERENCE_DISTANCE_M:g} m "
+             "from the hydrophone (its opening scaled by its distance R over "
+             f"{REFERENCE_DISTANCE_M:g} m, spherical spreading), so that sizes compare at one "
              "source–receiver distance.", ""]
     for size in sorted(by_size):
         run = by_size[size][0]
         t, rms = rms_history(run.p_pa, run.fs_hz, window_s)
-        scale = run.jump_distance_m() / REFERENCE_DISTANCE_M
-        ax_real.plot(t, rms, lw=0.8, label=f"{size:g} m")
-        ax_norm.plot(t, rms * scale, lw=0.8, label=f"{size:g} m (R = {run.jump_distance_m():.1f} m)")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the tails cut at the record's end, as in the run
+            normalised = run.record_at_distance(REFERENCE_DISTANCE_M)
+        t_n, rms_n = rms_history(normalised.p_pa, normalised.fs_hz, window_s)
+        distance = np.median(run.jump_distances_m()) if run.breaks["t_s"].size else np.nan
+        ax_real.plot(t, rms, lw=0.7, label=f"{size:g} m (median R = {distance:.1f} m)")
+        ax_norm.plot(t_n, rms_n, lw=0.7, label=f"{size:g} m")
     ax_real.set(ylabel="RMS pressure (Pa)", title="at the hydrophone")
     ax_norm.set(xlabel="time t (s)", ylabel=f"RMS at {REFERENCE_DISTANCE_M:g} m (Pa)",
                 title=f"normalised to {REFERENCE_DISTANCE_M:g} m")
     for ax in (ax_real, ax_norm):
-        ax.set_yscale("log")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     _save(fig, out_dir / "rms_sizes.png")
