@@ -1,10 +1,12 @@
-"""YADE's leap-frog on the floe lattice just below and just above 2/ω_max.
+"""YADE's leap-frog on the floe lattice just below and just above its stable step.
 
-    yade -n -x yade_timestep.py OUT.json
+    yade -n -x yade_timestep.py OUT.json [DAMPING]
 
 ω_max comes from icefloe.lattice (power iteration on the lattice with the
-real masses).  Writes the growth of the largest particle speed over 300 steps
-started from tiny random velocities, for dt = 0.95 and 1.05 x 2/ω_max.
+real masses); the stable step is ``lattice.stable_time_step(ω_max, DAMPING)``,
+2/ω_max without damping (the default).  Writes the growth of the largest
+particle speed over 300 steps started from tiny random velocities, for
+dt = 0.95 and 1.05 x that step, with YADE's local damping DAMPING.
 """
 import json
 import os
@@ -18,7 +20,8 @@ from yade import O                                   # noqa: E402
 from icefloe import lattice, links, packing, scenario    # noqa: E402
 from icefloe.spec import FloeSpec                    # noqa: E402
 
-spec = FloeSpec(size=15.0, damping=0.0)
+damping = float(sys.argv[2]) if len(sys.argv) > 2 else 0.0
+spec = FloeSpec(size=15.0, damping=damping)
 rng = np.random.default_rng(2)
 pos = packing.random_sequential(spec.size, spec.size, spec.particles, spec.lmin, rng)
 pairs, length = packing.find_links(pos, spec.lmax)
@@ -27,9 +30,10 @@ ls = links.make_links(length, spec.size**2, spec.thickness, spec.young, spec.str
 mass = spec.density * spec.thickness * packing.area_shares(pos, spec.size, spec.size)
 omega = lattice.max_angular_frequency(lattice.stiffness_matrix(pos, pairs, ls.stiffness(length)),
                                       mass)
+limit = lattice.stable_time_step(omega, damping)
 growth = {}
 for factor in (0.95, 1.05):
-    scenario.build_scene(O, pos, pairs, mass, ls, spec, factor * 2 / omega)
+    scenario.build_scene(O, pos, pairs, mass, ls, spec, factor * limit)
     v0 = 1e-9
     for b, (vx, vy) in zip(O.bodies, rng.uniform(-v0, v0, (len(pos), 2))):
         b.state.vel = (vx, vy, 0.0)
@@ -37,4 +41,5 @@ for factor in (0.95, 1.05):
     vmax = max(np.hypot(b.state.vel[0], b.state.vel[1]) for b in O.bodies)
     growth[str(factor)] = float(vmax / v0)
 with open(sys.argv[1], "w") as f:
-    json.dump({"omega_max": float(omega), "dt_limit": float(2 / omega), "growth": growth}, f)
+    json.dump({"omega_max": float(omega), "damping": damping, "dt_limit": float(limit),
+               "growth": growth}, f)

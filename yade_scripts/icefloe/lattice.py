@@ -6,7 +6,8 @@ matrix gives
 
 - the stable explicit step: central differences (the paper's eq. 1, YADE's
   leap-frog) are stable for ``Δt < 2/ω_max``, ``ω_max²`` the largest eigenvalue
-  of ``M⁻¹K``, found here by power iteration;
+  of ``M⁻¹K``, found here by power iteration; YADE's local damping lowers
+  that limit by ``√(1 + damping)`` (:func:`stable_time_step`);
 - the macroscopic Young's modulus and Poisson's ratio by a static virtual test.
 """
 import numpy as np
@@ -57,6 +58,20 @@ def max_angular_frequency(K, mass, iterations=3000, rtol=1e-6, seed=0):
                 break
             old = lam
     return np.sqrt(lam)
+
+
+def stable_time_step(omega, damping):
+    """The largest stable leap-frog step with YADE's local damping, s.
+
+    NewtonIntegrator's (second-order) Cundall damping multiplies each
+    acceleration component by ``1 − λ sign(a·v)``: by ``1 + λ`` in the half of
+    each cycle where the force opposes the motion.  The highest mode then sees
+    a stiffness up to ``(1 + λ) ω_max²`` and central differences stay stable
+    only for ``Δt < 2 / (ω_max √(1 + λ))``, not ``2/ω_max`` (one oscillator
+    under YADE's rule: unstable from 0.915 x 2/ω at λ = 0.2, 0.747 x at λ = 0.8;
+    tests/yade/test_timestep.py checks it on the lattice).
+    """
+    return 2.0 / (omega * np.sqrt(1.0 + damping))
 
 
 def gershgorin_time_step(K, mass):

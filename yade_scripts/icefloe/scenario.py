@@ -44,7 +44,7 @@ class Model:
     jack_pairs: np.ndarray    # (P, 2) particles joined by the jack's springs
     jack_area: float          # m², cross-section of each jack spring
     omega_max: float          # rad/s, largest natural frequency (lattice + jack)
-    dt: float                 # s, the step used
+    dt: float                 # s, the step used (dt_safety x the damped stable step)
     dt_gershgorin: float      # s, the cruder bound, for comparison
     young: float              # Pa, lattice modulus from the static virtual test
     poisson: float            # lattice Poisson's ratio
@@ -75,8 +75,10 @@ def prepare(spec):
     whole_len = np.linalg.norm(pk.pos[whole[:, 1]] - pk.pos[whole[:, 0]], axis=1)
     young, poisson = lattice.uniaxial_moduli(pk.pos, whole, spec.young * link_area / whole_len,
                                              spec.size, spec.thickness)
+    # the stable step with YADE's local damping, which lowers 2/ω by √(1 + damping)
+    dt = spec.dt_safety * lattice.stable_time_step(omega, spec.damping)
     return Model(spec=spec, packing=pk, links=ls, mass=mass, faces=faces, jack_pairs=pairs,
-                 jack_area=jack_area, omega_max=omega, dt=spec.dt_safety * 2.0 / omega,
+                 jack_area=jack_area, omega_max=omega, dt=dt,
                  dt_gershgorin=lattice.gershgorin_time_step(K, mass),
                  young=young, poisson=poisson)
 
@@ -271,7 +273,9 @@ def model_summary(model):
             "link_width_m": float(model.links.area[0] / model.spec.thickness),
             "total_mass_kg": float(model.mass.sum()),
             "omega_max_rad_s": model.omega_max, "dt_s": model.dt,
-            "dt_stable_s": 2.0 / model.omega_max, "dt_gershgorin_s": model.dt_gershgorin,
+            "dt_stable_s": lattice.stable_time_step(model.omega_max, model.spec.damping),
+            "dt_stable_undamped_s": 2.0 / model.omega_max,
+            "dt_gershgorin_s": model.dt_gershgorin,
             "dt_paper_s": 3.0e-4,
             "lattice_young_pa": model.young, "lattice_poisson": model.poisson,
             "p_wave_speed_m_s": float(lattice.longitudinal_wave_speed(

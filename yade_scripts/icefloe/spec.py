@@ -32,7 +32,10 @@ class FloeSpec:
     takes the ringing out of the lattice after each break.  Without it (0) the
     30 m floe's peak load rises by about a third and the COD overshoots the
     ramp by 14 % before the peak (benchmarks/bench_floe.py compares the two).
-    ``dt_safety`` fraction of the stable step 2/ω_max used; ``duration`` of the
+    ``dt_safety`` fraction of the stable step used, 2/(ω_max √(1 + damping)):
+    local damping amplifies a force opposing the motion by 1 + damping, so the
+    undamped limit 2/ω_max is unstable for damping above about 0.23 at
+    dt_safety 0.9 (:func:`icefloe.lattice.stable_time_step`); ``duration`` of the
     record.
 
     Loading (Fig. 6): ``cod_rate`` of the COD ramp at a0/5 from the mouth, m/s;
