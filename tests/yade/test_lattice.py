@@ -88,7 +88,8 @@ def test_crack_parallel_tension_ahead_of_the_tip():
     The static lattice of the 30 m floe under a unit jack load: averaged over
     particles within 1.5 m of the line, σxx > σyy from 3 m ahead of the tip on,
     and σxx stays tensile.  This makes a straight crack directionally unstable
-    (Cotterell and Rice), which is why cracks drift off the line in long runs.
+    (Cotterell and Rice); in the lattice it adds to, but does not cause, the
+    random drift of the crack (see icefloe/jack.py).
     """
     from icefloe import jack
     spec = FloeSpec()

@@ -1,9 +1,9 @@
 """Short notched runs end to end: outputs, servo tracking, crack path, determinism.
 
 The floe is small (12 m, particles at 0.5-1.0 m, 0.8 s of record) so the runs
-take seconds.  Link strengths are uniform here (strength_cov 0): the problem is
-then symmetric about y = L/2, and a crack off the line would mean the jack, the
-servo or the lattice broke the symmetry, not that a weak link lay off the line.
+take seconds.  Link strengths are uniform here (strength_cov 0), so no weak link
+lies off the line; the random packing itself is not symmetric about y = L/2
+(test_symmetry.py checks the code on a mirrored one).
 """
 import json
 import os

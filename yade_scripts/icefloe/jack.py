@@ -24,11 +24,22 @@ few milliseconds slow can take the force off; under a force-driven jack the
 crack ran dynamically, branched and turned off the symmetry line.  A stiff jack
 unloads in the step the faces move, as the paper's loading did (it tied the
 load point to the COD point through the first vibration mode), and the crack
-grows jump by jump from the tip across the ligament.  It still drifts off the
-line over the ligament: ahead of the tip this specimen carries more tension
-along the crack line than across it (a positive T-stress, see
-:func:`icefloe.lattice.particle_stresses` and tests/yade/test_lattice.py), which
-makes a straight path unstable.  The default jack, ``jack_length = 0.4 a0``, is
+grows jump by jump from the tip across the ligament.  It still wanders off the
+line over the ligament, by a few metres either way, and that is the random
+lattice, not the jack: a floe mirrored about the notch line (uniform strengths)
+breaks in mirrored pairs and keeps the crack on the line
+(tests/yade/test_symmetry.py); a quasi-static, sequentially linear analysis of
+the ordinary packings with uniform strengths (no dynamics, no servo) puts the
+crack 3.4 m RMS off the line at x = 20 m of the 30 m floe under this jack
+(56 packings), and 2.9 m RMS under remote tension (13 packings), where the
+T-stress is negative.  The normal-only links of a random packing strain
+unevenly under a uniform stress (near-vertical links under uniform tension:
+coefficient of variation 0.26-0.31 of their strains), which acts like a
+strength scatter larger than ``strength_cov = 0.2``.  The positive T-stress
+of this geometry (a plane-stress finite-element model of the notched square
+gives T √(π a0) / K ≈ +0.68 under the jack; in the lattice σxx > σyy ahead
+of the tip, tests/yade/test_lattice.py) is real and favours branching, but is
+not what sends the crack off the line.  The default jack, ``jack_length = 0.4 a0``, is
 centred on the gauge, so the load acts where the COD is controlled.
 """
 from dataclasses import dataclass
