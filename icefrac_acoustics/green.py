@@ -290,6 +290,7 @@ def field_table(medium, freq_hz, range_m, source_depth_m, receiver_depth_m, mode
         G normalised to exp(ikR)/R, 1/m. See :class:`TransferFunction`.
     """
     range_m = np.atleast_1d(np.asarray(range_m, dtype=float))
+    # Bad ranges (none, NaN, ≤ 0) are refused by the call below, by name.
     max_range = float(np.nanmax(range_m)) if range_m.size else 1.0
     return TransferFunction(medium, freq_hz, source_depth_m, receiver_depth_m, model,
                             max_range_m=max_range if max_range > 0 else 1.0)(range_m)
