@@ -2,12 +2,11 @@
 and ``python3 -m icefrac_acoustics report ROOT [--table TABLE]``."""
 import argparse
 import ast
-import dataclasses
 import json
 import pathlib
 import sys
 
-from .medium import Medium
+from .medium import medium_for_run
 from .green import MODELS
 from .output import write_record
 from .report import build_report, read_batch_table
@@ -98,10 +97,7 @@ def main(argv=None):
     if hydrophone is None:
         raise SystemExit("icefrac_acoustics: no hydrophone position: pass --hydrophone X,Y,Z "
                          f"or give hydrophone_xyz_m in {args.breaks.with_name('run.json')}")
-    medium = Medium.default(ice_thickness_m=run.get("ice_thickness_m", 1.75))
-    if "ice_density_kg_m3" in run:
-        medium = dataclasses.replace(medium, ice=dataclasses.replace(
-            medium.ice, density_kg_m3=run["ice_density_kg_m3"]))
+    medium = medium_for_run(run)
     try:
         record = synthesize(args.breaks, medium, hydrophone, fs_hz=args.fs,
                             duration_s=args.duration, model=args.model, window_s=args.window)

@@ -4,7 +4,7 @@ Three fluid layers under a pressure-release top surface (the paper's Fig. 7a):
 ice from depth 0 to ``H1``, water from ``H1`` to ``H1 + H2``, and a seafloor
 half-space below. Depth ``z`` is positive downward from the top of the ice.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 import numbers
 
@@ -143,3 +143,16 @@ class Medium:
         if not (math.isfinite(depth_m) and self.ice_bottom_m < depth_m < self.seabed_m):
             raise ValueError(f"receiver depth {depth_m!r} m is not in the water "
                              f"({self.ice_bottom_m} m < z < {self.seabed_m} m)")
+
+
+def medium_for_run(run):
+    """The default stack with the ice of a floe run (its ``run.json`` as a dict).
+
+    Takes ``ice_thickness_m`` and ``ice_density_kg_m3`` when the run gives
+    them, so that the sound travels in the ice the floe was made of.
+    """
+    medium = Medium.default(ice_thickness_m=run.get("ice_thickness_m", 1.75))
+    if "ice_density_kg_m3" in run:
+        medium = replace(medium, ice=replace(medium.ice,
+                                             density_kg_m3=run["ice_density_kg_m3"]))
+    return medium

@@ -14,7 +14,7 @@
 
 Only files are read: no YADE here.
 """
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 import json
 import warnings
 import pathlib
@@ -27,7 +27,7 @@ import numpy as np  # noqa: E402
 
 from .analysis import rms_history  # noqa: E402
 from .events import read_breaks  # noqa: E402
-from .medium import Medium  # noqa: E402
+from .medium import medium_for_run  # noqa: E402
 from .sizeeffect import fit_size_effect, nominal_strength  # noqa: E402
 from .synthesis import synthesize  # noqa: E402
 
@@ -87,11 +87,7 @@ class Run:
         spreading); paths and reverberation stay those of its real place."""
         scaled = dict(self.breaks, opening_m=self.breaks["opening_m"]
                       * self.jump_distances_m() / distance_m)
-        medium = Medium.default(ice_thickness_m=self.thickness_m)
-        if "ice_density_kg_m3" in self.info:
-            medium = replace(medium, ice=replace(
-                medium.ice, density_kg_m3=self.info["ice_density_kg_m3"]))
-        return synthesize(scaled, medium, self.info["hydrophone_xyz_m"], fs_hz=self.fs_hz,
+        return synthesize(scaled, medium_for_run(self.info), self.info["hydrophone_xyz_m"], fs_hz=self.fs_hz,
                           duration_s=self.p_pa.size / self.fs_hz, progress=False)
 
 
