@@ -103,8 +103,8 @@ def load_run(folder):
         info = json.loads((folder / "run.json").read_text())
     except json.JSONDecodeError as error:
         raise RunError(f"{folder}/run.json: not valid JSON ({error})") from None
-    if info.get("status") != "finished":
-        raise RunError(f"{folder}: run status is {info.get('status')!r}, not 'finished'")
+    if info.get("status") != "complete":
+        raise RunError(f"{folder}: run status is {info.get('status')!r}, not 'complete'")
     for key in ("floe_size_m", "seed", "ice_thickness_m", "hydrophone_xyz_m", "results"):
         if key not in info:
             raise RunError(f"{folder}/run.json: no {key!r}")

@@ -41,7 +41,7 @@ def test_outputs_and_run_record(run):
                  "figures/broken_links.png", "figures/load_cod.png"):
         assert (out / name).is_file(), name
     rec = json.loads((out / "run.json").read_text())
-    assert rec["status"] == "finished"
+    assert rec["status"] == "complete"
     assert rec["hydrophone_xyz_m"] == [13.75, 6.0, 5.0]
     assert rec["ice_thickness_m"] == 1.75 and rec["seed"] == 1
     assert rec["parameters"]["lmin"] == 0.5

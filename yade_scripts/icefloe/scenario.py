@@ -404,7 +404,7 @@ def run(spec, model=None, model_s=None, progress=print):
         stages["acoustics_s"] = clock() - t0
     else:
         record["acoustics"] = {"status": "skipped", "reason": "acoustics disabled (--no-acoustics)"}
-    record["status"] = "finished"
+    record["status"] = "complete"
     write_json(paths["run.json"], record)
     progress(f"icefloe: {results['breaks']} breaks; peak load {results['peak_load_n'] / 1e6:.3f} MN "
              f"at {results['peak_time_s']:.3f} s; {loop['steps']} steps at "
