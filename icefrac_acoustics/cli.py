@@ -1,7 +1,5 @@
-"""Command line: ``python3 -m icefrac_acoustics synth BREAKS.csv --out DIR``
-and ``python3 -m icefrac_acoustics report ROOT [--table TABLE]``."""
+"""Command line: ``python3 -m icefrac_acoustics synth BREAKS.csv --out DIR``."""
 import argparse
-import ast
 import json
 import pathlib
 import sys
@@ -9,7 +7,6 @@ import sys
 from .medium import medium_for_run
 from .green import MODELS
 from .output import write_record
-from .report import build_report, read_batch_table
 from .synthesis import synthesize
 
 
@@ -42,40 +39,7 @@ def _parser():
                        help="field model (default exact)")
     synth.add_argument("--window", type=float, default=0.2, metavar="S",
                        help="window per jump, s (default 0.2)")
-    report = commands.add_parser("report", help="size-effect report from finished floe runs")
-    report.add_argument("root", type=pathlib.Path, help="folder holding the run folders")
-    report.add_argument("--out", type=pathlib.Path,
-                        help="report folder (default ROOT/report)")
-    report.add_argument("--table", type=pathlib.Path,
-                        help="yade-batch table whose 'out' column lists the runs expected")
     return parser
-
-
-def _table_outs(path):
-    """The ``out`` folders a yade-batch table's jobs write (YADE evaluates each
-    value as Python, so a folder is a quoted string there)."""
-    outs = []
-    for row in read_batch_table(path):
-        if "out" in row:
-            try:
-                outs.append(str(ast.literal_eval(row["out"])))
-            except (ValueError, SyntaxError):
-                outs.append(row["out"])
-    return outs
-
-
-def _report(args):
-    expected = ()
-    try:
-        if args.table:
-            expected = _table_outs(args.table)
-        path, failures = build_report(args.root, args.out, expected=expected)
-    except (ValueError, OSError) as error:
-        raise SystemExit(f"icefrac_acoustics report: {error}") from None
-    print(f"wrote {path}")
-    for folder, reason in failures:
-        print(f"  failed run: {reason}", file=sys.stderr)
-    return 1 if failures else 0
 
 
 def _run_json(breaks):
@@ -90,8 +54,6 @@ def _run_json(breaks):
 
 def main(argv=None):
     args = _parser().parse_args(argv)
-    if args.command == "report":
-        return _report(args)
     run = _run_json(args.breaks)
     hydrophone = args.hydrophone or run.get("hydrophone_xyz_m")
     if hydrophone is None:

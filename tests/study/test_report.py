@@ -7,8 +7,8 @@ import subprocess
 
 import pytest
 
-from icefrac_acoustics import cli
-from icefrac_acoustics.report import RunError, build_report, load_run, read_batch_table
+from icefrac_study import cli
+from icefrac_study.report import RunError, build_report, load_run, read_batch_table
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SIZES = (6.0, 12.0)

@@ -6,7 +6,7 @@ import subprocess
 
 import pytest
 
-from icefrac_acoustics.report import read_batch_table
+from icefrac_study.report import read_batch_table
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 TABLE = ROOT / "yade_scripts" / "sizes.table"
@@ -54,5 +54,5 @@ def test_every_row_is_a_valid_floe_with_the_studys_geometry(specs):
 
 
 def test_our_reader_finds_the_same_run_folders_as_yade(specs):
-    from icefrac_acoustics.cli import _table_outs
+    from icefrac_study.cli import _table_outs
     assert _table_outs(TABLE) == [s["out"] for s in specs]

@@ -1,6 +1,6 @@
 """A size-effect report from finished floe runs (paper's Figs. 4–6, 9–13).
 
-``python3 -m icefrac_acoustics report out/sizes`` reads every run folder below
+``python3 -m icefrac_study report out/sizes`` reads every run folder below
 ``out/sizes`` (a folder with ``run.json``, ``breaks.csv``, ``history.csv``,
 ``pressure.npz``) and writes ``report.md`` with its figures:
 
@@ -25,11 +25,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .analysis import rms_history  # noqa: E402
-from .events import read_breaks  # noqa: E402
-from .medium import medium_for_run  # noqa: E402
+from icefrac_acoustics.analysis import rms_history  # noqa: E402
+from icefrac_acoustics.events import read_breaks  # noqa: E402
+from icefrac_acoustics.medium import medium_for_run  # noqa: E402
+from icefrac_acoustics.synthesis import synthesize  # noqa: E402
+
 from .sizeeffect import fit_size_effect, nominal_strength  # noqa: E402
-from .synthesis import synthesize  # noqa: E402
 
 RUN_FILES = ("run.json", "breaks.csv", "history.csv", "pressure.npz")
 HISTORY_COLUMNS = ("t_s", "jack_force_n", "cod_m")

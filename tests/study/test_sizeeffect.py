@@ -1,8 +1,7 @@
 import numpy as np
 import pytest
 
-from icefrac_acoustics.sizeeffect import (fit_size_effect, nominal_strength,
-                                          size_effect_law)
+from icefrac_study.sizeeffect import fit_size_effect, nominal_strength, size_effect_law
 
 
 def test_fit_recovers_known_parameters_from_noisy_points():
