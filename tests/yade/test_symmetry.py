@@ -16,8 +16,11 @@ import numpy as np
 from conftest import HERE, run_yade
 from icefloe import breaklog
 
+# The paper's brittle links at this spacing (softening by strain): many mirrored
+# pairs break before the peak, where round-off has not yet tipped the balance.
 ARGS = ["--size", "12", "--lmin", "0.5", "--lmax", "1.0", "--duration", "0.8",
-        "--cod-rate", "5e-3", "--strength-cov", "0", "--no-acoustics", "--progress-every", "5"]
+        "--cod-rate", "5e-3", "--strength-cov", "0", "--softening", "strain",
+        "--no-acoustics", "--progress-every", "5"]
 
 
 def test_mirrored_floe_breaks_in_mirrored_pairs(tmp_path):

@@ -20,7 +20,7 @@ from icefloe import packing                          # noqa: E402
 from icefloe.cli import main                         # noqa: E402
 
 
-def mirrored_floe(size, notch, n, lmin, lmax, rng):
+def mirrored_positions(size, height, n, lmin, rng):
     half = size / 2.0
     pts = np.empty((0, 2))
     while len(pts) < n // 2:
@@ -34,9 +34,8 @@ def mirrored_floe(size, notch, n, lmin, lmax, rng):
             if min(near, image) < lmin * lmin:
                 continue
         pts = np.vstack([pts, (x, y)])
-    pos = np.vstack([pts, np.column_stack([pts[:, 0], size - pts[:, 1]])])
-    return packing._finish(pos, size, notch, lmax)
+    return np.vstack([pts, np.column_stack([pts[:, 0], size - pts[:, 1]])])
 
 
-packing.square_floe = mirrored_floe
+packing.GENERATORS["rsa"] = mirrored_positions
 main(sys.argv[2:] + ["--out", sys.argv[1]])

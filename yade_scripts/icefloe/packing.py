@@ -1,8 +1,24 @@
 """Random particle system of a square floe with a notch (the paper's Fig. 3).
 
-Particles are placed by random sequential addition: candidate centres are drawn
-uniformly over the floe and kept when no particle already placed is closer than
-``lmin``.  Every pair closer than ``lmax`` is a link.  The notch is the cut along
+Two generators place the particles, both statistically isotropic and uniform,
+both with no two centres closer than ``lmin``:
+
+- ``"rsa"``, random sequential addition: candidate centres are drawn uniformly
+  over the floe and kept when no particle already placed is closer than
+  ``lmin``.  Neighbours are rejected, so pairs are depleted over the whole
+  range ``lmin``-``lmax``: 1,024 particles on the 30 m floe at 0.75/1.5 m have
+  about 3,270 links (mean coordination 6.4);
+- ``"paper"``, relaxed random positions: all centres are drawn uniformly at
+  once, then every pair closer than ``lmin`` is pushed apart along its line,
+  a fraction of its overlap at a time, until none is.  A neighbour is moved
+  just out of the hard core instead of being rejected, so beyond ``lmin`` the
+  pairs keep the uniform density of a fully random pattern: the same floe gets
+  about 3,880 links after the notch cut (coordination 7.6; 3,900 before the
+  cut), which is the paper's 3,980 within 3 %.  No isotropic uniform pattern
+  with this hard core can hold many more: a fully random one at this density
+  has 8.0 neighbours within ``lmax`` away from the edges, and the edges take 4 %.
+
+Every pair closer than ``lmax`` is a link.  The notch is the cut along
 ``y = L/2`` from the left edge to ``x = a0``; links crossing it are removed.
 
 Particles left with fewer than two links are dropped (a normal-only link lets a
@@ -93,6 +109,39 @@ def random_sequential(width, height, n, lmin, rng, max_attempts=200):
     return pos
 
 
+def relaxed_random(width, height, n, lmin, rng, step=0.5, max_sweeps=20000):
+    """``n`` centres drawn uniformly in ``[0, width] x [0, height]``, then relaxed
+    until no two are closer than ``lmin``.
+
+    Each sweep pushes every pair closer than ``lmin`` apart symmetrically along
+    its line by ``step`` times half its overlap (a gentle step: a full one
+    throws neighbours out past ``lmax`` and thins the links by 1 %), keeping
+    centres inside the rectangle.  Raises ``ValueError`` when ``max_sweeps``
+    did not suffice (the density is too close to a jammed packing of disks
+    of diameter ``lmin``).
+    """
+    pos = rng.random((n, 2)) * (width, height)
+    # a hair beyond the overlap, so a pair pushed apart is not found again from round-off
+    margin = 1e-7 * lmin
+    for _ in range(max_sweeps):
+        pairs = cKDTree(pos).query_pairs(lmin, output_type="ndarray")
+        if len(pairs) == 0:
+            return pos
+        d = pos[pairs[:, 1]] - pos[pairs[:, 0]]
+        r = np.linalg.norm(d, axis=1)
+        shift = d * ((0.5 * step * (lmin - r) + margin) / r)[:, None]
+        delta = np.zeros_like(pos)
+        np.add.at(delta, pairs[:, 0], -shift)
+        np.add.at(delta, pairs[:, 1], shift)
+        pos = np.clip(pos + delta, 0.0, (width, height))
+    raise ValueError(f"particles: cannot relax {n} particles to {lmin} m apart in "
+                     f"{width} m x {height} m")
+
+
+#: The particle generators by name (see the module docstring).
+GENERATORS = {"rsa": random_sequential, "paper": relaxed_random}
+
+
 def find_links(pos, lmax):
     """All index pairs (i < j) closer than ``lmax``, sorted, and their lengths."""
     pairs = cKDTree(pos).query_pairs(lmax, output_type="ndarray")
@@ -130,16 +179,17 @@ def area_shares(pos, width, height, resolution=0.05):
     return counts * (width * height / counts.sum())
 
 
-def square_floe(size, notch, n, lmin, lmax, rng):
+def square_floe(size, notch, n, lmin, lmax, rng, generator="rsa"):
     """The paper's specimen: a square floe of side ``size`` with a notch ``notch``.
 
-    Returns a :class:`Packing` with the links across the notch removed.
+    ``generator`` names the particle generator (:data:`GENERATORS`).  Returns a
+    :class:`Packing` with the links across the notch removed.
     """
-    pos = random_sequential(size, size, n, lmin, rng)
+    pos = GENERATORS[generator](size, size, n, lmin, rng)
     return _finish(pos, size, notch, lmax)
 
 
-def rotated_floe(size, n, lmin, lmax, angle, rng):
+def rotated_floe(size, n, lmin, lmax, angle, rng, generator="rsa"):
     """An un-notched square cut from a larger random packing turned by ``angle``.
 
     The same seed gives the same parent packing for every angle, so comparing
@@ -149,7 +199,7 @@ def rotated_floe(size, n, lmin, lmax, angle, rng):
     of side ``size·√2`` around it, holds the same density.
     """
     big = size * np.sqrt(2.0)
-    parent = random_sequential(big, big, int(round(n * 2.0)), lmin, rng)
+    parent = GENERATORS[generator](big, big, int(round(n * 2.0)), lmin, rng)
     c, s = np.cos(angle), np.sin(angle)
     centred = parent - big / 2
     turned = centred @ np.array([[c, s], [-s, c]]) + size / 2

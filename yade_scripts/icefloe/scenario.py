@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-from . import __version__, breaklog, jack, lattice, links, packing
+from . import __version__, breaklog, crackpath, jack, lattice, links, packing
 from .spec import FloeSpec
 
 #: Sphere radius as a fraction of ``lmin``: less than half, so particles touch
@@ -57,9 +57,10 @@ class Model:
 def prepare(spec):
     """Packing, links, masses, jack and stable step for ``spec`` (checked)."""
     rng = np.random.default_rng(spec.seed)
-    pk = packing.square_floe(spec.size, spec.notch, spec.particles, spec.lmin, spec.lmax, rng)
+    pk = packing.square_floe(spec.size, spec.notch, spec.particles, spec.lmin, spec.lmax, rng,
+                             spec.lattice)
     ls = links.make_links(pk.length, spec.size**2, spec.thickness, spec.young, spec.strength,
-                          spec.ductility, spec.strength_cov, rng)
+                          spec.link_ductility, spec.strength_cov, rng)
     mass = spec.density * spec.thickness * pk.area
     k = ls.stiffness(pk.length)
     faces = jack.notch_faces(pk, spec.jack_length, spec.gauge_particles)
@@ -102,7 +103,7 @@ def build_scene(O, pos, pairs, mass, ls, spec, dt, jack_pairs=(), jack_area=0.0)
     mat = O.materials.append(CpmMat(young=ls.young, poisson=0.0, frictionAngle=0.0,
                                     sigmaT=float(np.mean(ls.strength)),
                                     epsCrackOnset=float(np.mean(ls.eps_peak)),
-                                    relDuctility=float(spec.ductility), damLaw=0,
+                                    relDuctility=float(spec.link_ductility), damLaw=0,
                                     density=spec.density))
     radius = RADIUS_FRACTION * spec.lmin
     for (x, y), m in zip(pos, mass):
@@ -267,8 +268,13 @@ def versions():
 def model_summary(model):
     """The numbers of a model that go into ``run.json``."""
     pk = model.packing
-    return {"particles": len(pk.pos), "links": len(pk.links), "links_cut_by_notch": len(pk.cut),
-            "mean_coordination": pk.coordination,
+    ls = model.links
+    return {"lattice": model.spec.lattice, "particles": len(pk.pos), "links": len(pk.links),
+            "links_cut_by_notch": len(pk.cut), "mean_coordination": pk.coordination,
+            "mean_link_length_m": float(pk.length.mean()),
+            "mean_spacing_m": model.spec.mean_spacing,
+            "softening": model.spec.softening, "link_ductility": model.spec.link_ductility,
+            "micro_fracture_energy_j_m2": float(np.mean(ls.fracture_energy(pk.length) / ls.area)),
             "link_cross_section_m2": float(model.links.area[0]),
             "link_width_m": float(model.links.area[0] / model.spec.thickness),
             "total_mass_kg": float(model.mass.sum()),
@@ -392,6 +398,8 @@ def run(spec, model=None, model_s=None, progress=print):
                     "break_scans": loop["break_scans"],
                     "servo_max_rel_error_before_peak": servo_error(history, results["peak_time_s"])})
     record["results"] = results
+    record["crack_path"] = crackpath.run_measures(breaklog.read_breaks(paths["breaks.csv"]),
+                                                  spec.size, results["half_post_peak_time_s"])
     write_json(paths["run.json"], record)
     t0 = clock()
     from . import plots

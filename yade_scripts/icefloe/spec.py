@@ -8,7 +8,10 @@ from dataclasses import asdict, dataclass, fields
 import numbers
 import os
 
-from .packing import PAPER_DENSITY_PER_M2, PAPER_LMIN
+from .packing import GENERATORS, PAPER_DENSITY_PER_M2, PAPER_LMIN
+
+#: How the links' εb/εp follows the spacing (see :class:`FloeSpec`).
+SOFTENING_RULES = ("crack-band", "strain")
 
 
 @dataclass
@@ -21,9 +24,19 @@ class FloeSpec:
     count (None: the paper's density, 1,024 on 30 m x 30 m at lmin = 0.75 m,
     scaled by (0.75 m / lmin)² for other spacings).
 
+    ``lattice`` the particle generator (:data:`icefloe.packing.GENERATORS`):
+    ``"rsa"`` random sequential addition, ``"paper"`` relaxed random positions
+    with the paper's mean coordination (7.6-7.8).
+
     Link law (Fig. 2): ``young`` micro-modulus E, ``strength`` micro-strength ft,
     ``ductility`` εb/εp, ``compression`` fc/ft, ``strength_cov`` coefficient of
-    variation of the link strengths.
+    variation of the link strengths.  ``softening`` says how εb/εp follows the
+    spacing: ``"strain"`` keeps ``ductility`` at every spacing (the paper's
+    micro values, so the energy a crack dissipates per unit area falls in
+    proportion to the spacing); ``"crack-band"`` holds that energy fixed, with
+    εb/εp = ``ductility`` · ``ductility_spacing`` / L̄ and L̄ = (lmin + lmax)/2 the
+    paper's mean spacing (Bažant's crack band: a link's breaking elongation
+    εb·l, not its breaking strain, is the material's).
 
     Dynamics: ``density`` of the ice (900 kg/m³: with E = 5 GPa and ν = 0.3 it
     gives the paper's 2,745 m/s P-wave speed); ``damping`` YADE's local
@@ -56,9 +69,12 @@ class FloeSpec:
     lmin: float = 0.75
     lmax: float = 1.5
     particles: int = None
+    lattice: str = "rsa"
     young: float = 5.0e9
     strength: float = 0.4e6
     ductility: float = 1.2
+    softening: str = "crack-band"
+    ductility_spacing: float = 1.125
     compression: float = 6.0
     strength_cov: float = 0.2
     density: float = 900.0
@@ -93,6 +109,7 @@ class FloeSpec:
     def check(self):
         """Raise ``ValueError("<name>: ...")`` for the first bad parameter."""
         positive = ("size", "notch", "thickness", "lmin", "lmax", "young", "strength",
+                    "ductility_spacing",
                     "compression", "density", "duration", "cod_rate", "jack_length",
                     "servo_filter", "dt_safety", "progress_every")
         for name in positive:
@@ -117,8 +134,17 @@ class FloeSpec:
                              f"size = {self.size} m")
         if self.lmin >= self.lmax:
             raise ValueError(f"lmin: {self.lmin} m must be less than lmax = {self.lmax} m")
+        if self.lattice not in GENERATORS:
+            raise ValueError(f"lattice: must be one of {', '.join(GENERATORS)}, got {self.lattice!r}")
+        if self.softening not in SOFTENING_RULES:
+            raise ValueError(f"softening: must be one of {', '.join(SOFTENING_RULES)}, "
+                             f"got {self.softening!r}")
         if self.ductility <= 1:
             raise ValueError(f"ductility: εb/εp must exceed 1, got {self.ductility!r}")
+        if self.link_ductility <= 1:
+            raise ValueError(f"ductility: εb/εp = {self.link_ductility:.3g} at this spacing "
+                             f"(crack-band rule) must exceed 1; raise ductility or lower "
+                             f"ductility_spacing")
         if self.damping >= 1:
             raise ValueError(f"damping: must be below 1, got {self.damping!r}")
         if self.dt_safety >= 1:
@@ -133,6 +159,18 @@ class FloeSpec:
         if os.path.exists(self.out) and not os.path.isdir(self.out):
             raise ValueError(f"out: {self.out!r} exists and is not a folder")
         return self
+
+    @property
+    def mean_spacing(self):
+        """The paper's mean particle spacing L̄ = (lmin + lmax)/2, m."""
+        return 0.5 * (self.lmin + self.lmax)
+
+    @property
+    def link_ductility(self):
+        """εb/εp of the links at this spacing, after the ``softening`` rule."""
+        if self.softening == "crack-band":
+            return self.ductility * self.ductility_spacing / self.mean_spacing
+        return self.ductility
 
     def as_dict(self):
         return asdict(self)
