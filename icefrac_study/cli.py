@@ -1,43 +1,79 @@
-"""Command line: ``python3 -m icefrac_study report ROOT [--table TABLE]``."""
+"""Command line: ``python3 -m icefrac_study run TABLE [options]`` and
+``python3 -m icefrac_study report ROOT [--table TABLE]``."""
 import argparse
-import ast
 import pathlib
 import sys
 
-from .report import build_report, read_batch_table
+from .report import build_report
+from .table import output_folders, read_table
 
 
 def _parser():
     parser = argparse.ArgumentParser(prog="python3 -m icefrac_study",
                                      description="Studies of many floe runs.")
     commands = parser.add_subparsers(dest="command", required=True)
+    run = commands.add_parser(
+        "run", help="every row of a yade-batch table as one Dask task",
+        description="Run every row of a yade-batch table (columns named like FloeSpec "
+                    "fields) as one Dask task: yade -n -x floe.py on a worker. Ends with "
+                    "study.csv and the report, in the folder that holds the rows' folders.")
+    run.add_argument("table", type=pathlib.Path, help="yade-batch table")
+    run.add_argument("--out-root", type=pathlib.Path, default=pathlib.Path("."), metavar="DIR",
+                     help="folder the 'out' column is relative to, or that gets one folder "
+                          "per description without it (default: the current folder)")
+    run.add_argument("--scheduler", metavar="tcp://HOST:8786",
+                     help="a running Dask scheduler (default: a local cluster)")
+    run.add_argument("--workers", type=int, metavar="N",
+                     help="local cluster's single-threaded workers (default: one per core)")
+    run.add_argument("--retries", type=int, default=2, metavar="N",
+                     help="more attempts for a row whose YADE fails (default 2)")
+    keep = run.add_mutually_exclusive_group()
+    keep.add_argument("--resume", action="store_true",
+                      help="keep the rows whose runs are complete, run the others")
+    keep.add_argument("--overwrite", action="store_true",
+                      help="run rows again even where a complete run is (deleting it)")
+    run.add_argument("--shared-fs", action="store_true",
+                     help="workers write the row folders in place (one file system, same "
+                          "paths, on all machines) instead of sending them back")
+    run.add_argument("--yade", default="yade", metavar="CMD",
+                     help="YADE on the workers (default: yade)")
+    run.add_argument("--script", metavar="PATH",
+                     help="floe script as the workers see it (default: yade_scripts/floe.py "
+                          "of the icefrac installed on each worker)")
+    run.add_argument("--no-report", dest="report", action="store_false",
+                     help="skip the report at the end")
+
     report = commands.add_parser("report", help="size-effect report from finished floe runs")
     report.add_argument("root", type=pathlib.Path, help="folder holding the run folders")
     report.add_argument("--out", type=pathlib.Path,
                         help="report folder (default ROOT/report)")
     report.add_argument("--table", type=pathlib.Path,
-                        help="yade-batch table whose 'out' column lists the runs expected")
+                        help="yade-batch table whose rows' folders are the runs expected")
+    report.add_argument("--out-root", type=pathlib.Path, default=pathlib.Path("."),
+                        metavar="DIR", help="the table's --out-root (default: the current "
+                                            "folder)")
     return parser
 
 
-def _table_outs(path):
-    """The ``out`` folders a yade-batch table's jobs write (YADE evaluates each
-    value as Python, so a folder is a quoted string there)."""
-    outs = []
-    for row in read_batch_table(path):
-        if "out" in row:
-            try:
-                outs.append(str(ast.literal_eval(row["out"])))
-            except (ValueError, SyntaxError):
-                outs.append(row["out"])
-    return outs
+def _run(args):
+    from .runner import run_study
+    try:
+        study = run_study(args.table, args.out_root, scheduler=args.scheduler,
+                          workers=args.workers, retries=args.retries, resume=args.resume,
+                          overwrite=args.overwrite, shared_fs=args.shared_fs, yade=args.yade,
+                          script=args.script, report=args.report)
+    except (ValueError, RuntimeError, OSError) as error:
+        raise SystemExit(f"icefrac_study run: {error}") from None
+    except KeyboardInterrupt:
+        raise SystemExit("icefrac_study run: interrupted; run again with --resume") from None
+    return 0 if study.count("complete") == len(study.rows) else 1
 
 
 def _report(args):
     expected = ()
     try:
         if args.table:
-            expected = _table_outs(args.table)
+            expected = list(output_folders(read_table(args.table), args.out_root).values())
         path, failures = build_report(args.root, args.out, expected=expected)
     except (ValueError, OSError) as error:
         raise SystemExit(f"icefrac_study report: {error}") from None
@@ -49,7 +85,7 @@ def _report(args):
 
 def main(argv=None):
     args = _parser().parse_args(argv)
-    return _report(args)
+    return _run(args) if args.command == "run" else _report(args)
 
 
 if __name__ == "__main__":

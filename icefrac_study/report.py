@@ -30,6 +30,7 @@ from icefrac_acoustics.events import read_breaks  # noqa: E402
 from icefrac_acoustics.medium import medium_for_run  # noqa: E402
 from icefrac_acoustics.synthesis import synthesize  # noqa: E402
 
+from .runfolder import is_staging  # noqa: E402
 from .sizeeffect import fit_size_effect, nominal_strength  # noqa: E402
 
 RUN_FILES = ("run.json", "breaks.csv", "history.csv", "pressure.npz")
@@ -123,46 +124,28 @@ def load_run(folder):
     return Run(folder, info, breaks, history, t_s, p_pa, fs)
 
 
-def read_batch_table(path):
-    """Rows of a ``yade-batch`` parameter table as dicts of strings.
-
-    The first line that is not blank or a ``#`` comment names the columns
-    (a trailing ``!``, YADE's mark of the columns that name a job, is
-    dropped); a value ``=`` repeats the row above (YADE's convention).
-    """
-    rows, header = [], None
-    for line in pathlib.Path(path).read_text().splitlines():
-        words = line.split("#", 1)[0].split()
-        if not words:
-            continue
-        if header is None:
-            header = [word[:-1] if word.endswith("!") else word for word in words]
-            continue
-        if len(words) != len(header):
-            raise ValueError(f"{path}: a row has {len(words)} values for {len(header)} "
-                             f"columns: {line.strip()!r}")
-        row = {name: (rows[-1][name] if value == "=" and rows else value)
-               for name, value in zip(header, words)}
-        rows.append(row)
-    if header is None or not rows:
-        raise ValueError(f"{path}: no header and rows")
-    return rows
-
-
-def build_report(root, out_dir=None, rms_window_s=0.012, expected=()):
+def build_report(root, out_dir=None, rms_window_s=0.012, expected=(), folders=None,
+                 failed=()):
     """Write the report for the runs below ``root``; return (report path, failures).
 
     ``expected`` names run folders that should exist (for example the ``out``
     column of a ``yade-batch`` table): one that does not is a failure too.
-    Failures are (folder, reason) pairs, listed in the report.
+    ``folders``, when given, are the run folders to read instead of every one
+    below ``root`` (a study's rows); ``failed`` are (folder, reason) pairs of
+    runs already known to have failed. Failures are (folder, reason) pairs,
+    listed in the report. Hidden folders (``.name``, where a study unpacks a
+    run before it swaps it in) are never read.
     """
     root = pathlib.Path(root)
     if not root.is_dir():
         raise RunError(f"{root}: no such folder")
     out_dir = pathlib.Path(out_dir) if out_dir else root / "report"
-    folders = sorted({p.parent for p in root.rglob("run.json")}
-                     | {pathlib.Path(f) for f in expected})
-    if not folders:
+    if folders is None:
+        found = {p.parent for p in root.rglob("run.json") if not is_staging(p.parent, root)}
+    else:
+        found = {pathlib.Path(f) for f in folders}
+    folders = sorted(found | {pathlib.Path(f) for f in expected})
+    if not folders and not failed:
         raise RunError(f"{root}: no run folders (none holds a run.json)")
     runs, failures = [], []
     for folder in folders:
@@ -170,6 +153,7 @@ def build_report(root, out_dir=None, rms_window_s=0.012, expected=()):
             runs.append(load_run(folder))
         except RunError as error:
             failures.append((folder, str(error)))
+    failures += [(pathlib.Path(folder), reason) for folder, reason in failed]
     if not runs:
         raise RunError(f"{root}: no finished runs; " + "; ".join(r for _, r in failures))
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -8,7 +8,7 @@ import subprocess
 import pytest
 
 from icefrac_study import cli
-from icefrac_study.report import RunError, build_report, load_run, read_batch_table
+from icefrac_study.report import RunError, build_report, load_run
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SIZES = (6.0, 12.0)
@@ -52,8 +52,8 @@ def test_corrupt_and_missing_runs_are_reported_by_name(runs, tmp_path):
     (root / "12m_seed1" / "run.json").write_text("{not json")
     table = tmp_path / "sizes.table"
     table.write_text("# size-effect study\nsize seed out\n"
-                     f"6 1 {root / '6m_seed1'}\n12 = {root / '12m_seed1'}\n"
-                     f"30 = {root / '30m_seed1'}\n")
+                     f"6 1 '{root / '6m_seed1'}'\n12 = '{root / '12m_seed1'}'\n"
+                     f"30 = '{root / '30m_seed1'}'\n")
     status = cli.main(["report", str(root), "--out", str(tmp_path / "r"), "--table", str(table)])
     assert status == 1
     text = (tmp_path / "r" / "report.md").read_text()
@@ -76,12 +76,3 @@ def test_no_runs_at_all_is_a_clear_error(tmp_path):
         build_report(tmp_path)
     with pytest.raises(SystemExit, match="no such folder"):
         cli.main(["report", str(tmp_path / "absent")])
-
-
-def test_batch_table_repeats_values_and_rejects_ragged_rows(tmp_path):
-    table = tmp_path / "t.table"
-    table.write_text("size! seed\n3 1\n= 2  # same size\n")
-    assert read_batch_table(table) == [{"size": "3", "seed": "1"}, {"size": "3", "seed": "2"}]
-    table.write_text("size seed\n3\n")
-    with pytest.raises(ValueError, match="1 values for 2 columns"):
-        read_batch_table(table)

@@ -6,7 +6,7 @@ import subprocess
 
 import pytest
 
-from icefrac_study.report import read_batch_table
+from icefrac_study.table import output_folders, read_table
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 TABLE = ROOT / "yade_scripts" / "sizes.table"
@@ -39,10 +39,10 @@ def specs(tmp_path_factory):
 
 
 def test_every_row_is_a_valid_floe_with_the_studys_geometry(specs):
-    assert len(specs) == len(read_batch_table(TABLE))
+    assert len(specs) == len(read_table(TABLE).rows)
     assert sorted({s["size"] for s in specs}) == [3.0, 12.0, 30.0, 80.0]
     for size in (3.0, 12.0, 30.0, 80.0):
-        assert len({s["seed"] for s in specs if s["size"] == size}) >= 3
+        assert len({s["seed"] for s in specs if s["size"] == size}) == 5
     for s in specs:
         assert s["notch"] == pytest.approx(s["size"] / 3)
         assert s["hydrophone"] == pytest.approx([s["size"] + 1.75, s["size"] / 2, 5.0])
@@ -54,5 +54,5 @@ def test_every_row_is_a_valid_floe_with_the_studys_geometry(specs):
 
 
 def test_our_reader_finds_the_same_run_folders_as_yade(specs):
-    from icefrac_study.cli import _table_outs
-    assert _table_outs(TABLE) == [s["out"] for s in specs]
+    folders = output_folders(read_table(TABLE), ".")
+    assert [str(folder) for folder in folders.values()] == [s["out"] for s in specs]
