@@ -98,15 +98,18 @@ def load_run(folder):
     folder = pathlib.Path(folder)
     if not folder.is_dir():
         raise RunError(f"{folder}: no such run folder")
-    missing = [name for name in RUN_FILES if not (folder / name).is_file()]
-    if missing:
-        raise RunError(f"{folder}: missing {', '.join(missing)}")
+    if not (folder / "run.json").is_file():
+        raise RunError(f"{folder}: missing run.json")
     try:
         info = json.loads((folder / "run.json").read_text())
     except json.JSONDecodeError as error:
         raise RunError(f"{folder}/run.json: not valid JSON ({error})") from None
+    # the status first: a killed run's folder lacks files because it was killed
     if info.get("status") != "complete":
         raise RunError(f"{folder}: run status is {info.get('status')!r}, not 'complete'")
+    missing = [name for name in RUN_FILES if not (folder / name).is_file()]
+    if missing:
+        raise RunError(f"{folder}: missing {', '.join(missing)}")
     for key in ("floe_size_m", "seed", "ice_thickness_m", "hydrophone_xyz_m", "results"):
         if key not in info:
             raise RunError(f"{folder}/run.json: no {key!r}")

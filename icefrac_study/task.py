@@ -1,0 +1,168 @@
+"""One table row as one floe run, on a Dask worker: YADE in a subprocess.
+
+The row reaches YADE as ``yade-batch`` hands it to a job: the table's text in
+a file, ``YADE_BATCH=<table>:<line>`` in the environment, and the script reads
+its row with YADE's own ``readParamsFromTable``; only the output folder comes
+from the command line (``--out``, which the floe's options put above the
+table's). Nothing of YADE is imported here.
+
+The task is idempotent: every attempt starts from nothing in a scratch folder
+of its own (or, with a shared file system, in the emptied target), so a task
+that Dask starts again after its worker died repeats the run from the start.
+YADE dies with the thread that started it (Linux's parent-death signal), so a
+killed worker leaves no YADE behind writing a folder.
+"""
+from dataclasses import dataclass
+import ctypes
+import os
+import pathlib
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import zlib
+
+from .runfolder import completion, pack
+
+LOG_TAIL_LINES = 15
+_PR_SET_PDEATHSIG = 1
+_LIBC = ctypes.CDLL(None, use_errno=True) if sys.platform.startswith("linux") else None
+
+
+@dataclass(frozen=True)
+class RowJob:
+    """What a worker needs to run one row.
+
+    ``folder`` is where the run writes: relative to the attempt's scratch
+    folder (the client gets the files back), or, with ``shared_fs``, an
+    absolute path the workers share with the client. ``script`` None means
+    ``yade_scripts/floe.py`` of the icefrac installed on the worker.
+    """
+
+    line: int
+    description: str
+    table_name: str
+    table_text: str
+    folder: str
+    shared_fs: bool = False
+    yade: str = "yade"
+    script: str = None
+    attempt: int = 1
+
+
+@dataclass(frozen=True)
+class RowResult:
+    """What came of one attempt. ``archive`` holds the run folder as tar.gz
+    bytes (None with a shared file system or when the run failed); ``log_z``
+    YADE's whole output, zlib-compressed."""
+
+    line: int
+    attempt: int
+    complete: bool
+    returncode: int
+    message: str
+    host: str
+    worker: str
+    pid: int
+    wall_s: float
+    peak_memory_mib: float
+    log_z: bytes
+    archive: bytes = None
+
+    def log(self):
+        return zlib.decompress(self.log_z).decode(errors="replace")
+
+
+def default_script():
+    """``yade_scripts/floe.py`` beside this package (its checkout)."""
+    return pathlib.Path(__file__).resolve().parents[1] / "yade_scripts" / "floe.py"
+
+
+def worker_check(yade="yade", script=None):
+    """What a worker lacks to run rows (empty when nothing), for an early error."""
+    problems = []
+    if shutil.which(yade) is None:
+        problems.append(f"no {yade!r} on PATH")
+    script = pathlib.Path(script) if script else default_script()
+    if not script.is_file():
+        problems.append(f"no floe script at {script}")
+    return "; ".join(problems)
+
+
+def run_row(job):
+    """Run one row; return a :class:`RowResult` (failures are results too)."""
+    start = time.perf_counter()
+    scratch = pathlib.Path(tempfile.mkdtemp(prefix=f"icefrac-line{job.line}-"))
+    try:
+        table = scratch / job.table_name
+        table.write_text(job.table_text)
+        out = pathlib.Path(job.folder)
+        if job.shared_fs and out.exists():
+            shutil.rmtree(out)  # an earlier, unfinished attempt's files
+        script = job.script or str(default_script())
+        command = [job.yade, "--threads=1", "-n", "-x", script, "--out", str(out)]
+        env = dict(os.environ, YADE_BATCH=f"{table}:{job.line}", DISPLAY="")
+        log_path = scratch / "yade.log"
+        returncode, peak_mib = _run(command, scratch, env, log_path)
+        log = log_path.read_bytes()
+        info, reason = completion(out if out.is_absolute() else scratch / out)
+        archive = None
+        if info is not None:
+            message = "" if returncode == 0 else f"complete, then YADE exited {_exit(returncode)}"
+            if not job.shared_fs:
+                archive = pack(scratch / out)
+        elif returncode != 0:
+            message = f"YADE exited {_exit(returncode)}:\n{_tail(log)}"
+        else:
+            message = f"YADE exited 0 but the run is not complete ({reason}):\n{_tail(log)}"
+        return RowResult(job.line, job.attempt, info is not None, returncode, message,
+                         socket.gethostname(), _worker_address(), os.getpid(),
+                         time.perf_counter() - start, peak_mib, zlib.compress(log), archive)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _run(command, cwd, env, log_path):
+    """Run ``command`` with its output in ``log_path``; return (exit code, peak RSS MiB)."""
+    parent = os.getpid()
+
+    def die_with_parent():
+        if _LIBC is not None:
+            _LIBC.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+        if os.getppid() != parent:  # the worker died before the signal was armed
+            os._exit(1)
+
+    with open(log_path, "wb") as log:
+        try:
+            process = subprocess.Popen(command, cwd=cwd, env=env, stdin=subprocess.DEVNULL,
+                                       stdout=log, stderr=subprocess.STDOUT,
+                                       preexec_fn=die_with_parent)
+        except OSError as error:
+            log.write(f"cannot start {command[0]}: {error}\n".encode())
+            return 127, 0.0
+        # wait4 gives this child's own peak memory (getrusage would give all children's)
+        _, status, usage = os.wait4(process.pid, 0)
+        process.returncode = os.waitstatus_to_exitcode(status)
+    return process.returncode, usage.ru_maxrss / 1024.0
+
+
+def _exit(returncode):
+    if returncode < 0:
+        return f"on signal {signal.Signals(-returncode).name}"
+    return f"with status {returncode}"
+
+
+def _tail(log):
+    lines = log.decode(errors="replace").rstrip().splitlines()
+    return "\n".join(lines[-LOG_TAIL_LINES:])
+
+
+def _worker_address():
+    try:
+        from distributed import get_worker
+        return get_worker().address
+    except (ImportError, ValueError):
+        return ""
