@@ -1,7 +1,11 @@
 """icefrac_study: studies of many floe runs, and what they show.
 
-Reads run folders, never YADE; YADE runs only as a subprocess.
+Reads run folders, never YADE; YADE runs only as a subprocess on Dask workers.
 
+- :mod:`.table`: ``yade-batch`` tables, read as YADE reads them;
+- :mod:`.runner` (client) and :mod:`.task` (worker): one Dask task per row;
+- :mod:`.runfolder`: when a run is complete; its folder's way back to the client;
+- :mod:`.ledger`, :mod:`.progress`: ``study.csv`` and the terminal's progress line;
 - :mod:`.report`: the size-effect report from finished runs;
 - :mod:`.sizeeffect`: Bažant's size-effect law and its fit.
 """
