@@ -1,10 +1,14 @@
 """Synthesis benchmark: 1,000 random crack jumps, 12 s at 20 kHz, exact model.
 
 Prints the wall time of the transfer function (the wavenumber kernel, once
-per run) and of the synthesis (fields at each jump's range, source spectra,
-batched FFTs, overlap-add), and, in the same run, the time of the naive way
-(one full-length transform per jump) on a subset, scaled to all jumps, as a
-ratio. Pinned to one thread, as on one core.
+per hydrophone depth, and the range grid when one is used) and of the
+synthesis (fields at each jump's range, source spectra, batched FFTs,
+overlap-add) for one hydrophone and for an array of eight around the floe
+(a ring of radius 18 m about its centre, 5 m deep, the paper's hydrophone
+among them), the array's time as a ratio to the one hydrophone's (each the
+faster of two alternating runs, as the machine may be shared), and, in the
+same run, the time of the naive way (one full-length transform per jump) on
+a subset, scaled to all jumps, as a ratio. Pinned to one thread, as on one core.
 
     OPENBLAS_NUM_THREADS=1 /usr/bin/python3 benchmarks/bench_synthesis.py
 """
@@ -23,6 +27,9 @@ from icefrac_acoustics.source import jump_spectrum  # noqa: E402
 
 FS, DURATION, N_JUMPS, NAIVE_SUBSET = 20000.0, 12.0, 1000, 20
 HYDROPHONE = (31.75, 15.0, 5.0)
+RING = np.column_stack([15.0 + 18.0 * np.cos(np.arange(8) * np.pi / 4),
+                        15.0 + 18.0 * np.sin(np.arange(8) * np.pi / 4), np.full(8, 5.0)])
+RING[0] = HYDROPHONE
 
 
 def random_jumps(n, seed=1):
@@ -51,23 +58,38 @@ def naive(events, medium, n):
     return record
 
 
+def timed_synthesis(events, medium, hydrophones):
+    start = time.perf_counter()
+    rec = synthesize(events, medium, hydrophones, fs_hz=FS, duration_s=DURATION, progress=False)
+    return time.perf_counter() - start, rec
+
+
 def main():
     medium = Medium.default()
     events = random_jumps(N_JUMPS)
-    start = time.perf_counter()
-    rec = synthesize(events, medium, HYDROPHONE, fs_hz=FS, duration_s=DURATION, progress=False)
-    total = time.perf_counter() - start
-    timings = rec.meta["timings_s"]
+    runs = {"one": [], "eight": []}
+    for name in ("one", "eight", "one", "eight"):
+        runs[name].append(timed_synthesis(events, medium,
+                                          HYDROPHONE if name == "one" else RING))
+    (total, rec), (total8, rec8) = (min(runs[name], key=lambda run: run[0])
+                                    for name in ("one", "eight"))
     start = time.perf_counter()
     naive(events, medium, NAIVE_SUBSET)
     naive_all = (time.perf_counter() - start) * N_JUMPS / NAIVE_SUBSET
     print(f"{N_JUMPS} jumps, {DURATION} s at {FS:g} Hz, window {rec.meta['window_s']} s, "
           f"model exact, one thread")
-    print(f"  transfer function (kernel, once): {timings['transfer_function']:7.2f} s")
-    print(f"  synthesis (fields, sources, FFT): {timings['synthesis']:7.2f} s")
-    print(f"  whole synthesize() call:          {total:7.2f} s")
+    for label, (seconds, record) in (("one hydrophone", (total, rec)),
+                                     ("eight hydrophones", (total8, rec8))):
+        timings = record.meta["timings_s"]
+        print(f"  {label}: field {record.meta['field_evaluation']}")
+        print(f"    transfer function (kernel, grid):  {timings['transfer_function']:7.2f} s")
+        print(f"    synthesis (fields, sources, FFT):  {timings['synthesis']:7.2f} s")
+        print(f"    whole synthesize() call:           {seconds:7.2f} s")
+    print(f"  eight hydrophones / one: {total8 / total:.2f} x the time "
+          f"(runs: one {', '.join(f'{t:.2f}' for t, _ in runs['one'])} s, "
+          f"eight {', '.join(f'{t:.2f}' for t, _ in runs['eight'])} s)")
     print(f"  naive, one full-length transform per jump (from {NAIVE_SUBSET} jumps, scaled): "
-          f"{naive_all:7.1f} s = {naive_all / total:.0f} x the whole call")
+          f"{naive_all:7.1f} s = {naive_all / total:.0f} x the one-hydrophone call")
 
 
 if __name__ == "__main__":

@@ -96,15 +96,22 @@ def haskell_rate_spectrum(omega_rad_s, rise_time_s, roughening_amplitude,
     return np.where(mirror, np.conj(spectrum), spectrum)
 
 
-def moving_crack_factor(omega_rad_s, delay_s):
-    """(1 − e^{iωτ})/τ, 1/s: the running crack's spread of the emission.
+def moving_crack_factor(omega_rad_s, delay_s, shift_s=0.0):
+    """(1 − e^{iωτ})/τ · e^{iωs}, 1/s: the running crack's spread of the emission.
 
     Paper's eqs. 8–9 with eq. 8's 1/τ kept; tends to −iω (a time derivative)
-    as τ → 0. Written as −iω e^{iωτ/2} sinc(ωτ/2) to stay finite at τ = 0.
+    as τ → 0, which is its value at τ = 0. The difference is taken by
+    ``expm1``, so it keeps its digits when ωτ is small; a time shift s
+    (``shift_s``, default none) comes in the same call.
     """
     omega = np.asarray(omega_rad_s)
     tau = np.asarray(delay_s, dtype=float)
-    return -1j * omega * np.exp(0.5j * omega * tau) * np.sinc(omega * tau / (2.0 * np.pi))
+    zero = tau == 0
+    safe = np.where(zero, 1.0, tau)
+    spread = np.expm1(1j * omega * safe) / -safe
+    if zero.any():
+        spread = np.where(zero, -1j * omega, spread)
+    return spread * np.exp(1j * omega * shift_s)
 
 
 def crack_delay(length_m, cos_angle, crack_speed_m_s, sound_speed_m_s):
@@ -120,10 +127,12 @@ def crack_delay(length_m, cos_angle, crack_speed_m_s, sound_speed_m_s):
 def jump_spectrum(omega_rad_s, length_m, opening_m, cos_angle, medium, source=CrackSource()):
     """Source factor S(ω) of one jump: p(ω) = S(ω) G(ω) for the field G.
 
-    S = ρ₁ H₁ L D₀ U(ω) (1 − e^{iωτ})/τ e^{iωL cosΦ/2c} / 4π, Pa·m, where U
+    S = ρ₁ H₁ L D₀ U(ω) (1 − e^{iωτ})/τ e^{iωL cosΦ/2c} / 4π, Pa·m·s, where U
     is :func:`haskell_rate_spectrum` with T = L/v_c. The phase factor moves
     the reference from the jump's start to its midpoint, where G is taken:
     the start lies L cosΦ/2 farther from the receiver. c is the water's speed.
+    The product of :func:`jump_rate_spectrum` (the jump alone) and
+    :func:`jump_directivity` (the jump seen from the receiver).
 
     Parameters
     ----------
@@ -134,11 +143,25 @@ def jump_spectrum(omega_rad_s, length_m, opening_m, cos_angle, medium, source=Cr
     medium : Medium
     source : CrackSource
     """
-    c = medium.water.speed_m_s
+    return (jump_rate_spectrum(omega_rad_s, length_m, opening_m, medium, source)
+            * jump_directivity(omega_rad_s, length_m, cos_angle, medium, source))
+
+
+def jump_rate_spectrum(omega_rad_s, length_m, opening_m, medium, source=CrackSource()):
+    """ρ₁ H₁ L D₀ U(ω) / 4π, kg (Pa·m·s²): the part of S(ω) that is the same for
+    every receiver (the volume injected and Haskell's ramp, eqs. 10–11)."""
     rise = length_m / source.crack_speed_m_s
-    tau = crack_delay(length_m, cos_angle, source.crack_speed_m_s, c)
     rate = haskell_rate_spectrum(omega_rad_s, rise, source.roughening_amplitude,
                                  source.roughening_frequency)
     strength = medium.ice.density_kg_m3 * medium.ice.thickness_m * length_m * opening_m
-    return (strength / (4.0 * np.pi) * rate * moving_crack_factor(omega_rad_s, tau)
-            * np.exp(0.5j * omega_rad_s * length_m * cos_angle / c))
+    return strength / (4.0 * np.pi) * rate
+
+
+def jump_directivity(omega_rad_s, length_m, cos_angle, medium, source=CrackSource(),
+                     delay_s=0.0):
+    """(1 − e^{iωτ})/τ · e^{iωL cosΦ/2c} · e^{iω delay}, 1/s: the part of S(ω)
+    that depends on where the receiver is (eqs. 8–9), delayed by ``delay_s``
+    (s, broadcast like ``cos_angle``; one exponential serves all three)."""
+    c = medium.water.speed_m_s
+    tau = crack_delay(length_m, cos_angle, source.crack_speed_m_s, c)
+    return moving_crack_factor(omega_rad_s, tau, 0.5 * length_m * cos_angle / c + delay_s)

@@ -1,12 +1,16 @@
-"""Crack jumps → pressure history at the hydrophone (paper's eqs. 9 and 12).
+"""Crack jumps → pressure history at one hydrophone or an array (paper's eqs. 9 and 12).
 
 Each jump's pressure spectrum p(ω) = S(ω) G(ω) (source factor from
 :mod:`.source`, field from :mod:`.green`) is turned into a short time window
 that starts just before the earliest possible arrival, and the windows are
-added into the record at their times (overlap-add). The fields of all jumps
-come from one wavenumber kernel per run (:class:`.green.TransferFunction`),
-evaluated at each jump's own range, so no range interpolation is needed; the
-windows' inverse transforms run in batches through one reused FFTW plan.
+added into the record at their times (overlap-add). What a jump radiates
+whoever hears it (:func:`.source.jump_rate_spectrum`) is computed once per
+jump; what depends on the hydrophone (the field at its range, the moving
+crack's directivity, the delay) once per jump and hydrophone. The field comes
+from one wavenumber kernel per hydrophone depth (:class:`.green.TransferFunction`),
+evaluated at each jump's own range, or, when there are more ranges than its
+range grid has points, interpolated from that grid; the windows' inverse
+transforms run in batches through one reused FFTW plan.
 """
 from dataclasses import asdict, dataclass, field
 import math
@@ -22,7 +26,7 @@ from ._version import __version__
 from .events import jump_directions, read_breaks, validate_breaks
 from .green import TransferFunction
 from .progress import Progress
-from .source import CrackSource, jump_spectrum
+from .source import CrackSource, jump_directivity, jump_rate_spectrum
 
 # Samples the window starts before the earliest possible arrival, so that the
 # band-limited onset is not cut.
@@ -35,24 +39,33 @@ _WRAP_SUPPRESSION = 0.03
 
 @dataclass
 class Record:
-    """A synthesised hydrophone record.
+    """A synthesised hydrophone record, one channel or several.
 
     Attributes
     ----------
     t_s : ndarray
         Sample times, s.
     p_pa : ndarray
-        Acoustic pressure, Pa.
+        Acoustic pressure, Pa: (samples,) for one hydrophone given as
+        (x, y, z), (channels, samples) for an array.
     fs_hz : float
         Sampling rate, Hz.
     meta : dict
         Inputs, model, window, timings (s) and anything the run had to decide.
+    hydrophones_xyz_m : ndarray or None
+        (channels, 3) hydrophone positions, m (floe x, y and depth z).
     """
 
     t_s: np.ndarray
     p_pa: np.ndarray
     fs_hz: float
     meta: dict = field(default_factory=dict)
+    hydrophones_xyz_m: np.ndarray = None
+
+    @property
+    def channels(self):
+        """The pressure as (channels, samples), also for a one-channel record."""
+        return np.atleast_2d(self.p_pa)
 
 
 def antialias_response(omega_rad_s, fs_hz, order=8, corner_fraction=0.4):
@@ -71,7 +84,7 @@ def antialias_response(omega_rad_s, fs_hz, order=8, corner_fraction=0.4):
 def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
                model="exact", source=CrackSource(), source_depth_m=None, window_s=0.2,
                antialias=True, progress=True):
-    """Pressure history at a hydrophone from a table of crack jumps.
+    """Pressure history at one hydrophone or an array from a table of crack jumps.
 
     Parameters
     ----------
@@ -80,15 +93,18 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
         a path is read with :func:`.events.read_breaks`.
     medium : Medium
         The ice–water–seafloor stack.
-    hydrophone_xyz_m : sequence of 3 floats
-        Hydrophone position, m: floe-plane x, y and depth z below the top of
-        the ice (must be in the water).
+    hydrophone_xyz_m : sequence of 3 floats, or (N, 3) array_like
+        Hydrophone position(s), m: floe-plane x, y and depth z below the top
+        of the ice (in the water). Three numbers give a one-channel record
+        (``p_pa`` of shape (samples,)); an (N, 3) array, one hydrophone a
+        row, gives N channels (``p_pa`` of shape (N, samples)).
     fs_hz : float
         Sampling rate, Hz.
     duration_s : float or None
         Record length, s, from t = 0. None: long enough for the last jump's
         window. A jump at or after the end is an error; windows that run past
-        the end are cut, and ``meta["cut_windows"]`` counts them.
+        the end are cut, and ``meta["cut_windows"]`` counts them (over all
+        channels).
     model : {"exact", "asymptotic", "two-layer"}
         Field model, see :mod:`.green`.
     source : CrackSource
@@ -115,18 +131,25 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
     for name, value in (("fs_hz", fs_hz), ("window_s", window_s)):
         if not (np.isfinite(value) and value > 0):
             raise ValueError(f"{name} must be positive, got {value!r}")
-    xh, yh, zh = _hydrophone(hydrophone_xyz_m)
-    medium.check_receiver_depth(zh)
+    hydrophones, one_channel = hydrophone_array(hydrophone_xyz_m)
+    for i, z in enumerate(hydrophones[:, 2]):
+        try:
+            medium.check_receiver_depth(z)
+        except ValueError as error:
+            raise ValueError(str(error) if one_channel else f"hydrophone {i}: {error}") \
+                from None
     h = medium.ice.thickness_m / 2.0 if source_depth_m is None else float(source_depth_m)
     medium.check_source_depth(h)
 
     dt = 1.0 / fs_hz
     n_window = 1 << math.ceil(math.log2(window_s * fs_hz))
-    dx, dy = xh - table["x_m"], yh - table["y_m"]
-    # A jump straight above the hydrophone: the field is regular at r = 0,
+    # Geometry of every (hydrophone, jump) pair, shape (channels, jumps).
+    dx = hydrophones[:, :1] - table["x_m"]
+    dy = hydrophones[:, 1:2] - table["y_m"]
+    # A jump straight above a hydrophone: the field is regular at r = 0,
     # but the transforms take r > 0; a millimetre changes nothing audible.
     r = np.maximum(np.hypot(dx, dy), 1e-3)
-    slant = np.hypot(r, zh - h)
+    slant = np.hypot(r, hydrophones[:, 2:] - h)
     tx, ty = jump_directions(table)
     cos_angle = (tx * dx + ty * dy) / slant
     # No sound can arrive before the jump's nearest point is reached at the
@@ -135,7 +158,7 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
     earliest = table["t_s"] + nearest / medium.max_speed_m_s
     start = np.floor(earliest * fs_hz).astype(np.int64) - _LEAD_SAMPLES
 
-    n_events = table["t_s"].size
+    n_events, n_channels = table["t_s"].size, hydrophones.shape[0]
     last_end = int(start.max()) + n_window if n_events else n_window
     if duration_s is None:
         n_samples = max(last_end, 1)
@@ -163,36 +186,47 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
     undamp = np.exp(damping * np.arange(n_window) * dt)
     setup_s = time.perf_counter() - clock
     clock = time.perf_counter()
-    transfer = TransferFunction(medium, freq, h, zh, model,
-                                max_range_m=float(r.max()) if n_events else 1.0,
-                                damping_per_s=damping)
+    # One kernel per hydrophone depth: the channels at one depth share it.
+    depths, depth_index = np.unique(hydrophones[:, 2], return_inverse=True)
+    groups = []
+    for d, depth in enumerate(depths):
+        members = np.flatnonzero(depth_index == d)
+        transfer = TransferFunction(medium, freq, h, depth, model,
+                                    max_range_m=float(r[members].max()) if n_events else 1.0,
+                                    damping_per_s=damping)
+        groups.append((members, transfer.for_ranges(members.size * n_events)))
     filter_response = antialias_response(omega, fs_hz) if antialias else np.ones(freq.size)
     table_s = time.perf_counter() - clock
 
     clock = time.perf_counter()
-    pressure = np.zeros(n_samples)
+    pressure = np.zeros((n_channels, n_samples))
     spectra = pyfftw.empty_aligned((_BATCH, freq.size), dtype="complex128")
     inverse = pyfftw.builders.irfft(spectra, n=n_window, axis=1, threads=1,
                                     planner_effort="FFTW_ESTIMATE")
-    bar = Progress(n_events, "synthesis", enabled=progress)
+    bar = Progress(n_events * n_channels, "synthesis", enabled=progress)
     for first in range(0, n_events, _BATCH):
         batch = slice(first, min(first + _BATCH, n_events))
         count = batch.stop - batch.start
-        offset = table["t_s"][batch] - start[batch] * dt
-        spectrum = (transfer(r[batch])
-                    * jump_spectrum(omega[:, None], table["length_m"][batch],
-                                    table["opening_m"][batch], cos_angle[batch], medium, source)
-                    * np.exp(1j * omega[:, None] * offset) * filter_response[:, None])
         # numpy's and FFTW's transforms use exp(−iωt) forward, the conjugate
         # of this package's convention; 1/dt turns the spectrum into samples.
-        spectra[:] = 0.0
-        spectra[:count] = np.conj(spectrum.T) / dt
-        windows = inverse() * undamp
-        for j, n0 in enumerate(start[batch]):
-            lo, hi = max(n0, 0), min(n0 + n_window, n_samples)
-            if hi > lo:
-                pressure[lo:hi] += windows[j, lo - n0:hi - n0]
-        bar.advance(count)
+        emitted = (jump_rate_spectrum(omega, table["length_m"][batch, None],
+                                      table["opening_m"][batch, None], medium, source)
+                   * filter_response / dt)
+        for members, field_at in groups:
+            heard = field_at(r[members, batch].ravel()).T.reshape(members.size, count, -1)
+            for channel, field_rows in zip(members, heard):
+                offset = table["t_s"][batch] - start[channel, batch] * dt
+                spectrum = jump_directivity(omega, table["length_m"][batch, None],
+                                            cos_angle[channel, batch, None], medium, source,
+                                            delay_s=offset[:, None])
+                spectrum *= field_rows
+                spectrum *= emitted
+                spectra[count:] = 0.0
+                np.conj(spectrum, out=spectra[:count])
+                windows = inverse()
+                windows *= undamp
+                _overlap_add(pressure[channel], windows, start[channel, batch])
+                bar.advance(count)
     bar.close()
     synthesis_s = time.perf_counter() - clock
 
@@ -201,13 +235,21 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
         "fs_hz": fs_hz,
         "duration_s": n_samples * dt,
         "duration_extended": duration_s is None,
-        "hydrophone_xyz_m": [xh, yh, zh],
+    }
+    if one_channel:
+        meta["hydrophone_xyz_m"] = hydrophones[0].tolist()
+    else:
+        meta["hydrophones_xyz_m"] = hydrophones.tolist()
+    meta.update({
         "source_depth_m": h,
         "window_samples": n_window,
         "window_s": n_window * dt,
         "damping_per_s": damping,
         "events": n_events,
         "cut_windows": cut,
+        "field_evaluation": {f"{depth:g} m": ("direct" if isinstance(field_at, TransferFunction)
+                                              else f"range grid, {field_at.points} points")
+                             for depth, (_, field_at) in zip(depths, groups)},
         "antialias": "butterworth order 8 at 0.4 fs" if antialias else None,
         "source": {"crack_speed_m_s": source.crack_speed_m_s,
                    "roughening_amplitude": source.roughening_amplitude,
@@ -217,17 +259,39 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
                      "scipy": scipy.__version__, "pyfftw": pyfftw.__version__},
         "timings_s": {"setup": setup_s, "transfer_function": table_s,
                       "synthesis": synthesis_s},
-    }
-    return Record(t_s=np.arange(n_samples) * dt, p_pa=pressure, fs_hz=fs_hz, meta=meta)
+    })
+    return Record(t_s=np.arange(n_samples) * dt,
+                  p_pa=pressure[0] if one_channel else pressure, fs_hz=fs_hz, meta=meta,
+                  hydrophones_xyz_m=hydrophones)
 
 
-def _hydrophone(xyz):
+def _overlap_add(pressure, windows, starts):
+    for window, n0 in zip(windows, starts):
+        lo, hi = max(n0, 0), min(n0 + window.size, pressure.size)
+        if hi > lo:
+            pressure[lo:hi] += window[lo - n0:hi - n0]
+
+
+def hydrophone_array(xyz):
+    """Hydrophone positions as an (N, 3) float array, and whether they were
+    given as one (x, y, z) rather than as rows.
+
+    Raises ValueError naming what is wrong (shape, non-finite values).
+    """
     try:
-        x, y, z = (float(v) for v in xyz)
+        array = np.array(xyz, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"hydrophone_xyz_m must be three numbers (x, y, z), got {xyz!r}") \
-            from None
-    if not all(map(math.isfinite, (x, y, z))):
-        raise ValueError(f"hydrophone_xyz_m must be finite, got {xyz!r}")
-    return x, y, z
-
+        raise ValueError(f"hydrophone_xyz_m must be numbers: (x, y, z) or rows of them, "
+                         f"got {xyz!r}") from None
+    one = array.ndim == 1
+    if one and array.size != 3:
+        raise ValueError(f"hydrophone_xyz_m must be three numbers (x, y, z), got {xyz!r}")
+    array = np.atleast_2d(array)
+    if array.ndim != 2 or array.shape[1] != 3 or array.shape[0] == 0:
+        raise ValueError("hydrophone_xyz_m must be (x, y, z) or an (N, 3) array, one "
+                         f"hydrophone a row, got shape {np.shape(xyz)}")
+    bad = np.flatnonzero(~np.isfinite(array).all(axis=1))
+    if bad.size:
+        raise ValueError(f"hydrophone_xyz_m must be finite, got {array[bad[0]].tolist()}"
+                         + ("" if one else f" in row {bad[0]}"))
+    return array, one

@@ -175,3 +175,21 @@ def test_depths_outside_their_layers_are_refused(source, receiver, message):
 def test_unknown_model_is_refused():
     with pytest.raises(ValueError, match="model"):
         field_table(Medium.default(), [100.0], [10.0], SOURCE, RECEIVER, model="ray")
+
+
+@pytest.mark.parametrize("receiver", [2.5, 25.0])
+def test_range_grid_interpolation_equals_the_direct_sum(receiver):
+    """Many ranges at once go through a range grid (green._RangeGrid): it must
+    give the direct sum's field to 1e-8 of the largest |G| at each frequency,
+    at ranges on and between grid points, near r = 0 and at the largest."""
+    from icefrac_acoustics import TransferFunction
+    freq = np.fft.rfftfreq(512, 1 / 20000.0)  # four blocks of 64 up to Nyquist
+    transfer = TransferFunction(Medium.default(), freq, SOURCE, receiver, max_range_m=25.0,
+                                damping_per_s=40.0)
+    ranges = np.concatenate([[1e-3, 0.01, 25.0], np.random.default_rng(3).uniform(0, 25, 60)])
+    grid = transfer.for_ranges(10 ** 6)
+    assert grid is not transfer and grid.points < 2000
+    direct = transfer(ranges)
+    error = np.abs(grid(ranges) - direct).max(axis=1) / np.abs(direct).max(axis=1)
+    assert error.max() < 1e-8
+    assert transfer.for_ranges(10) is transfer  # few ranges: the direct sum

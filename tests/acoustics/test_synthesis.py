@@ -168,3 +168,59 @@ def test_record_too_short_for_the_jumps_is_refused():
     with pytest.raises(ValueError, match="ends before 1 of the 2 crack jumps"):
         synthesize(jumps([0.01, 0.5], 20.0), Medium.default(), HYDROPHONE, fs_hz=FS,
                    duration_s=0.3)
+
+
+ARRAY = np.array([[31.75, 15.0, 5.0], [-1.75, 15.0, 5.0], [15.0, 31.75, 8.0],
+                  [15.0, -1.75, 5.0]])
+
+
+def test_each_channel_of_an_array_is_that_hydrophone_alone():
+    """Channels share kernels (one per depth; here two) and source spectra;
+    each must still be the record of its hydrophone alone."""
+    medium, ev = Medium.default(), jumps([0.01, 0.06, 0.2], [12.0, 20.0, 27.0], y=[15.0, 14.0, 16.5])
+    kwargs = dict(fs_hz=10000.0, duration_s=0.5, window_s=0.1)
+    array = synthesize(ev, medium, ARRAY, **kwargs)
+    assert array.p_pa.shape == (4, 5000) and array.hydrophones_xyz_m.shape == (4, 3)
+    assert array.meta["hydrophones_xyz_m"] == ARRAY.tolist()
+    assert len(array.meta["field_evaluation"]) == 2
+    for channel, xyz in enumerate(ARRAY):
+        alone = synthesize(ev, medium, xyz, **kwargs)
+        assert alone.p_pa.ndim == 1
+        scale = np.abs(alone.p_pa).max()
+        assert scale > 0
+        assert np.max(np.abs(array.p_pa[channel] - alone.p_pa)) < 1e-8 * scale
+
+
+def test_an_array_of_one_row_is_a_two_dimensional_record():
+    rec = synthesize(jumps(0.01, 20.0), Medium.default(), [HYDROPHONE], fs_hz=FS,
+                     duration_s=0.2)
+    assert rec.p_pa.shape == (1, 4000) and rec.channels.shape == (1, 4000)
+
+
+def test_many_ranges_go_through_the_range_grid_and_agree_with_the_direct_sum():
+    """Enough jumps that the field is interpolated from the range grid; the
+    record must be the one summed directly, jump by jump."""
+    rng = np.random.default_rng(5)
+    n = 1500
+    ev = jumps(np.sort(rng.uniform(0.0, 0.9, n)), rng.uniform(5.0, 28.0, n),
+               y=rng.uniform(5.0, 25.0, n), opening=1e-5)
+    grid = synthesize(ev, Medium.default(), HYDROPHONE, fs_hz=4000.0, window_s=0.1,
+                      duration_s=1.1)
+    assert "range grid" in grid.meta["field_evaluation"]["5 m"]
+    parts = [synthesize({k: v[part::10] for k, v in ev.items()}, Medium.default(),
+                        HYDROPHONE, fs_hz=4000.0, window_s=0.1, duration_s=1.1)
+             for part in range(10)]
+    assert all(p.meta["field_evaluation"]["5 m"] == "direct" for p in parts)
+    direct = sum(p.p_pa for p in parts)
+    assert np.max(np.abs(grid.p_pa - direct)) < 1e-8 * np.abs(direct).max()
+
+
+@pytest.mark.parametrize("array, message", [
+    (np.zeros((3, 2)), r"\(N, 3\) array"),
+    (np.zeros((0, 3)), r"\(N, 3\) array"),
+    ([[31.75, 15.0, 5.0], [1.0, np.inf, 5.0]], "finite.*row 1"),
+    ([[31.75, 15.0, 5.0], [-1.75, 15.0, 0.5]], "hydrophone 1: receiver depth.*not in the water"),
+])
+def test_bad_arrays_are_refused_naming_the_hydrophone(array, message):
+    with pytest.raises(ValueError, match=message):
+        synthesize(jumps(0.01, 20.0), Medium.default(), array, fs_hz=FS)
