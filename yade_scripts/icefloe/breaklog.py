@@ -50,6 +50,7 @@ class BreakLog:
         self._csv.writerow(COLUMNS)
         self._file.flush()
         self.count = 0
+        self.energy_j = 0.0
 
     def write(self, t, iteration, ids, mid, length, normal, opening, energy, tip):
         """Log the links broken in one step (arrays of equal length)."""
@@ -63,6 +64,7 @@ class BreakLog:
                                 repr(float(tdir[k, 0])), repr(float(tdir[k, 1]))])
         self._file.flush()
         self.count += len(ids)
+        self.energy_j += float(np.sum(energy))
 
     def close(self):
         self._file.close()
@@ -81,13 +83,14 @@ class BreakDetector:
 
     ``links`` (M, 2) body ids of the cohesive links, ``length`` their initial
     lengths, ``energy`` what each dissipates when broken (J), ``tip`` the notch
-    tip (x, y), ``t_origin`` the YADE time logged as t = 0 (s).  Call
+    tip (x, y), ``t_origin`` the YADE time logged as t = 0 (s); ``on_break``, if
+    given, is called with each step's broken pairs ((K, 2) body ids).  Call
     :meth:`check` after a step in which ``countReal()`` changed (it counts
     again itself, so calling it after every step is right too, only slower).
     """
 
-    def __init__(self, O, links, length, energy, tip, log, t_origin=0.0):
-        self.O, self.t_origin = O, t_origin
+    def __init__(self, O, links, length, energy, tip, log, t_origin=0.0, on_break=None):
+        self.O, self.t_origin, self.on_break = O, t_origin, on_break
         self.links, self.length, self.energy = links, length, energy
         self.tip = np.asarray(tip, float)
         self.log = log
@@ -113,6 +116,8 @@ class BreakDetector:
         iteration = O.iter - 1
         dt = O.dt
         ids = self.links[idx]
+        if self.on_break is not None:
+            self.on_break(ids)
         p1 = np.array([self._start_of_step(i, dt) for i in ids[:, 0]])
         p2 = np.array([self._start_of_step(i, dt) for i in ids[:, 1]])
         d = p2 - p1

@@ -60,8 +60,8 @@ def max_angular_frequency(K, mass, iterations=3000, rtol=1e-6, seed=0):
     return np.sqrt(lam)
 
 
-def stable_time_step(omega, damping):
-    """The largest stable leap-frog step with YADE's local damping, s.
+def stable_time_step(omega, damping, viscous_time=0.0):
+    """The largest stable leap-frog step with YADE's local damping and link viscosity, s.
 
     NewtonIntegrator's (second-order) Cundall damping multiplies each
     acceleration component by ``1 − λ sign(a·v)``: by ``1 + λ`` in the half of
@@ -70,8 +70,16 @@ def stable_time_step(omega, damping):
     only for ``Δt < 2 / (ω_max √(1 + λ))``, not ``2/ω_max`` (one oscillator
     under YADE's rule: unstable from 0.915 x 2/ω at λ = 0.2, 0.747 x at λ = 0.8;
     tests/yade/test_timestep.py checks it on the lattice).
+
+    Viscous links (``viscous_time`` τ = η/E) damp the highest mode by
+    ``ξ = ω_max τ / 2``; YADE's dashpots act on the half-step velocity before
+    the step, and that leap-frog is stable for ``Δt < (2/ω)(√(1 + ξ²) − ξ)``
+    (its amplification matrix' eigenvalues).  With both, ω and ξ are taken up
+    by the local damping's ``√(1 + λ)``.
     """
-    return 2.0 / (omega * np.sqrt(1.0 + damping))
+    w = omega * np.sqrt(1.0 + damping)
+    xi = 0.5 * w * viscous_time
+    return 2.0 / w * (np.sqrt(1.0 + xi * xi) - xi)
 
 
 def gershgorin_time_step(K, mass):

@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-from . import __version__, breaklog, crackpath, jack, lattice, links, packing
+from . import __version__, breaklog, crackpath, energy, jack, lattice, links, packing
 from .spec import FloeSpec
 
 #: Sphere radius as a fraction of ``lmin``: less than half, so particles touch
@@ -76,8 +76,9 @@ def prepare(spec):
     whole_len = np.linalg.norm(pk.pos[whole[:, 1]] - pk.pos[whole[:, 0]], axis=1)
     young, poisson = lattice.uniaxial_moduli(pk.pos, whole, spec.young * link_area / whole_len,
                                              spec.size, spec.thickness)
-    # the stable step with YADE's local damping, which lowers 2/ω by √(1 + damping)
-    dt = spec.dt_safety * lattice.stable_time_step(omega, spec.damping)
+    # the stable step with YADE's local damping, which lowers 2/ω by √(1 + damping),
+    # and the links' viscosity
+    dt = spec.dt_safety * lattice.stable_time_step(omega, spec.damping, spec.viscous_time)
     return Model(spec=spec, packing=pk, links=ls, mass=mass, faces=faces, jack_pairs=pairs,
                  jack_area=jack_area, omega_max=omega, dt=dt,
                  dt_gershgorin=lattice.gershgorin_time_step(K, mass),
@@ -92,11 +93,21 @@ def build_scene(O, pos, pairs, mass, ls, spec, dt, jack_pairs=(), jack_area=0.0)
     never break and carry no tension (their tensile strength is negligible,
     and CPM damages a link in tension only), so they push and never pull.
     Returns the CPM law functor.  Body ids equal particle indices.
+
+    With ``spec.viscous_time`` τ > 0 every link also carries the paper's viscous
+    stress σ = η ε̇ (η = E τ) as a linear dashpot of ``c = τ E A / l``.  YADE holds
+    one interaction per pair of bodies, so each particle is a clump of two
+    coincident spheres: body ``i`` carries the CPM links, body ``N + i`` the
+    dashpots (YADE's ``Law2_ScGeom_FrictViscoPhys_CundallStrackVisco`` with no
+    spring, ``neverErase``), and the clump ``2N + i`` the mass and the motion.
+    :func:`erase_dashpot` takes a link's dashpot away when the link breaks.
     """
     from yade import utils
-    from yade.wrapper import (CpmMat, ForceResetter, Ig2_Sphere_Sphere_ScGeom,
+    from yade.wrapper import (CpmMat, ForceResetter, FrictViscoMat, Ig2_Sphere_Sphere_ScGeom,
                               InteractionLoop, Ip2_CpmMat_CpmMat_CpmPhys,
-                              Law2_ScGeom_CpmPhys_Cpm, NewtonIntegrator)
+                              Ip2_FrictViscoMat_FrictViscoMat_FrictViscoPhys,
+                              Law2_ScGeom_CpmPhys_Cpm, Law2_ScGeom_FrictViscoPhys_CundallStrackVisco,
+                              NewtonIntegrator)
     O.reset()
     # poisson = 0 makes G = 0: normal force only.  sigmaT/epsCrackOnset here are
     # placeholders overwritten per link below; damLaw 0 is the linear softening.
@@ -106,21 +117,40 @@ def build_scene(O, pos, pairs, mass, ls, spec, dt, jack_pairs=(), jack_area=0.0)
                                     relDuctility=float(spec.link_ductility), damLaw=0,
                                     density=spec.density))
     radius = RADIUS_FRACTION * spec.lmin
-    for (x, y), m in zip(pos, mass):
-        b = utils.sphere((float(x), float(y), 0.0), radius, material=mat)
-        b.state.mass = float(m)
-        b.state.blockedDOFs = "zXYZ"
-        O.bodies.append(b)
+    viscous = spec.viscous_time > 0
+    spheres = [utils.sphere((float(x), float(y), 0.0), radius, material=mat) for x, y in pos]
+    O.bodies.append(spheres)
+    if viscous:
+        # the placeholder modulus and Poisson's ratio only keep the functor's
+        # first-step stiffnesses finite; they are set to zero below
+        dash = O.materials.append(FrictViscoMat(young=1.0, poisson=1.0, frictionAngle=0.0,
+                                                density=spec.density, betan=0.0))
+        O.bodies.append([utils.sphere((float(x), float(y), 0.0), radius, material=dash)
+                         for x, y in pos])
+        n = len(pos)
+        carriers = [O.bodies.clump([i, n + i]) for i in range(n)]
+    else:
+        carriers = range(len(pos))
+    for cid, m in zip(carriers, mass):
+        st = O.bodies[cid].state
+        st.mass = float(m)
+        st.blockedDOFs = "zXYZ"
     # The compression cap fc = compression·ft with a perfectly plastic plateau.
     law = Law2_ScGeom_CpmPhys_Cpm(epsSoft=-spec.compression * spec.strength / spec.young,
                                   relKnSoft=0.0)
+    ip2 = [Ip2_CpmMat_CpmMat_CpmPhys(cohesiveThresholdIter=1)]
+    law2 = [law]
+    if viscous:
+        ip2.append(Ip2_FrictViscoMat_FrictViscoMat_FrictViscoPhys())
+        law2.append(Law2_ScGeom_FrictViscoPhys_CundallStrackVisco(neverErase=True))
     O.engines = [ForceResetter(),
-                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom()],
-                                 [Ip2_CpmMat_CpmMat_CpmPhys(cohesiveThresholdIter=1)],
-                                 [law]),
+                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom()], ip2, law2),
                  NewtonIntegrator(damping=spec.damping)]
     for i, j in list(pairs) + list(jack_pairs):
         utils.createInteraction(int(i), int(j))
+    if viscous:
+        for i, j in pairs:
+            utils.createInteraction(n + int(i), n + int(j))
     # CPM sets refLength, crossSection, kn and epsFracture in a link's first step
     # (at rest, so that step moves nothing); the per-link values go in after it.
     O.dt = dt
@@ -132,6 +162,12 @@ def build_scene(O, pos, pairs, mass, ls, spec, dt, jack_pairs=(), jack_area=0.0)
         ph.epsFracture = float(ls.eps_break[k])
         ph.undamagedCohesion = float(ls.strength[k])
         ph.kn = ph.crossSection * ph.E / ph.refLength
+        if viscous:
+            dp = O.interactions[n + int(i), n + int(j)].phys
+            dp.kn = dp.ks = 0.0
+            # the law takes the normal velocity scaled by (r1 + r2)/distance
+            # (its contact-point velocity); the link's own length undoes it
+            dp.cn = spec.viscous_time * ph.kn * ph.refLength / (2.0 * radius)
     for i, j in jack_pairs:
         ph = O.interactions[int(i), int(j)].phys
         ph.crossSection = float(jack_area)
@@ -142,40 +178,81 @@ def build_scene(O, pos, pairs, mass, ls, spec, dt, jack_pairs=(), jack_area=0.0)
     return law
 
 
-class JackDriver:
-    """Sets the jack's stroke from the servo and reads gauges and jack force."""
+def erase_dashpot(O, n, i, j):
+    """Take the dashpot of the broken link between particles ``i`` and ``j`` away
+    (``n`` particles; see :func:`build_scene`)."""
+    O.interactions.erase(n + int(i), n + int(j))
 
-    def __init__(self, O, faces, jack_pairs, servo):
+
+class JackDriver:
+    """Sets the jack's stroke from the servo, reads gauges and jack force, and
+    accounts the jack's work (:class:`icefloe.energy.JackWork`).
+
+    ``contact_sum`` is the sum of two particles' radii (the springs' geometry),
+    ``dt`` the time step.
+    """
+
+    def __init__(self, O, faces, jack_pairs, servo, contact_sum, dt):
         self.O, self.faces, self.servo = O, faces, servo
-        # plain ints and a dict: this runs in the time loop, numpy scalars are slow there
+        self.contact_sum = contact_sum
+        # plain ints and dicts: this runs in the time loop, numpy scalars are slow there
         self.gauges = {name: [int(i) for i in getattr(faces, name)] for name in
                        ("upper_gauge", "lower_gauge", "upper_mouth", "lower_mouth")}
-        self.gauge_ids = sorted(set(sum(self.gauges.values(), [])))
-        self.y = {}
+        self.pairs = [(int(i), int(j)) for i, j in jack_pairs]
+        self.jack_ids = sorted({i for p in self.pairs for i in p})
+        self.gauge_ids = sorted(set(sum(self.gauges.values(), [])) - set(self.jack_ids))
+        self.x, self.y, self.vx, self.vy = {}, {}, {}, {}
         self._read()
         g = self.gauges
         self.cod0 = jack.opening(self.y, g["upper_gauge"], g["lower_gauge"])
         self.cmod0 = jack.opening(self.y, g["upper_mouth"], g["lower_mouth"])
         self.cod = self.cmod = self.force = 0.0
         # the springs' phys objects stay valid: jack springs never break
-        self.springs = [O.interactions[int(i), int(j)].phys for i, j in jack_pairs]
+        self.springs = [O.interactions[i, j].phys for i, j in self.pairs]
         self.refpd0 = [ph.refPD for ph in self.springs]
-        pos = np.array([[tuple(O.bodies[int(i)].state.pos)[:2] for i in p] for p in jack_pairs])
+        pos = np.array([[(self.x[i], self.y[i]) for i in p] for p in self.pairs])
         d = pos[:, 1] - pos[:, 0]                     # upper -> lower
         n = d / np.linalg.norm(d, axis=1)[:, None]
         self.ny = [abs(float(v)) for v in n[:, 1]]
         self.nx = [float(v) for v in n[:, 0]]
-        self.pairs = [(int(i), int(j)) for i, j in jack_pairs]
-        self.jack_ids = sorted({i for p in self.pairs for i in p})
+        self.fx = dict.fromkeys(self.jack_ids, 0.0)
+        self.work = energy.JackWork([ph.kn for ph in self.springs], dt)
 
     def _read(self):
+        """Gauge positions; jack particles' positions and velocities."""
         bodies = self.O.bodies
         for i in self.gauge_ids:
             self.y[i] = bodies[i].state.pos[1]
+        for i in self.jack_ids:
+            st = bodies[i].state
+            p, v = st.pos, st.vel
+            self.x[i], self.y[i], self.vx[i], self.vy[i] = p[0], p[1], v[0], v[1]
+
+    def compression(self):
+        """Each spring's compression now (m): how far the faces are closer than its rest length."""
+        x, y = self.x, self.y
+        return [self.contact_sum - ((x[j] - x[i])**2 + (y[j] - y[i])**2)**0.5 - ph.refPD
+                for (i, j), ph in zip(self.pairs, self.springs)]
+
+    def opening_rate(self):
+        """Rate at which each spring's ends part (m/s), from the last half-step velocities."""
+        x, y, vx, vy = self.x, self.y, self.vx, self.vy
+        rates = []
+        for i, j in self.pairs:
+            dx, dy = x[j] - x[i], y[j] - y[i]
+            rates.append(((vx[j] - vx[i]) * dx + (vy[j] - vy[i]) * dy) / (dx * dx + dy * dy)**0.5)
+        return rates
+
+    def _advance(self):
+        """Read the particles and account the x-forces' work over the block just ended."""
+        x_before = [self.x[i] for i in self.jack_ids]
+        self._read()
+        self.work.block([self.fx[i] for i in self.jack_ids],
+                        [self.x[i] - x0 for i, x0 in zip(self.jack_ids, x_before)])
 
     def update(self, t):
         """At servo time ``t`` (s): read COD, CMOD (m) and force (N); set the stroke."""
-        self._read()
+        self._advance()
         g = self.gauges
         self.cod = jack.opening(self.y, g["upper_gauge"], g["lower_gauge"]) - self.cod0
         self.cmod = jack.opening(self.y, g["upper_mouth"], g["lower_mouth"]) - self.cmod0
@@ -185,19 +262,72 @@ class JackDriver:
         # A flat jack pushes normal to the faces; a spring pushes along its own,
         # slightly tilted line.  Permanent forces cancel the springs' x-parts
         # (as of this update), so the jack loads in pure mode I.
-        fx = dict.fromkeys(self.jack_ids, 0.0)
+        old, fx = self.fx, dict.fromkeys(self.jack_ids, 0.0)
         for (up, lo), c, nx in zip(self.pairs, push, self.nx):
             fx[up] += c * nx
             fx[lo] -= c * nx
         forces = self.O.forces
         for i, f in fx.items():
             forces.setPermF(i, (f, 0.0, 0.0))
+        self.work.force_change([fx[i] - old[i] for i in self.jack_ids],
+                               [self.vx[i] for i in self.jack_ids])
+        self.fx = fx
         stroke = self.servo.update(t, self.cod)
         # CPM's strain is (refPD − penetrationDepth)/refLength: lowering refPD by
         # the stroke's share along the spring lengthens its free length by it
+        before = self.compression()
+        shift = []
         for ph, pd0, ny in zip(self.springs, self.refpd0, self.ny):
-            ph.refPD = pd0 - stroke * ny
+            new = pd0 - stroke * ny
+            shift.append(ph.refPD - new)
+            ph.refPD = new
+        self.work.stroke(before, shift, self.opening_rate())
         return self.force
+
+    def work_on_floe(self):
+        """The jack's work on the floe up to now, J (the last block included)."""
+        self._advance()
+        return self.work.on_floe(self.compression())
+
+
+def energy_balance(O, model, driver, broken_energy_j):
+    """``run.json``'s ``energy`` at the end of the loop (see :mod:`icefloe.energy`).
+
+    ``broken_energy_j`` is what the broken links dissipated (breaks.csv).  The
+    balance is taken at a whole step ``n``: positions ``x_n`` for the elastic
+    energy and the jack, and for the kinetic energy leap-frog's own measure
+    ``½ m v(n−½)·v(n+½)``, which it conserves with ``½ xᵀKx`` (``½ m v²`` at a
+    half step overstates the lattice's fastest modes, up to fivefold near the
+    stable step).  So one more step is made here.
+    """
+    pk, ls, spec = model.packing, model.links, model.spec
+    work = driver.work_on_floe()
+    movers = [b for b in O.bodies if b.dynamic and not b.isClumpMember]
+    before = [tuple(b.state.vel) for b in movers]   # copies: state.vel is a live view
+    O.step()
+    kinetic = sum(0.5 * b.state.mass * (b.state.vel[0] * v[0] + b.state.vel[1] * v[1])
+                  for b, v in zip(movers, before))
+    elastic = 0.0
+    intact = []
+    for k, (i, j) in enumerate(pk.links):
+        inter = O.interactions[int(i), int(j)] if O.interactions.has(int(i), int(j)) else None
+        if inter is None or not inter.isReal:
+            continue
+        ph = inter.phys
+        elastic += 0.5 * ph.Fn * (ph.epsN - ph.epsNPl) * ph.refLength
+        if ph.isCohesive:
+            intact.append((k, ph.kappaD, ph.epsNPl))
+    idx = np.array([k for k, _, _ in intact], dtype=int)
+    kappa = np.array([kd for _, kd, _ in intact])
+    crushed = np.array([-pl for _, _, pl in intact])
+    volume = ls.area[idx] * pk.length[idx]
+    damaged = energy.damage_dissipation(kappa, ls.eps_peak[idx], ls.eps_break[idx],
+                                        ls.strength[idx], ls.area[idx], pk.length[idx])
+    cap = spec.compression * spec.strength
+    dissipated = {"broken": float(broken_energy_j), "damaged": damaged,
+                  "crushed": float(np.sum(cap * crushed * volume))}
+    damping = O.energy["nonviscDamp"] if "nonviscDamp" in O.energy.keys() else 0.0
+    return energy.balance(work, elastic, kinetic, dissipated, damping)
 
 
 def simulate(O, model, log, history_path, progress=print):
@@ -213,11 +343,20 @@ def simulate(O, model, log, history_path, progress=print):
     every = spec.servo_every
     servo = jack.CodServo(spec.cod_rate, every * model.dt, spec.servo_filter,
                           spec.servo_kp, spec.servo_ki)
-    driver = JackDriver(O, model.faces, model.jack_pairs, servo)
+    driver = JackDriver(O, model.faces, model.jack_pairs, servo,
+                        2.0 * RADIUS_FRACTION * spec.lmin, model.dt)
+    on_break = None
+    if spec.viscous_time > 0:
+        n = len(model.packing.pos)
+
+        def on_break(ids):
+            for i, j in ids:
+                erase_dashpot(O, n, i, j)
     detector = breaklog.BreakDetector(O, model.packing.links, model.packing.length,
                                       model.links.fracture_energy(model.packing.length),
-                                      model.tip, log, t_origin=O.time)
+                                      model.tip, log, t_origin=O.time, on_break=on_break)
     n_blocks = int(np.ceil(spec.duration / (model.dt * every)))
+    O.trackEnergy = True
     t_origin = O.time
     step, count_real = O.step, O.interactions.countReal
     step_time = 0.0
@@ -247,7 +386,8 @@ def simulate(O, model, log, history_path, progress=print):
     wall = clock() - start
     return {"steps": n_blocks * every, "wall_s": wall, "yade_step_s": step_time,
             "engines_s": wall - step_time, "broken_links": log.count,
-            "break_scans": detector.scans}
+            "break_scans": detector.scans,
+            "energy": energy_balance(O, model, driver, log.energy_j)}
 
 
 def versions():
@@ -279,7 +419,8 @@ def model_summary(model):
             "link_width_m": float(model.links.area[0] / model.spec.thickness),
             "total_mass_kg": float(model.mass.sum()),
             "omega_max_rad_s": model.omega_max, "dt_s": model.dt,
-            "dt_stable_s": lattice.stable_time_step(model.omega_max, model.spec.damping),
+            "dt_stable_s": lattice.stable_time_step(model.omega_max, model.spec.damping,
+                                                    model.spec.viscous_time),
             "dt_stable_undamped_s": 2.0 / model.omega_max,
             "dt_gershgorin_s": model.dt_gershgorin,
             "dt_paper_s": 3.0e-4,
@@ -369,8 +510,8 @@ def run(spec, model=None, model_s=None, progress=print):
               "floe_size_m": spec.size, "notch_m": spec.notch,
               "notch_tip_m": list(model.tip), "versions": versions(),
               "model": model_summary(model), "stages_s": stages,
-              "damping": {"kind": "YADE NewtonIntegrator local (non-viscous) damping",
-                          "coefficient": spec.damping},
+              "damping": {"local": spec.damping, "viscous_time_s": spec.viscous_time,
+                          "viscous_ratio_highest_mode": 0.5 * model.omega_max * spec.viscous_time},
               "status": "running"}
     write_json(paths["run.json"], record)
     s = record["model"]
@@ -398,6 +539,7 @@ def run(spec, model=None, model_s=None, progress=print):
                     "break_scans": loop["break_scans"],
                     "servo_max_rel_error_before_peak": servo_error(history, results["peak_time_s"])})
     record["results"] = results
+    record["energy"] = loop["energy"]
     record["crack_path"] = crackpath.run_measures(breaklog.read_breaks(paths["breaks.csv"]),
                                                   spec.size, results["half_post_peak_time_s"])
     write_json(paths["run.json"], record)

@@ -48,8 +48,9 @@ class FloeSpec:
     ``dt_safety`` fraction of the stable step used, 2/(ω_max √(1 + damping)):
     local damping amplifies a force opposing the motion by 1 + damping, so the
     undamped limit 2/ω_max is unstable for damping above about 0.23 at
-    dt_safety 0.9 (:func:`icefloe.lattice.stable_time_step`); ``duration`` of the
-    record.
+    dt_safety 0.9 (:func:`icefloe.lattice.stable_time_step`); ``viscous_time``
+    τ = η/E of the paper's viscous link stress σ = η ε̇ (s; 0: none), which damps
+    a mode of angular frequency ω by ξ = ω τ / 2; ``duration`` of the record.
 
     Loading (Fig. 6): ``cod_rate`` of the COD ramp at a0/5 from the mouth, m/s;
     ``jack_length`` of the flat jack along the notch from the mouth (None: 0.4 a0,
@@ -79,6 +80,7 @@ class FloeSpec:
     strength_cov: float = 0.2
     density: float = 900.0
     damping: float = 0.2
+    viscous_time: float = 0.0
     dt_safety: float = 0.9
     duration: float = 12.0
     cod_rate: float = 2.0e-3
@@ -116,7 +118,7 @@ class FloeSpec:
             value = getattr(self, name)
             if not _is_real(value) or not value > 0:
                 raise ValueError(f"{name}: must be a positive number, got {value!r}")
-        for name in ("strength_cov", "damping", "servo_kp", "servo_ki"):
+        for name in ("strength_cov", "damping", "viscous_time", "servo_kp", "servo_ki"):
             value = getattr(self, name)
             if not _is_real(value) or value < 0:
                 raise ValueError(f"{name}: must be a number >= 0, got {value!r}")
