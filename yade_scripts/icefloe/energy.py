@@ -45,22 +45,24 @@ def spring_energy(stiffness, compression):
 
 
 class JackWork:
-    """The work the jack does on the floe, accumulated at each servo update.
+    """The work the jack does on the floe, accumulated step by step.
 
-    The stroke moves the springs' rest length between steps; at fixed
-    positions that puts ``½ k ((c + Δ)² − c²)`` into a spring compressed by
-    ``c`` when the stroke lengthens it by ``Δ``.  What the springs pass on to
-    the floe is that minus what they hold at the end.  The permanent forces
-    ``fx`` that cancel the springs' tilt are constant between updates, so
-    their work is ``fx`` times each particle's displacement over the block.
-
-    Leap-frog conserves ``½ v(n−½)·M v(n+½) + V(x_n)``, not the energy at
-    a half step, so a force that jumps by ``ΔF`` between steps also does
-    ``½ h v(n−½)·ΔF`` (step ``h``): the trapezoid rule's share of the step
-    before the jump.  With the stroke rising by micrometres every few steps
-    this is a few per cent of the jack's work; with it the balance of an
-    elastic floe closes to round-off.  (Plain floats: this runs in the time
-    loop.)
+    The stroke lengthens the springs' rest length by ``δ`` before each step of
+    a block.  At fixed positions that puts ``½ k ((c + δ)² − c²)`` into a spring
+    compressed by ``c``; leap-frog, which conserves ``½ v(n−½)·M v(n+½) + V(x_n)``,
+    adds ``½ h v(n−½)·ΔF`` for the force jump ``ΔF = k δ`` (step ``h``: the
+    trapezoid rule's share of the step before the jump).  Written with the
+    spring's push ``P = k c'`` of the step before, whose compression ``c'``
+    differs from ``c`` by the step's opening ``Δd``, the two add up to
+    ``δ P + ½ k δ² − ½ k δ Δd``: :meth:`shift` adds the first two each step,
+    :meth:`travel` the last one once per block, from the opening over the
+    block.  What the springs pass on to the floe is all that minus what they
+    hold at the end.  The permanent forces ``fx`` that cancel the springs'
+    tilt are constant over a block, so their work is ``fx`` times each
+    particle's displacement (:meth:`block`), plus the same half-step share
+    when they change (:meth:`force_change`).  Without these shares the
+    balance of an elastic floe misses a few per cent; with them it closes to
+    round-off.  (Plain floats: this runs in the time loop.)
     """
 
     def __init__(self, stiffness, dt):
@@ -69,13 +71,19 @@ class JackWork:
         self.hydraulic = 0.0
         self.normalising = 0.0
 
-    def stroke(self, compression, shift, opening_rate):
-        """Springs compressed by ``compression`` (m) lengthened by ``shift`` (m)
-        while their ends part at ``opening_rate`` (m/s, the last half step)."""
-        for k, c, s, g in zip(self.k, compression, shift, opening_rate):
-            before, after = max(c, 0.0), max(c + s, 0.0)
-            self.hydraulic += 0.5 * k * (after * after - before * before)
-            self.hydraulic += self.half_dt * g * k * (after - before)
+    def shift(self, push, delta):
+        """Rest lengths lengthened by ``delta`` (m) under the springs' ``push`` (N)."""
+        for k, p, d in zip(self.k, push, delta):
+            if p > 0.0:
+                self.hydraulic += d * p + 0.5 * k * d * d
+
+    def travel(self, pushing, delta, opening):
+        """A block of equal shifts ``delta`` (m) over which the springs that were
+        ``pushing`` opened by ``opening`` (m, each from one step before the
+        block's first shift to one step before the next block's)."""
+        for k, p, d, o in zip(self.k, pushing, delta, opening):
+            if p:
+                self.hydraulic -= 0.5 * k * d * o
 
     def block(self, fx, dx):
         """Forces ``fx`` (N) held while their particles moved by ``dx`` (m)."""

@@ -188,13 +188,18 @@ class JackDriver:
     """Sets the jack's stroke from the servo, reads gauges and jack force, and
     accounts the jack's work (:class:`icefloe.energy.JackWork`).
 
-    ``contact_sum`` is the sum of two particles' radii (the springs' geometry),
-    ``dt`` the time step.
+    The servo sets, at each update, the stroke the jack reaches by the next
+    one; :meth:`ramp` moves it there in equal parts before each step, as an
+    oil column moves, not in one jump (a jump every few steps rings the
+    lattice: on a 12 m floe the local damping then took a third of the
+    jack's work before the peak, ten times what it takes with the ramp).
+    ``contact_sum`` is the sum of two particles' radii (the springs'
+    geometry), ``dt`` the time step, ``every`` the steps between updates.
     """
 
-    def __init__(self, O, faces, jack_pairs, servo, contact_sum, dt):
+    def __init__(self, O, faces, jack_pairs, servo, contact_sum, dt, every):
         self.O, self.faces, self.servo = O, faces, servo
-        self.contact_sum = contact_sum
+        self.contact_sum, self.dt, self.every = contact_sum, dt, every
         # plain ints and dicts: this runs in the time loop, numpy scalars are slow there
         self.gauges = {name: [int(i) for i in getattr(faces, name)] for name in
                        ("upper_gauge", "lower_gauge", "upper_mouth", "lower_mouth")}
@@ -216,6 +221,9 @@ class JackDriver:
         self.ny = [abs(float(v)) for v in n[:, 1]]
         self.nx = [float(v) for v in n[:, 0]]
         self.fx = dict.fromkeys(self.jack_ids, 0.0)
+        self.delta = [0.0] * len(self.pairs)
+        self.pushing = [False] * len(self.pairs)
+        self.lagged = self._lagged_gaps()
         self.work = energy.JackWork([ph.kn for ph in self.springs], dt)
 
     def _read(self):
@@ -228,30 +236,36 @@ class JackDriver:
             p, v = st.pos, st.vel
             self.x[i], self.y[i], self.vx[i], self.vy[i] = p[0], p[1], v[0], v[1]
 
+    def _gaps(self):
+        x, y = self.x, self.y
+        return [((x[j] - x[i])**2 + (y[j] - y[i])**2)**0.5 for i, j in self.pairs]
+
+    def _lagged_gaps(self):
+        """Each spring's length one step ago: now less the last half step's opening (m)."""
+        x, y, vx, vy, h = self.x, self.y, self.vx, self.vy, self.dt
+        lagged = []
+        for (i, j), d in zip(self.pairs, self._gaps()):
+            dx, dy = x[j] - x[i], y[j] - y[i]
+            lagged.append(d - h * ((vx[j] - vx[i]) * dx + (vy[j] - vy[i]) * dy) / d)
+        return lagged
+
     def compression(self):
         """Each spring's compression now (m): how far the faces are closer than its rest length."""
-        x, y = self.x, self.y
-        return [self.contact_sum - ((x[j] - x[i])**2 + (y[j] - y[i])**2)**0.5 - ph.refPD
-                for (i, j), ph in zip(self.pairs, self.springs)]
-
-    def opening_rate(self):
-        """Rate at which each spring's ends part (m/s), from the last half-step velocities."""
-        x, y, vx, vy = self.x, self.y, self.vx, self.vy
-        rates = []
-        for i, j in self.pairs:
-            dx, dy = x[j] - x[i], y[j] - y[i]
-            rates.append(((vx[j] - vx[i]) * dx + (vy[j] - vy[i]) * dy) / (dx * dx + dy * dy)**0.5)
-        return rates
+        return [self.contact_sum - d - ph.refPD for d, ph in zip(self._gaps(), self.springs)]
 
     def _advance(self):
-        """Read the particles and account the x-forces' work over the block just ended."""
+        """Read the particles; account the x-forces' work and the springs'
+        opening over the block just ended."""
         x_before = [self.x[i] for i in self.jack_ids]
         self._read()
         self.work.block([self.fx[i] for i in self.jack_ids],
                         [self.x[i] - x0 for i, x0 in zip(self.jack_ids, x_before)])
+        lagged = self._lagged_gaps()
+        self.work.travel(self.pushing, self.delta, [a - b for a, b in zip(lagged, self.lagged)])
+        self.lagged = lagged
 
     def update(self, t):
-        """At servo time ``t`` (s): read COD, CMOD (m) and force (N); set the stroke."""
+        """At servo time ``t`` (s): read COD, CMOD (m) and force (N); aim the stroke."""
         self._advance()
         g = self.gauges
         self.cod = jack.opening(self.y, g["upper_gauge"], g["lower_gauge"]) - self.cod0
@@ -275,14 +289,16 @@ class JackDriver:
         stroke = self.servo.update(t, self.cod)
         # CPM's strain is (refPD − penetrationDepth)/refLength: lowering refPD by
         # the stroke's share along the spring lengthens its free length by it
-        before = self.compression()
-        shift = []
-        for ph, pd0, ny in zip(self.springs, self.refpd0, self.ny):
-            new = pd0 - stroke * ny
-            shift.append(ph.refPD - new)
-            ph.refPD = new
-        self.work.stroke(before, shift, self.opening_rate())
+        self.delta = [(ph.refPD - (pd0 - stroke * ny)) / self.every
+                      for ph, pd0, ny in zip(self.springs, self.refpd0, self.ny)]
+        self.pushing = [p > 0.0 for p in push]
         return self.force
+
+    def ramp(self):
+        """Before a step: move the stroke one part of the way to the servo's aim."""
+        self.work.shift([-ph.Fn for ph in self.springs], self.delta)
+        for ph, d in zip(self.springs, self.delta):
+            ph.refPD -= d
 
     def work_on_floe(self):
         """The jack's work on the floe up to now, J (the last block included)."""
@@ -344,7 +360,7 @@ def simulate(O, model, log, history_path, progress=print):
     servo = jack.CodServo(spec.cod_rate, every * model.dt, spec.servo_filter,
                           spec.servo_kp, spec.servo_ki)
     driver = JackDriver(O, model.faces, model.jack_pairs, servo,
-                        2.0 * RADIUS_FRACTION * spec.lmin, model.dt)
+                        2.0 * RADIUS_FRACTION * spec.lmin, model.dt, every)
     on_break = None
     if spec.viscous_time > 0:
         n = len(model.packing.pos)
@@ -358,7 +374,7 @@ def simulate(O, model, log, history_path, progress=print):
     n_blocks = int(np.ceil(spec.duration / (model.dt * every)))
     O.trackEnergy = True
     t_origin = O.time
-    step, count_real = O.step, O.interactions.countReal
+    step, ramp, count_real = O.step, driver.ramp, O.interactions.countReal
     step_time = 0.0
     clock = time.perf_counter
     start = last = clock()
@@ -370,6 +386,7 @@ def simulate(O, model, log, history_path, progress=print):
             hist.write(f"{t!r},{driver.force!r},{driver.cod!r},{driver.cmod!r},"
                        f"{log.count},{servo.target(t)!r},{servo.stroke!r}\n")
             for _ in range(every):
+                ramp()
                 t0 = clock()
                 step()
                 step_time += clock() - t0
