@@ -95,6 +95,7 @@ class BreakDetector:
         self.tip = np.asarray(tip, float)
         self.log = log
         self.alive = np.ones(len(links), bool)
+        self.break_time = np.full(len(links), np.nan)
         self.n_real = O.interactions.countReal()
         self.scans = 0
 
@@ -115,6 +116,7 @@ class BreakDetector:
         self.alive[idx] = False
         iteration = O.iter - 1
         dt = O.dt
+        self.break_time[idx] = O.time - dt - self.t_origin
         ids = self.links[idx]
         if self.on_break is not None:
             self.on_break(ids)

@@ -2,7 +2,8 @@
 
 - ``particle_system.png``  particles, links, notch, jack and gauge (the paper's Fig. 3)
 - ``broken_links.png``     links broken by the time the load has fallen to half
-                           its peak after the peak (Fig. 4)
+                           its peak after the peak (Fig. 4), and by the end
+                           of the record
 - ``load_cod.png``         jack force and COD (with its ramp) and CMOD against
                            time (Figs. 5-6)
 """
@@ -43,19 +44,24 @@ def particle_system(model, path):
     plt.close(fig)
 
 
-def broken_links(model, breaks, t_cut, path, title):
-    """Links broken up to time ``t_cut`` (s), coloured by break time."""
+def broken_links(model, breaks, cuts, path):
+    """Links broken up to each time of ``cuts`` ((t s, title) pairs), one panel
+    each, coloured by break time on one scale."""
     pk = model.packing
-    fig, ax = plt.subplots(figsize=(7, 7))
-    ax.add_collection(LineCollection(pk.pos[pk.links], colors="0.88", linewidths=0.4))
-    sel = breaks["t_s"] <= t_cut
-    if np.any(sel):
-        ids = np.column_stack([breaks["id1"][sel], breaks["id2"][sel]]).astype(int)
-        lc = LineCollection(pk.pos[ids], array=breaks["t_s"][sel], cmap="viridis", linewidths=2)
-        ax.add_collection(lc)
-        fig.colorbar(lc, ax=ax, shrink=0.7, label="break time (s)")
-    _floe_axes(ax, pk.size, pk.notch)
-    ax.set_title(title)
+    fig, axes = plt.subplots(1, len(cuts), figsize=(6.5 * len(cuts), 6.5), squeeze=False)
+    t_all = breaks["t_s"]
+    norm = matplotlib.colors.Normalize(0.0, max(float(t_all.max()), 1e-9) if t_all.size else 1.0)
+    for ax, (t_cut, title) in zip(axes[0], cuts):
+        ax.add_collection(LineCollection(pk.pos[pk.links], colors="0.88", linewidths=0.4))
+        sel = t_all <= t_cut
+        if np.any(sel):
+            ids = np.column_stack([breaks["id1"][sel], breaks["id2"][sel]]).astype(int)
+            ax.add_collection(LineCollection(pk.pos[ids], array=t_all[sel], cmap="viridis",
+                                             norm=norm, linewidths=2))
+        _floe_axes(ax, pk.size, pk.notch)
+        ax.set_title(f"{title}: {int(sel.sum())} broken links")
+    fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=list(axes[0]),
+                 shrink=0.7, label="break time (s)")
     fig.savefig(path, dpi=150, bbox_inches="tight")
     plt.close(fig)
 
@@ -84,10 +90,10 @@ def all_figures(model, breaks_path, history, results, folder):
     os.makedirs(folder, exist_ok=True)
     particle_system(model, os.path.join(folder, "particle_system.png"))
     breaks = breaklog.read_breaks(breaks_path)
+    t_end = float(history["t_s"][-1])
     t50 = results["half_post_peak_time_s"]
-    if t50 is None:
-        t_cut, title = float(history["t_s"][-1]), "broken links at the end (load never fell to 50 %)"
-    else:
-        t_cut, title = t50, f"broken links at 50 % post-peak load (t = {t50:.3f} s)"
-    broken_links(model, breaks, t_cut, os.path.join(folder, "broken_links.png"), title)
+    cuts = [(t_end, f"end of the record (t = {t_end:.2f} s)")]
+    if t50 is not None:
+        cuts.insert(0, (t50, f"50 % post-peak load (t = {t50:.3f} s)"))
+    broken_links(model, breaks, cuts, os.path.join(folder, "broken_links.png"))
     load_cod(history, results, os.path.join(folder, "load_cod.png"))

@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-from . import __version__, breaklog, crackpath, energy, jack, lattice, links, packing
+from . import __version__, breaklog, crackpath, energy, jack, lattice, links, packing, vtk
 from .spec import FloeSpec
 
 #: Sphere radius as a fraction of ``lmin``: less than half, so particles touch
@@ -346,6 +346,13 @@ def energy_balance(O, model, driver, broken_energy_j):
     return energy.balance(work, elastic, kinetic, dissipated, damping)
 
 
+def particle_motion(O, n):
+    """Positions (m) and velocities (m/s) of the ``n`` particles, (n, 2) each."""
+    states = [O.bodies[i].state for i in range(n)]
+    return (np.array([tuple(s.pos)[:2] for s in states]),
+            np.array([tuple(s.vel)[:2] for s in states]))
+
+
 def simulate(O, model, log, history_path, progress=print):
     """Run the time loop for ``model.spec.duration``; return timings and counts.
 
@@ -372,6 +379,8 @@ def simulate(O, model, log, history_path, progress=print):
                                       model.links.fracture_energy(model.packing.length),
                                       model.tip, log, t_origin=O.time, on_break=on_break)
     n_blocks = int(np.ceil(spec.duration / (model.dt * every)))
+    frames = (vtk.Recorder(os.path.join(spec.out, "vtk"), spec.vtk, model.packing.pos,
+                           model.packing.links) if spec.vtk > 0 else None)
     O.trackEnergy = True
     t_origin = O.time
     step, ramp, count_real = O.step, driver.ramp, O.interactions.countReal
@@ -383,6 +392,8 @@ def simulate(O, model, log, history_path, progress=print):
         for block in range(n_blocks):
             t = O.time - t_origin
             driver.update(t)
+            if frames is not None and frames.due(t):
+                frames.write(t, *particle_motion(O, len(model.packing.pos)), detector.break_time)
             hist.write(f"{t!r},{driver.force!r},{driver.cod!r},{driver.cmod!r},"
                        f"{log.count},{servo.target(t)!r},{servo.stroke!r}\n")
             for _ in range(every):

@@ -62,7 +62,9 @@ class FloeSpec:
 
     Output: ``out`` folder (history rows at every servo update),
     ``hydrophone`` position (None: on the symmetry line 1.75 m beyond the far
-    edge, 5 m deep), ``acoustics`` whether to synthesise the pressure record.
+    edge, 5 m deep), ``acoustics`` whether to synthesise the pressure record,
+    ``vtk`` the interval (s of simulated time) between ParaView frames of the
+    particles and links (0: none; :mod:`icefloe.vtk`).
     """
     size: float = 30.0
     notch: float = None
@@ -94,6 +96,7 @@ class FloeSpec:
     out: str = "out/floe30m"
     hydrophone: list = None
     acoustics: bool = True
+    vtk: float = 0.0
     progress_every: float = 2.0
 
     def __post_init__(self):
@@ -118,7 +121,7 @@ class FloeSpec:
             value = getattr(self, name)
             if not _is_real(value) or not value > 0:
                 raise ValueError(f"{name}: must be a positive number, got {value!r}")
-        for name in ("strength_cov", "damping", "viscous_time", "servo_kp", "servo_ki"):
+        for name in ("strength_cov", "damping", "viscous_time", "servo_kp", "servo_ki", "vtk"):
             value = getattr(self, name)
             if not _is_real(value) or value < 0:
                 raise ValueError(f"{name}: must be a number >= 0, got {value!r}")
