@@ -25,7 +25,7 @@ from .ledger import read_ledger, write_ledger
 from .progress import StudyProgress
 from .runfolder import completion, unpack
 from .table import output_folders, read_table
-from .task import RowJob, run_row, worker_check
+from .task import IgnoreInterrupt, RowJob, run_row, worker_check
 
 
 @dataclass
@@ -112,11 +112,13 @@ def run_study(table_path, out_root=".", *, scheduler=None, workers=None, retries
     print(f"study {table.path}: {len(runs)} rows, {len(runs) - len(todo)} complete already, "
           f"{len(todo)} to run; results in {study_dir}", file=stream)
     write_ledger(ledger_path, table.columns, [r.record() for r in runs])
-    if todo:
-        _run_rows(todo, table, out_root, runs, ledger_path, scheduler=scheduler,
-                  workers=workers, retries=retries, shared_fs=shared_fs, yade=yade,
-                  script=script, dashboard=dashboard, stream=stream)
-    write_ledger(ledger_path, table.columns, [r.record() for r in runs])
+    try:
+        if todo:
+            _run_rows(todo, table, out_root, runs, ledger_path, scheduler=scheduler,
+                      workers=workers, retries=retries, shared_fs=shared_fs, yade=yade,
+                      script=script, dashboard=dashboard, stream=stream)
+    finally:  # also when interrupted: the ledger says which rows are done
+        write_ledger(ledger_path, table.columns, [r.record() for r in runs])
     print(f"study: {study.count('complete')} complete, {study.count('failed')} failed; "
           f"wrote {ledger_path}", file=stream)
     if report:
@@ -167,6 +169,7 @@ def _connect(scheduler, workers, dashboard, stream):
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                dashboard_address=None if problem else ":8787")
         client = Client(cluster)
+        client.register_worker_plugin(IgnoreInterrupt())
     if not problem:
         print(f"study: Dask dashboard at {client.dashboard_link}", file=stream)
     elif dashboard:

@@ -22,8 +22,11 @@ import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import zlib
+
+from distributed.diagnostics.plugin import WorkerPlugin
 
 from .runfolder import completion, pack
 
@@ -92,6 +95,18 @@ def worker_check(yade="yade", script=None):
     return "; ".join(problems)
 
 
+class IgnoreInterrupt(WorkerPlugin):
+    """Makes a local worker process deaf to Ctrl-C, which the terminal sends to
+    the client's whole process group: the client then closes the cluster in
+    order instead of each worker dying with its own traceback."""
+
+    name = "icefrac-ignore-interrupt"
+
+    def setup(self, worker):
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def run_row(job):
     """Run one row; return a :class:`RowResult` (failures are results too)."""
     start = time.perf_counter()
@@ -129,17 +144,20 @@ def _run(command, cwd, env, log_path):
     """Run ``command`` with its output in ``log_path``; return (exit code, peak RSS MiB)."""
     parent = os.getpid()
 
-    def die_with_parent():
+    def prepare_child():
         if _LIBC is not None:
             _LIBC.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
         if os.getppid() != parent:  # the worker died before the signal was armed
             os._exit(1)
+        # Ctrl-C at a terminal reaches its whole process group: the study stops
+        # its workers, and YADE dies with its own (above)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
     with open(log_path, "wb") as log:
         try:
             process = subprocess.Popen(command, cwd=cwd, env=env, stdin=subprocess.DEVNULL,
                                        stdout=log, stderr=subprocess.STDOUT,
-                                       preexec_fn=die_with_parent)
+                                       preexec_fn=prepare_child)
         except OSError as error:
             log.write(f"cannot start {command[0]}: {error}\n".encode())
             return 127, 0.0
