@@ -7,6 +7,7 @@ lies off the line; the random packing itself is not symmetric about y = L/2
 """
 import json
 import os
+import re
 
 import numpy as np
 import pytest
@@ -15,7 +16,8 @@ from conftest import ROOT, run_yade
 from icefloe import breaklog
 
 ARGS = ["--size", "12", "--lmin", "0.5", "--lmax", "1.0", "--duration", "0.8",
-        "--cod-rate", "5e-3", "--strength-cov", "0", "--no-acoustics", "--progress-every", "0.2"]
+        "--cod-rate", "5e-3", "--strength-cov", "0", "--no-acoustics", "--progress-every", "0.2",
+        "--vtk", "0.25"]
 SCRIPT = os.path.join(ROOT, "yade_scripts", "floe.py")
 
 
@@ -90,6 +92,46 @@ def test_breaks_start_at_the_tip_and_run_along_the_symmetry_line(run):
     assert np.all((b["x_m"] - a0) * b["tx"] + (b["y_m"] - L / 2) * b["ty"] >= 0)
     # the logged energy is the links' triangle area: positive, tens of joules
     assert np.all(b["energy_j"] > 0) and np.all(b["opening_m"] > 0)
+
+
+def test_energy_balances(run):
+    """Jack work = elastic + kinetic + link dissipation + damping, each term on its own."""
+    out, _ = run
+    e = json.loads((out / "run.json").read_text())["energy"]
+    b = breaklog.read_breaks(str(out / "breaks.csv"))
+    assert e["dissipated_broken_j"] == pytest.approx(b["energy_j"].sum())
+    for name in ("jack_work_j", "elastic_j", "kinetic_j", "dissipated_by_links_j", "damping_j"):
+        assert e[name] >= 0, name
+    assert e["dissipated_broken_j"] > 0.1 * e["jack_work_j"]
+    assert e["relative_imbalance"] < 0.05
+
+
+def test_crack_path_record(run):
+    out, _ = run
+    rec = json.loads((out / "run.json").read_text())
+    b = breaklog.read_breaks(str(out / "breaks.csv"))
+    whole = rec["crack_path"]["whole_record"]
+    assert whole["breaks"] == len(b["t_s"]) and whole["band_m"] == pytest.approx(1.2)
+    assert whole["fraction_in_band"] == pytest.approx(np.mean(np.abs(b["y_m"] - 6.0) <= 1.2))
+    half = rec["crack_path"]["to_half_post_peak"]
+    assert half["t_end_s"] == rec["results"]["half_post_peak_time_s"]
+    assert half["breaks"] == int(np.sum(b["t_s"] <= half["t_end_s"]))
+
+
+def test_vtk_frames_show_the_broken_links(run):
+    """Frames every 0.25 s, listed with their times; each marks the links broken by then."""
+    out, _ = run
+    rec = json.loads((out / "run.json").read_text())
+    b = breaklog.read_breaks(str(out / "breaks.csv"))
+    pvd = (out / "vtk" / "frames.pvd").read_text()
+    times = [float(v) for v in re.findall(r'timestep="([^"]+)"', pvd)]
+    assert len(times) == 4 and np.allclose(np.diff(times), 0.25, atol=2e-3)
+    text = (out / "vtk" / "frame_00003.vtk").read_text().split("\n")
+    n = int(next(line for line in text if line.startswith("POINTS")).split()[1])
+    assert n == rec["model"]["particles"]
+    k = text.index("SCALARS broken int 1") + 2
+    broken = np.array(text[k:k + rec["model"]["links"]], dtype=int)
+    assert broken.sum() == int(np.sum(b["t_s"] <= times[3]))
 
 
 def test_same_seed_same_breaks_and_the_acoustics_step(run, tmp_path_factory):

@@ -32,6 +32,8 @@ def damage_dissipation(kappa, eps_peak, eps_break, strength, area, length):
     ``½ (ft κ − σ(κ) εp)`` per unit volume, is dissipated (``½ ft εb`` at
     ``κ = εb``, when it breaks).  Arrays of one length (SI units).
     """
+    eps_peak, eps_break, strength, area, length = (
+        np.asarray(a, float) for a in (eps_peak, eps_break, strength, area, length))
     kappa = np.minimum(np.asarray(kappa, float), eps_break)
     sigma = strength * (eps_break - kappa) / (eps_break - eps_peak)
     per_volume = np.where(kappa > eps_peak, 0.5 * (strength * kappa - sigma * eps_peak), 0.0)
@@ -72,7 +74,11 @@ class JackWork:
         self.normalising = 0.0
 
     def shift(self, push, delta):
-        """Rest lengths lengthened by ``delta`` (m) under the springs' ``push`` (N)."""
+        """Rest lengths lengthened by ``delta`` (m) under the springs' ``push`` (N).
+
+        A spring that pushed nothing is slack and takes no work (one that was
+        just touching misses ``½ k δ²``, a nanojoule).
+        """
         for k, p, d in zip(self.k, push, delta):
             if p > 0.0:
                 self.hydraulic += d * p + 0.5 * k * d * d
