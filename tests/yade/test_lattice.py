@@ -35,8 +35,9 @@ def floe():
     spec = FloeSpec()
     rng = np.random.default_rng(7)
     pk = packing.square_floe(spec.size, spec.notch, spec.particles, spec.lmin, spec.lmax, rng)
-    ls = links.make_links(pk.length, spec.size**2, spec.thickness, spec.young, spec.strength,
-                          spec.ductility, spec.strength_cov, rng)
+    ls = links.make_links(len(pk.links), links.link_width(pk.pos, pk.all_pairs, spec.size),
+                          spec.thickness, spec.young, spec.strength, spec.ductility,
+                          spec.strength_cov, rng)
     return spec, pk, ls
 
 
@@ -72,7 +73,7 @@ def test_rotated_packing_has_the_same_modulus(angle):
     def modulus(theta):
         pk = packing.rotated_floe(spec.size, spec.particles, spec.lmin, spec.lmax, theta,
                                   np.random.default_rng(11))
-        k = spec.young * spec.thickness * links.link_width(pk.length, spec.size**2) / pk.length
+        k = spec.young * spec.thickness * links.link_width(pk.pos, pk.links, spec.size) / pk.length
         return lattice.uniaxial_moduli(pk.pos, pk.links, k, spec.size, spec.thickness)
 
     E0, nu0 = modulus(0.0)
@@ -95,7 +96,7 @@ def test_crack_parallel_tension_ahead_of_the_tip():
     spec = FloeSpec()
     pk = packing.square_floe(spec.size, spec.notch, spec.particles, spec.lmin, spec.lmax,
                              np.random.default_rng(spec.seed))
-    k = spec.young * spec.thickness * links.link_width(pk.length, spec.size**2) / pk.length
+    k = spec.young * spec.thickness * links.link_width(pk.pos, pk.all_pairs, spec.size) / pk.length
     faces = jack.notch_faces(pk, 0.4 * spec.notch, 3)
     K = lattice.stiffness_matrix(pk.pos, pk.links, k)
     u = lattice.static_displacements(K, jack.unit_jack_load(len(pk.pos), faces),

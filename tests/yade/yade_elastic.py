@@ -24,8 +24,8 @@ spec = FloeSpec(size=size, damping=0.8 if mode == "uniaxial" else 0.0)
 rng = np.random.default_rng(5)
 pos = packing.random_sequential(size, size, spec.particles, spec.lmin, rng)
 pairs, length = packing.find_links(pos, spec.lmax)
-ls = links.make_links(length, size**2, spec.thickness, spec.young, spec.strength,
-                      spec.ductility, 0.0, rng)
+ls = links.make_links(len(pairs), links.link_width(pos, pairs, size), spec.thickness,
+                      spec.young, spec.strength, spec.ductility, 0.0, rng)
 mass = spec.density * spec.thickness * packing.area_shares(pos, size, size)
 k = ls.stiffness(length)
 E, nu = lattice.uniaxial_moduli(pos, pairs, k, size, spec.thickness)

@@ -25,8 +25,8 @@ spec = FloeSpec(size=15.0, damping=damping)
 rng = np.random.default_rng(2)
 pos = packing.random_sequential(spec.size, spec.size, spec.particles, spec.lmin, rng)
 pairs, length = packing.find_links(pos, spec.lmax)
-ls = links.make_links(length, spec.size**2, spec.thickness, spec.young, spec.strength,
-                      spec.ductility, 0.0, rng)
+ls = links.make_links(len(pairs), links.link_width(pos, pairs, spec.size), spec.thickness,
+                      spec.young, spec.strength, spec.ductility, 0.0, rng)
 mass = spec.density * spec.thickness * packing.area_shares(pos, spec.size, spec.size)
 omega = lattice.max_angular_frequency(lattice.stiffness_matrix(pos, pairs, ls.stiffness(length)),
                                       mass)

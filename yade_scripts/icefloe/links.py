@@ -18,6 +18,9 @@ plate thickness ``H`` times a width ``b`` chosen so that the lattice under a
 uniform (affine) strain is as stiff as a continuum of modulus ``E``.  For links
 of axial stiffness ``E A / l`` the affine plane-stress modulus of an isotropic
 random network is ``E_aff = E Σ b l / (3 Area)``, so ``b = 3 Area / Σ l``.  The
+sum is taken over the bulk, away from the floe's edges (where a particle has
+neighbours on one side only), so that the material, not the specimen, sets
+``b``: the same ice has the same links in a 3 m and in an 80 m floe.  The
 lattice relaxes below the affine bound; :func:`icefloe.lattice.uniaxial_moduli`
 measures what it really gives.
 """
@@ -57,9 +60,20 @@ class LinkSet:
         return 0.5 * self.strength * self.area * self.eps_break * length
 
 
-def link_width(length, floe_area):
-    """The width b = 3 Area / Σ l of the cross-section rule (module docstring), m."""
-    return 3.0 * floe_area / float(np.sum(length))
+def link_width(pos, pairs, size):
+    """The width b = 3 / (Σ l per unit area) of the cross-section rule, m.
+
+    ``pos`` (N, 2) particle centres of a square of side ``size`` (m), ``pairs``
+    (M, 2) every pair within range (cut by a notch or not: the material's).
+    The link length per unit area is counted over the links whose midpoints
+    lie at least one link range (the longest pair) from the edges.
+    """
+    d = pos[pairs[:, 1]] - pos[pairs[:, 0]]
+    length = np.linalg.norm(d, axis=1)
+    margin = min(float(length.max()), size / 4.0)
+    mid = 0.5 * (pos[pairs[:, 0]] + pos[pairs[:, 1]])
+    bulk = np.all((mid >= margin) & (mid <= size - margin), axis=1)
+    return 3.0 * (size - 2.0 * margin)**2 / float(np.sum(length[bulk]))
 
 
 def lognormal_strengths(n, mean, cov, rng):
@@ -73,14 +87,14 @@ def lognormal_strengths(n, mean, cov, rng):
     return mean * np.exp(rng.normal(-0.5 * s2, np.sqrt(s2), n))
 
 
-def make_links(length, floe_area, thickness, young, strength, ductility, cov, rng):
-    """Link properties for links of initial lengths ``length`` (m).
+def make_links(n, width, thickness, young, strength, ductility, cov, rng):
+    """Properties of ``n`` links of cross-section ``thickness`` x ``width`` (m).
 
     ``ductility`` is εb/εp (the paper: 1.2), ``cov`` the coefficient of variation
     of the link strength, drawn from ``rng``.
     """
-    area = np.full(len(length), thickness * link_width(length, floe_area))
-    ft = lognormal_strengths(len(length), strength, cov, rng)
+    area = np.full(n, thickness * width)
+    ft = lognormal_strengths(n, strength, cov, rng)
     eps_peak = ft / young
     return LinkSet(area=area, strength=ft, eps_peak=eps_peak,
                    eps_break=ductility * eps_peak, young=float(young))

@@ -64,6 +64,11 @@ class Packing:
         return d / self.length[:, None]
 
     @property
+    def all_pairs(self):
+        """(M + K, 2) every pair within range, the links and those the notch cut."""
+        return np.vstack([self.links, self.cut])
+
+    @property
     def coordination(self):
         """Mean number of links per particle."""
         return 2.0 * len(self.links) / len(self.pos)

@@ -1,0 +1,52 @@
+"""Crack-band softening: a straight cut dissipates the same energy per area at any spacing.
+
+The energy of a cut is that of every link crossing it, each the area of its
+triangle (Fig. 2), per unit of cut area (length x ice thickness).  With the
+paper's micro values at every spacing ("strain" softening) it falls in
+proportion to the spacing; with the crack-band rule it stays put.
+"""
+import numpy as np
+import pytest
+
+from icefloe import links, packing
+from icefloe.spec import FloeSpec
+
+SIDE = 15.0
+SPACINGS = (0.75, 0.53, 0.375)
+
+
+def cut_energy(lmin, softening, seed):
+    """Mean energy per area (J/m²) of horizontal and vertical cuts across the middle half."""
+    spec = FloeSpec(size=SIDE, lmin=lmin, lmax=2 * lmin, softening=softening).check()
+    rng = np.random.default_rng(seed)
+    pk = packing.square_floe(SIDE, 0.0, spec.particles, lmin, 2 * lmin, rng)
+    ls = links.make_links(len(pk.links), links.link_width(pk.pos, pk.all_pairs, SIDE),
+                          spec.thickness, spec.young, spec.strength, spec.link_ductility,
+                          spec.strength_cov, rng)
+    work = ls.fracture_energy(pk.length)
+    per_area = []
+    for pos in (pk.pos, pk.pos[:, ::-1]):            # a horizontal and a vertical cut
+        for y in np.linspace(0.25 * SIDE, 0.75 * SIDE, 11):
+            crossing = packing.crosses_notch(pos, pk.links, SIDE, y)
+            per_area.append(work[crossing].sum() / (SIDE * spec.thickness))
+    return np.mean(per_area)
+
+
+@pytest.fixture(scope="module")
+def energies():
+    return {(s, rule): np.mean([cut_energy(s, rule, seed) for seed in (1, 2, 3, 4)])
+            for s in SPACINGS for rule in ("crack-band", "strain")}
+
+
+def test_crack_band_holds_the_energy_of_a_cut(energies):
+    ref = energies[(0.75, "crack-band")]
+    for s in SPACINGS[1:]:
+        assert energies[(s, "crack-band")] == pytest.approx(ref, rel=0.05), s
+
+
+def test_the_papers_micro_values_lose_energy_with_the_spacing(energies):
+    for s in SPACINGS[1:]:
+        ratio = energies[(s, "strain")] / energies[(0.75, "strain")]
+        assert ratio == pytest.approx(s / 0.75, rel=0.05), s
+    # at the paper's own spacing both rules are the paper's
+    assert energies[(0.75, "strain")] == pytest.approx(energies[(0.75, "crack-band")])
