@@ -66,13 +66,17 @@ def test_modulus_and_poisson_in_range(floe):
 
 
 @pytest.mark.parametrize("angle", [0.41, 1.1])
-def test_rotated_packing_has_the_same_modulus(angle):
-    """The same random packing turned by an arbitrary angle: E within 5 %."""
+def test_rotated_packing_has_the_same_modulus(angle, generator="rsa"):
+    """The same random packing turned by an arbitrary angle: E within 5 %.
+
+    (The paper's lattice fails this: its 30 m squares differ from cut to cut by
+    13 %, see test_one_packing_is_as_stiff_along_any_direction.)
+    """
     spec = FloeSpec()
 
     def modulus(theta):
         pk = packing.rotated_floe(spec.size, spec.particles, spec.lmin, spec.lmax, theta,
-                                  np.random.default_rng(11))
+                                  np.random.default_rng(11), generator)
         k = spec.young * spec.thickness * links.link_width(pk.pos, pk.links, spec.size) / pk.length
         return lattice.uniaxial_moduli(pk.pos, pk.links, k, spec.size, spec.thickness)
 
@@ -80,6 +84,25 @@ def test_rotated_packing_has_the_same_modulus(angle):
     E1, nu1 = modulus(angle)
     assert E1 == pytest.approx(E0, rel=0.05)
     assert nu1 == pytest.approx(nu0, abs=0.05)
+
+
+@pytest.mark.parametrize("seed", [11, 12])
+def test_one_packing_is_as_stiff_along_any_direction(seed):
+    """One packing of the 30 m floe, strained along 0-90°: C_nnnn within 5 %.
+
+    Random sequential addition passes (within 3 %).  The paper's lattice,
+    relaxed random positions (icefloe.packing), does not: it keeps the density
+    fluctuations of fully random positions, whose clusters and holes make a
+    30 m square stiffer one way than another (by 27 % for seed 12, 9 % for
+    seed 11) — measured, and the reason it is not the default.
+    """
+    spec = FloeSpec()
+    pk = packing.square_floe(spec.size, 0.0, spec.particles, spec.lmin, spec.lmax,
+                             np.random.default_rng(seed))
+    k = spec.young * spec.thickness * links.link_width(pk.pos, pk.links, spec.size) / pk.length
+    c = [lattice.directional_stiffness(pk.pos, pk.links, k, spec.size, spec.thickness, a)
+         for a in np.radians([0.0, 23.0, 45.0, 63.0, 90.0])]
+    assert np.ptp(c) / np.mean(c) < 0.05, c
 
 
 def test_crack_parallel_tension_ahead_of_the_tip():

@@ -123,6 +123,40 @@ def uniaxial_moduli(pos, links, k, size, thickness, band=None):
     return young, -eps_y / eps_x
 
 
+def directional_stiffness(pos, links, k, size, thickness, angle, band=None):
+    """The lattice's stiffness ``C_nnnn`` (Pa) along the direction at ``angle`` (rad).
+
+    Virtual test on one packing, turned by nothing: every particle within
+    ``band`` (default: the longest link) of an edge is moved by the uniform
+    uniaxial strain ``ε n⊗n`` (``n`` at ``angle``), the others relax; the
+    stress averaged over the links in the middle (away from the moved band)
+    gives ``n·σ·n / ε``.  An isotropic material has the same value at every
+    angle (λ + 2μ); a mesh-biased one does not.
+    """
+    n_pts = len(pos)
+    d = pos[links[:, 1]] - pos[links[:, 0]]
+    length = np.linalg.norm(d, axis=1)
+    if band is None:
+        band = float(length.max())
+    K = stiffness_matrix(pos, links, k).tocsr()
+    nvec = np.array([np.cos(angle), np.sin(angle)])
+    eps = 1e-5
+    edge = np.any((pos < band) | (pos > size - band), axis=1)
+    fixed = np.repeat(edge, 2)
+    u = np.zeros(2 * n_pts)
+    u[fixed] = (eps * (pos[edge] @ nvec)[:, None] * nvec).ravel()
+    free = ~fixed
+    u[free] = spla.spsolve(K[free][:, free].tocsc(), -K[free][:, fixed] @ u[fixed])
+    e = d / length[:, None]
+    du = u.reshape(-1, 2)[links[:, 1]] - u.reshape(-1, 2)[links[:, 0]]
+    force = k * np.einsum("ij,ij->i", du, e)
+    mid = 0.5 * (pos[links[:, 0]] + pos[links[:, 1]])
+    inner = np.all((mid > 2 * band) & (mid < size - 2 * band), axis=1)
+    area = (size - 4 * band)**2
+    sigma_nn = np.sum(force[inner] * length[inner] * (e[inner] @ nvec)**2) / (area * thickness)
+    return sigma_nn / eps
+
+
 def longitudinal_wave_speed(young, poisson, density):
     """Plane-stress P-wave speed √(E / (ρ (1 − ν²))) of the lattice as a plate, m/s."""
     return np.sqrt(young / (density * (1.0 - poisson**2)))
