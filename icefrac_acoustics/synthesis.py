@@ -25,6 +25,7 @@ import scipy
 from ._version import __version__
 from .events import jump_directions, read_breaks, validate_breaks
 from .green import TransferFunction
+from .hydrophones import check_in_water, hydrophone_array
 from .progress import Progress
 from .source import CrackSource, jump_directivity, jump_rate_spectrum
 
@@ -132,12 +133,7 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
         if not (np.isfinite(value) and value > 0):
             raise ValueError(f"{name} must be positive, got {value!r}")
     hydrophones, one_channel = hydrophone_array(hydrophone_xyz_m)
-    for i, z in enumerate(hydrophones[:, 2]):
-        try:
-            medium.check_receiver_depth(z)
-        except ValueError as error:
-            raise ValueError(str(error) if one_channel else f"hydrophone {i}: {error}") \
-                from None
+    check_in_water(hydrophones, medium, one_channel)
     h = medium.ice.thickness_m / 2.0 if source_depth_m is None else float(source_depth_m)
     medium.check_source_depth(h)
 
@@ -270,28 +266,3 @@ def _overlap_add(pressure, windows, starts):
         lo, hi = max(n0, 0), min(n0 + window.size, pressure.size)
         if hi > lo:
             pressure[lo:hi] += window[lo - n0:hi - n0]
-
-
-def hydrophone_array(xyz):
-    """Hydrophone positions as an (N, 3) float array, and whether they were
-    given as one (x, y, z) rather than as rows.
-
-    Raises ValueError naming what is wrong (shape, non-finite values).
-    """
-    try:
-        array = np.array(xyz, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"hydrophone_xyz_m must be numbers: (x, y, z) or rows of them, "
-                         f"got {xyz!r}") from None
-    one = array.ndim == 1
-    if one and array.size != 3:
-        raise ValueError(f"hydrophone_xyz_m must be three numbers (x, y, z), got {xyz!r}")
-    array = np.atleast_2d(array)
-    if array.ndim != 2 or array.shape[1] != 3 or array.shape[0] == 0:
-        raise ValueError("hydrophone_xyz_m must be (x, y, z) or an (N, 3) array, one "
-                         f"hydrophone a row, got shape {np.shape(xyz)}")
-    bad = np.flatnonzero(~np.isfinite(array).all(axis=1))
-    if bad.size:
-        raise ValueError(f"hydrophone_xyz_m must be finite, got {array[bad[0]].tolist()}"
-                         + ("" if one else f" in row {bad[0]}"))
-    return array, one

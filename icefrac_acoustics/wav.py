@@ -10,19 +10,21 @@ FULL_SCALE = 32767
 def write_wav(path, p_pa, fs_hz, headroom=0.9):
     """Write 16-bit PCM at ``fs_hz``; return the pascals of full scale.
 
-    The record is scaled so that its peak sits at ``headroom`` of full
-    scale; the factor is also written into the file's LIST/INFO comment
-    (ICMT) as ``pa_per_full_scale=…``, so the file alone gives back pascals.
+    ``p_pa`` is (samples,) for a mono file or (channels, samples), one WAV
+    channel per hydrophone. All channels share one scale, so that their
+    levels compare: the loudest peak sits at ``headroom`` of full scale. The
+    factor is also written into the file's LIST/INFO comment (ICMT) as
+    ``pa_per_full_scale=…``, so the file alone gives back pascals.
     """
-    p = np.asarray(p_pa, dtype=float)
+    p = np.atleast_2d(np.asarray(p_pa, dtype=float))
     peak = float(np.abs(p).max()) if p.size else 0.0
     pa_per_full_scale = peak / headroom if peak > 0 else 1.0
     samples = np.round(p / pa_per_full_scale * FULL_SCALE).astype("<i2")
     with wave.open(str(path), "wb") as out:
-        out.setnchannels(1)
+        out.setnchannels(p.shape[0])
         out.setsampwidth(2)
         out.setframerate(int(round(fs_hz)))
-        out.writeframes(samples.tobytes())
+        out.writeframes(samples.T.tobytes())  # frames interleave the channels
     comment = f"icefrac pressure record; pa_per_full_scale={pa_per_full_scale!r}".encode()
     comment += b"\0" * (1 + (len(comment) + 1) % 2)
     info = b"INFO" + b"ICMT" + struct.pack("<I", len(comment)) + comment
@@ -36,9 +38,11 @@ def write_wav(path, p_pa, fs_hz, headroom=0.9):
 
 
 def read_wav_pa(path):
-    """Read a file written by :func:`write_wav` back in pascals: (p_pa, fs_hz)."""
+    """Read a file written by :func:`write_wav` back in pascals: (p_pa, fs_hz),
+    p_pa (samples,) for one channel, (channels, samples) for more."""
     with wave.open(str(path), "rb") as stream:
         fs = stream.getframerate()
+        channels = stream.getnchannels()
         samples = np.frombuffer(stream.readframes(stream.getnframes()), dtype="<i2")
     data = open(path, "rb").read()
     marker = b"pa_per_full_scale="
@@ -47,4 +51,5 @@ def read_wav_pa(path):
         raise ValueError(f"{path}: no pa_per_full_scale comment; not an icefrac record")
     end = data.index(b"\0", at)
     scale = float(data[at + len(marker):end])
-    return samples.astype(float) / FULL_SCALE * scale, float(fs)
+    p = samples.astype(float) / FULL_SCALE * scale
+    return (p if channels == 1 else p.reshape(-1, channels).T), float(fs)
