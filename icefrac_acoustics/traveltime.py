@@ -1,0 +1,122 @@
+"""When a crack jump's sound first reaches a hydrophone: travel times in the stack.
+
+A source in the ice at depth h, a receiver in the water at depth z, range r.
+A ray that leaves the source with horizontal slowness p crosses the ice below
+the source, H₁ − h, and the water above the receiver, ζ = z − H₁, bending at
+the ice–water interface by Snell's law (the same p in both layers):
+
+    X(p) = p (H₁ − h)/η₁ + p ζ/η₂,         η_j = √(1/α_j² − p²),
+    T(p) = p X + (H₁ − h) η₁ + ζ η₂.
+
+The ray that reaches range r has X(p*) = r (X grows from 0 to ∞ as p runs
+from 0 to 1/α₁, so p* is unique; :func:`.green.direct_ray_parameter`), and
+T(r) = T(p*), with dT/dr = p*. Since the ice is faster than the water, the
+ray runs through the ice ever closer to horizontal as r grows, and enters the
+water ever closer to the critical angle θc = arcsin(α₂/α₁); beyond a few
+metres
+
+    T(r) → r/α₁ + ζ √(1/α₂² − 1/α₁²),
+
+the lateral wave: it runs along the ice at the ice's speed and leaks into the
+water at θc (at 10 m from a source at mid-ice, 5 m deep, the two differ by
+0.02 ms). The straight line through the water, √(r² + ζ²)/α₂, comes much
+later (1.7 ms at 10 m, 8 ms at 30 m); a straight line at the ice's speed
+would come too early. Nothing arrives before T(r): written as a sum over
+slownesses (the wavenumber integral of :mod:`.green`, k = ωp), the direct
+path's integrand is real for every real p below p*, since ice and water are
+layers of finite thickness (no branch point there) and the seafloor's branch
+point 1/α₃ lies above 1/α₁ > p*; so the signal starts at T(p*) (the
+Cagniard–de Hoop argument). The onsets of the exact synthetic field follow
+T(r) within 0.07 ms (under three samples at 40 kHz) from 1 to 30 m, 5 and
+15 m deep (``tests/acoustics/test_traveltime.py``).
+
+Sound that has been down to the seafloor and back arrives later along the
+same kind of ray, with a longer water leg: W = ζ + 2m H₂ (down, up to the ice
+and down again, m times) or W = 2H₂ − ζ + 2m H₂ (off the seafloor once more
+than off the ice), m = 0, 1, …; :func:`water_leg_times` gives them (the
+picker hears them as further arrivals, 35–45 ms later in 30 m of water).
+"""
+import numpy as np
+from scipy import interpolate
+
+from .green import direct_ray_parameter
+
+
+def _ray_time(medium, range_m, source_depth_m, water_leg_m):
+    ice_leg = medium.ice_bottom_m - source_depth_m
+    p = direct_ray_parameter(medium, range_m, source_depth_m,
+                             medium.ice_bottom_m + water_leg_m)
+    eta1 = np.sqrt(np.maximum(medium.ice.speed_m_s ** -2 - p ** 2, 0.0))
+    eta2 = np.sqrt(medium.water.speed_m_s ** -2 - p ** 2)
+    return p * range_m + ice_leg * eta1 + water_leg_m * eta2, p
+
+
+def first_arrival(medium, range_m, receiver_depth_m, source_depth_m=None):
+    """Travel time of the first arrival and its slope in range.
+
+    Parameters
+    ----------
+    medium : Medium
+    range_m : array_like
+        Horizontal range from source to receiver, m (≥ 0).
+    receiver_depth_m : float or array_like
+        Receiver depth, in the water, m (broadcast against ``range_m``).
+    source_depth_m : float or None
+        Source depth in the ice, m; None: mid-thickness (as in synthesis).
+
+    Returns
+    -------
+    time_s : ndarray
+        T(r), s.
+    slowness_s_m : ndarray
+        dT/dr = p*, s/m (the ray's horizontal slowness).
+    """
+    h = medium.ice.thickness_m / 2.0 if source_depth_m is None else float(source_depth_m)
+    medium.check_source_depth(h)
+    depth = np.asarray(receiver_depth_m, dtype=float)
+    for z in np.unique(depth):
+        medium.check_receiver_depth(float(z))
+    range_m, depth = np.broadcast_arrays(np.asarray(range_m, dtype=float), depth)
+    return _ray_time(medium, range_m, h, depth - medium.ice_bottom_m)
+
+
+def water_leg_times(medium, range_m, receiver_depth_m, orders=2, source_depth_m=None):
+    """Arrival times of the paths that have crossed the water more than once, s.
+
+    Returns an array of shape (2·orders,) + broadcast shape: for m = 0 …
+    orders − 1, the paths with water legs 2H₂ − ζ + 2mH₂ (one more reflection
+    off the seafloor than off the ice) and ζ + 2(m + 1)H₂, in that order.
+    """
+    h = medium.ice.thickness_m / 2.0 if source_depth_m is None else float(source_depth_m)
+    range_m, depth = np.broadcast_arrays(np.asarray(range_m, dtype=float),
+                                         np.asarray(receiver_depth_m, dtype=float))
+    zeta, h2 = depth - medium.ice_bottom_m, medium.water.thickness_m
+    legs = []
+    for m in range(orders):
+        legs += [2 * h2 - zeta + 2 * m * h2, zeta + 2 * (m + 1) * h2]
+    return np.array([_ray_time(medium, range_m, h, leg)[0] for leg in legs])
+
+
+class TravelTimeTable:
+    """T(r) and dT/dr of :func:`first_arrival` at one receiver depth, for
+    many calls: a cubic Hermite spline through the exact values and slopes
+    every ``spacing_m`` (error below 1e-9 s at 0.05 m), continued linearly
+    past ``max_range_m``.
+    """
+
+    def __init__(self, medium, receiver_depth_m, max_range_m, source_depth_m=None,
+                 spacing_m=0.05):
+        ranges = np.arange(0.0, max_range_m + 2 * spacing_m, spacing_m)
+        time, slowness = first_arrival(medium, ranges, receiver_depth_m, source_depth_m)
+        self.max_range_m = float(ranges[-1])
+        self._end = (float(time[-1]), float(slowness[-1]))
+        self._spline = interpolate.CubicHermiteSpline(ranges, time, slowness)
+        self._slope = self._spline.derivative()
+
+    def __call__(self, range_m):
+        """(T, dT/dr) at ``range_m``, s and s/m."""
+        r = np.asarray(range_m, dtype=float)
+        inside = np.minimum(r, self.max_range_m)
+        past = np.maximum(r - self.max_range_m, 0.0)
+        return (self._spline(inside) + self._end[1] * past,
+                np.where(past > 0, self._end[1], self._slope(inside)))

@@ -1,0 +1,73 @@
+"""First arrivals from the ice at a hydrophone in the water, against the exact field."""
+import numpy as np
+import pytest
+
+from icefrac_acoustics import Medium, synthesize
+from icefrac_acoustics.traveltime import TravelTimeTable, first_arrival, water_leg_times
+
+RANGES = np.array([1.0, 3.0, 6.0, 10.0, 20.0, 30.0])
+
+
+def short_jumps(ranges, spacing_s):
+    """Jumps of 5 cm (a point source for these times), across the line to the
+    receiver at the origin (so the moving crack adds no delay), one every
+    ``spacing_s``."""
+    n = ranges.size
+    return {"t_s": 0.01 + spacing_s * np.arange(n), "iter": np.arange(n, dtype=float),
+            "id1": np.arange(n, dtype=float), "id2": np.arange(n) + 1.0, "x_m": ranges,
+            "y_m": np.zeros(n), "length_m": np.full(n, 0.05), "nx": np.ones(n),
+            "ny": np.zeros(n), "opening_m": np.full(n, 1e-5), "energy_j": np.ones(n),
+            "tx": np.zeros(n), "ty": np.ones(n)}
+
+
+@pytest.mark.parametrize("depth", [5.0, 15.0])
+def test_first_arrival_is_the_onset_of_the_exact_field(depth):
+    """The exact wavenumber-integral field (green.py), sampled at 40 kHz: its
+    onset (1 % of each jump's peak) comes within 0.07 ms (under three
+    samples, the band limit's smear) of the refracted ray's time, at every
+    range. The straight line from source to receiver (ice part at the ice's
+    speed, water part at the water's) is never earlier (Fermat) and is late
+    by milliseconds at 20 m and more."""
+    medium, spacing = Medium.default(), 0.08
+    events = short_jumps(RANGES, spacing)
+    record = synthesize(events, medium, (0.0, 0.0, depth), fs_hz=40000.0, window_s=0.05,
+                        progress=False)
+    expected, _ = first_arrival(medium, RANGES, depth)
+    onsets = []
+    for t0 in events["t_s"]:
+        part = (record.t_s >= t0) & (record.t_s < t0 + spacing)
+        p, t = record.p_pa[part], record.t_s[part] - t0
+        onsets.append(t[np.argmax(np.abs(p) > 1e-2 * np.abs(p).max())])
+    assert np.max(np.abs(np.array(onsets) - expected)) < 7e-5
+    ice, water = medium.ice_bottom_m - 0.875, depth - medium.ice_bottom_m
+    straight = np.hypot(RANGES, ice + water) * (ice / medium.ice.speed_m_s
+                                                + water / medium.water.speed_m_s) / (ice + water)
+    assert np.all(straight >= expected - 1e-9)
+    assert np.all((straight - expected)[RANGES >= 20] > 1e-3)
+
+
+def test_first_arrival_tends_to_the_lateral_wave_along_the_ice():
+    medium, depth = Medium.default(), 5.0
+    a1, a2 = medium.ice.speed_m_s, medium.water.speed_m_s
+    r = np.array([10.0, 30.0, 100.0])
+    time, slowness = first_arrival(medium, r, depth)
+    lateral = r / a1 + (depth - medium.ice_bottom_m) * np.sqrt(a2 ** -2 - a1 ** -2)
+    assert np.all(time >= lateral) and np.all(time - lateral < 2.5e-5)
+    assert np.all(np.diff(slowness) > 0) and slowness[0] * a1 > 0.99
+    assert abs(slowness[-1] * a1 - 1) < 1e-4
+    # dT/dr is the ray's slowness.
+    step = 1e-4
+    numeric = (first_arrival(medium, r + step, depth)[0]
+               - first_arrival(medium, r - step, depth)[0]) / (2 * step)
+    assert np.allclose(numeric, slowness, rtol=1e-6)
+
+
+def test_table_and_seafloor_paths():
+    medium = Medium.default()
+    table = TravelTimeTable(medium, 5.0, 40.0)
+    r = np.linspace(0.0, 45.0, 91)
+    assert np.allclose(table(r)[0], first_arrival(medium, r, 5.0)[0], atol=1e-9)
+    paths = water_leg_times(medium, 0.0, 5.0, orders=1)
+    # Straight down and up: the ice leg, then 53.25 m or 59.75 m of water.
+    ice = 0.875 / medium.ice.speed_m_s
+    assert paths == pytest.approx([ice + 53.25 / 1440.0, ice + 59.75 / 1440.0], rel=1e-9)
