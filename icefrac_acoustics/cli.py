@@ -1,12 +1,18 @@
-"""Command line: ``python3 -m icefrac_acoustics synth BREAKS.csv --out DIR``."""
+"""Command line: ``python3 -m icefrac_acoustics synth BREAKS.csv --out DIR`` and
+``python3 -m icefrac_acoustics locate RECORD_DIR --out DIR``."""
 import argparse
+from dataclasses import asdict
 import json
 import pathlib
 import sys
 
-from .medium import medium_for_run
+from .events import read_breaks
 from .green import MODELS
-from .output import write_record
+from .hydrophones import read_array
+from .locate import check_array, locate
+from .medium import Medium, medium_for_run
+from .noise import SPECTRA, AmbientNoise, add_noise
+from .output import read_record, write_located, write_record
 from .synthesis import synthesize
 
 
@@ -28,9 +34,13 @@ def _parser():
     synth.add_argument("breaks", type=pathlib.Path, help="crack-jump table (breaks.csv)")
     synth.add_argument("--out", type=pathlib.Path, required=True, help="output folder")
     synth.add_argument("--hydrophone", type=_hydrophone_arg, metavar="X,Y,Z",
-                       help="hydrophone position, m (default: hydrophone_xyz_m of the "
-                            "run.json beside BREAKS, which may also give "
-                            "ice_thickness_m and ice_density_kg_m3)")
+                       action="append",
+                       help="hydrophone position, m; repeat it for several (default: "
+                            "hydrophone_xyz_m of the run.json beside BREAKS, which may "
+                            "also give ice_thickness_m and ice_density_kg_m3)")
+    synth.add_argument("--array", type=pathlib.Path, metavar="ARRAY.csv",
+                       help="hydrophone array: columns x_m,y_m,z_m, one hydrophone a row "
+                            "(instead of --hydrophone)")
     synth.add_argument("--fs", type=float, default=20000.0, metavar="HZ",
                        help="sampling rate, Hz (default 20000)")
     synth.add_argument("--duration", type=float, metavar="S",
@@ -39,41 +49,135 @@ def _parser():
                        help="field model (default exact)")
     synth.add_argument("--window", type=float, default=0.2, metavar="S",
                        help="window per jump, s (default 0.2)")
+    synth.add_argument("--noise", type=float, metavar="LEVEL",
+                       help="add ambient noise of this spectrum level, dB re 1 µPa²/Hz "
+                            "(for knudsen: at 1 kHz), independent on each channel")
+    synth.add_argument("--noise-spectrum", choices=SPECTRA, default="flat",
+                       help="shape of the noise: flat, or knudsen (wind noise of the sea, "
+                            "-5 dB/octave, Knudsen et al. 1948) (default flat)")
+    synth.add_argument("--noise-seed", type=int, default=0, metavar="SEED",
+                       help="seed of the noise (default 0)")
+    synth.add_argument("--clean-out", type=pathlib.Path, metavar="DIR",
+                       help="also write the noise-free record into this folder")
+    where = commands.add_parser("locate", help="multichannel record → located.csv, "
+                                               "unlocated.csv, figures/located.png")
+    where.add_argument("record", type=pathlib.Path, metavar="RECORD_DIR",
+                       help="folder holding pressure.npz (with hydrophones_xyz_m)")
+    where.add_argument("--out", type=pathlib.Path, required=True, help="output folder")
+    where.add_argument("--medium-from", type=pathlib.Path, metavar="run.json",
+                       help="the floe run whose ice the sound crossed, and whose floe "
+                            "outline is drawn (default: run.json in RECORD_DIR, if any; "
+                            "else the default stack)")
+    where.add_argument("--breaks", type=pathlib.Path, metavar="BREAKS.csv",
+                       help="the true crack jumps, to compare with (default: breaks.csv "
+                            "in RECORD_DIR, if any)")
     return parser
 
 
 def _run_json(breaks):
     path = breaks.with_name("run.json")
-    if not path.exists():
-        return {}
+    return _read_json(path) if path.exists() else {}
+
+
+def _read_json(path):
     try:
         return json.loads(path.read_text())
     except json.JSONDecodeError as error:
         raise SystemExit(f"icefrac_acoustics: {path} is not valid JSON: {error}") from None
 
 
-def main(argv=None):
-    args = _parser().parse_args(argv)
-    run = _run_json(args.breaks)
-    hydrophone = args.hydrophone or run.get("hydrophone_xyz_m")
-    if hydrophone is None:
+def _hydrophones(args, run):
+    given = [name for name, value in (("--hydrophone", args.hydrophone),
+                                      ("--array", args.array)) if value]
+    if len(given) > 1:
+        raise SystemExit("icefrac_acoustics: give --hydrophone or --array, not both")
+    if args.array:
+        try:
+            return read_array(args.array)
+        except ValueError as error:
+            raise SystemExit(f"icefrac_acoustics: {error}") from None
+    if args.hydrophone:
+        # One --hydrophone keeps the one-channel files of old.
+        return args.hydrophone[0] if len(args.hydrophone) == 1 else args.hydrophone
+    if run.get("hydrophone_xyz_m") is None:
         raise SystemExit("icefrac_acoustics: no hydrophone position: pass --hydrophone X,Y,Z "
-                         f"or give hydrophone_xyz_m in {args.breaks.with_name('run.json')}")
+                         f"or --array, or give hydrophone_xyz_m in "
+                         f"{args.breaks.with_name('run.json')}")
+    return run["hydrophone_xyz_m"]
+
+
+def _synth(args):
+    run = _run_json(args.breaks)
+    hydrophones = _hydrophones(args, run)
     medium = medium_for_run(run)
     try:
-        record = synthesize(args.breaks, medium, hydrophone, fs_hz=args.fs,
+        noise = (None if args.noise is None else
+                 AmbientNoise(args.noise, args.noise_spectrum, args.noise_seed))
+        record = synthesize(args.breaks, medium, hydrophones, fs_hz=args.fs,
                             duration_s=args.duration, model=args.model, window_s=args.window)
-        paths = write_record(record, args.out)
+        paths = write_record(record, args.clean_out) if args.clean_out else []
+        if noise is not None:
+            record = add_noise(record, noise)
+        paths += write_record(record, args.out)
     except (ValueError, OSError) as error:
         raise SystemExit(f"icefrac_acoustics: {error}") from None
     timings = record.meta["timings_s"]
-    print(f"{record.meta['events']} crack jumps → {record.p_pa.size} samples at "
-          f"{record.fs_hz:g} Hz ({record.meta['duration_s']:.3f} s), model {args.model}; "
-          f"transfer function {timings['transfer_function']:.2f} s, "
-          f"synthesis {timings['synthesis']:.2f} s")
+    channels = record.channels.shape[0]
+    print(f"{record.meta['events']} crack jumps → {record.t_s.size} samples at "
+          f"{record.fs_hz:g} Hz ({record.meta['duration_s']:.3f} s)"
+          + (f", {channels} channels" if channels > 1 else "")
+          + f", model {args.model}; transfer function {timings['transfer_function']:.2f} s, "
+          f"synthesis {timings['synthesis']:.2f} s"
+          + ("" if noise is None else
+             f"; noise {noise.level_db:g} dB re 1 µPa²/Hz ({noise.spectrum}), seed {noise.seed}"))
     for path in paths:
         print(f"  wrote {path}")
     return 0
+
+
+def _locate(args):
+    run_path = args.medium_from or args.record / "run.json"
+    if args.medium_from and not run_path.is_file():
+        raise SystemExit(f"icefrac_acoustics: {run_path}: no such file")
+    run = _read_json(run_path) if run_path.is_file() else None
+    medium = medium_for_run(run) if run is not None else Medium.default()
+    breaks_path = args.breaks or args.record / "breaks.csv"
+    if args.breaks and not breaks_path.is_file():
+        raise SystemExit(f"icefrac_acoustics: {breaks_path}: no such file")
+    try:
+        record = read_record(args.record)
+        hydrophones = check_array(record, medium)
+        breaks = read_breaks(breaks_path) if breaks_path.is_file() else None
+        floe = ((run["floe_size_m"], run.get("notch_m", 0.0))
+                if run is not None and "floe_size_m" in run else None)
+        region = None if floe is None else (0.0, floe[0], 0.0, floe[0])
+        location = locate(record, medium, region=region)
+        inputs = {"record": str(args.record),
+                  "medium_from": str(run_path) if run is not None else "default stack",
+                  "breaks": str(breaks_path) if breaks is not None else None,
+                  "medium": asdict(medium)}
+        paths = write_located(location, args.out, hydrophones, floe=floe, breaks=breaks,
+                              inputs=inputs)
+    except ValueError as error:
+        raise SystemExit(f"icefrac_acoustics locate: {error}") from None
+    meta = json.loads(paths[2].read_text())
+    print(f"{len(location.picks)} picks on {hydrophones.shape[0]} channels → "
+          f"{meta['located']} crack jumps located, {meta['unlocated']} detections not "
+          f"located, {meta['seafloor_path_groups']} groups of seafloor paths")
+    if "comparison_with_breaks" in meta:
+        c = meta["comparison_with_breaks"]
+        error = c["error_m_quartiles"]
+        print(f"  against {breaks_path}: {c['matched']} of {c['jumps']} jumps located "
+              f"({c['bursts_with_a_located_jump']} of {c['bursts']} bursts)"
+              + (f", median error {error[1]:.2f} m" if error else ""))
+    for path in paths:
+        print(f"  wrote {path}")
+    return 0
+
+
+def main(argv=None):
+    args = _parser().parse_args(argv)
+    return _locate(args) if args.command == "locate" else _synth(args)
 
 
 if __name__ == "__main__":

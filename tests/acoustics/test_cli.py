@@ -46,9 +46,12 @@ def test_synth_writes_every_output_using_the_run_json_hydrophone(run_folder, cap
     rms = np.loadtxt(out / "rms.csv", delimiter=",", skiprows=1)
     assert open(out / "rms.csv").readline().strip() == "t_s,rms_pa"
     assert rms.shape == (int(0.5 / 0.012), 2)
-    for name in ("pressure", "rms", "spectrum"):
+    for name in ("pressure", "rms", "spectrum", "spectrogram"):
         assert (out / "figures" / f"{name}.png").stat().st_size > 10000
     assert "2 crack jumps" in capsys.readouterr().out
+    # One hydrophone: the files of a one-channel record, no array in them.
+    with np.load(out / "pressure.npz") as data:
+        assert "hydrophones_xyz_m" not in data and data["p_pa"].ndim == 1
 
 
 def test_command_line_hydrophone_overrides_run_json(run_folder):
@@ -81,3 +84,51 @@ def test_module_runs_as_a_program(run_folder):
                             env=env, cwd=run_folder)
     assert result.returncode == 0, result.stderr
     assert (run_folder / "m" / "pressure.wav").exists()
+
+
+def test_array_csv_gives_a_multichannel_record_with_noise_and_a_clean_copy(run_folder):
+    array = run_folder / "array.csv"
+    array.write_text("x_m,y_m,z_m\n31.75,15,5\n-1.75,15,5\n15,31.75,6\n")
+    out, clean = run_folder / "noisy", run_folder / "clean"
+    assert cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(out), "--array",
+                     str(array), "--duration", "0.5", "--fs", "8000", "--window", "0.1",
+                     "--noise", "80", "--noise-spectrum",
+                     "knudsen", "--noise-seed", "7", "--clean-out", str(clean)]) == 0
+    with np.load(out / "pressure.npz") as data:
+        p, xyz = data["p_pa"], data["hydrophones_xyz_m"]
+        meta = json.loads(str(data["meta_json"]))
+    with np.load(clean / "pressure.npz") as data:
+        p_clean = data["p_pa"]
+    assert p.shape == p_clean.shape == (3, 4000)
+    assert xyz.tolist() == [[31.75, 15, 5], [-1.75, 15, 5], [15, 31.75, 6]]
+    assert meta["noise"]["seed"] == 7 and meta["noise"]["spectrum"] == "knudsen"
+    before = p_clean[:, :40]  # before the first arrival the clean record is silent
+    assert not before.any() and np.all(np.std(p[:, :40], axis=1) > 0)
+    assert np.abs(np.corrcoef(p - p_clean)[0, 1]) < 0.1
+    wav_p, _ = read_wav_pa(out / "pressure.wav")
+    assert wav_p.shape == (3, 4000)
+    assert np.max(np.abs(wav_p - p)) < 1e-4 * np.abs(p).max()
+    assert open(out / "rms.csv").readline().strip() == "t_s,rms_pa_0,rms_pa_1,rms_pa_2"
+    assert np.loadtxt(out / "rms.csv", delimiter=",", skiprows=1).shape[1] == 4
+    assert (out / "figures" / "spectrogram.png").stat().st_size > 20000
+
+
+def test_repeated_hydrophone_option_makes_an_array(run_folder):
+    out = run_folder / "two"
+    cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(out), "--hydrophone",
+              "31.75,15,5", "--hydrophone", "15,-1.75,5", "--fs", "8000", "--window", "0.1"])
+    meta = json.loads((out / "synth.json").read_text())
+    assert meta["hydrophones_xyz_m"] == [[31.75, 15.0, 5.0], [15.0, -1.75, 5.0]]
+
+
+@pytest.mark.parametrize("content, message", [
+    ("x_m,y_m\n1,2\n", "missing column.*z_m"),
+    ("x_m,y_m,z_m\n1,2,abc\n", r"array.csv:2: could not convert"),
+    ("x_m,y_m,z_m\n", "no hydrophones"),
+    ("x_m,y_m,z_m\n31.75,15,5\n0,15,40\n", "hydrophone 1: receiver depth 40.0 m is not in "
+                                            "the water")])
+def test_bad_array_files_are_refused_naming_the_problem(run_folder, content, message):
+    (run_folder / "array.csv").write_text(content)
+    with pytest.raises(SystemExit, match=message):
+        cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(run_folder / "o"),
+                  "--array", str(run_folder / "array.csv")])
