@@ -10,12 +10,15 @@ Both engines run two rows at a time (``--workers``): yade-batch with
 workers (with ``--loopback`` also on a separately started ``dask scheduler``
 and ``dask worker --nthreads 1 --nworkers N`` on this machine, as on many
 machines). The study runs without its report, which yade-batch does not make.
-Every row's breaks.csv must be byte-identical between the engines.
+Every row's breaks.csv must be byte-identical between the engines. Wall
+times on a shared machine move with its load (printed with each run); CPU
+times much less.
 """
 import argparse
 import json
 import os
 import pathlib
+import resource
 import subprocess
 import sys
 import tempfile
@@ -38,13 +41,16 @@ def short_table(path, rows):
 
 
 def timed(command, cwd, log):
+    """(wall time, CPU time of the command and all it waited for), s."""
+    cpu = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     with open(log, "w") as f:
         p = subprocess.run(command, cwd=cwd, env=ENV, stdout=f, stderr=subprocess.STDOUT)
     wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if p.returncode != 0:
         raise SystemExit(f"{' '.join(map(str, command))} failed ({p.returncode}); see {log}")
-    return wall
+    return wall, (after.ru_utime + after.ru_stime) - (cpu.ru_utime + cpu.ru_stime)
 
 
 def batch_command(table_path, workers):
@@ -114,6 +120,7 @@ def main():
         engines["icefrac_study, dask scheduler + worker"] = study_command(
             table_path, "--scheduler", address)
     walls = {name: [] for name in engines}
+    cpus = {name: [] for name in engines}
     roots = []
     try:
         for repeat in range(args.repeat):
@@ -123,9 +130,11 @@ def main():
                 root = work / f"run{repeat}-{len(roots)}"
                 root.mkdir()
                 command = engines[name](root)
-                walls[name].append(timed(command, root, root.with_suffix(".log")))
+                wall, cpu = timed(command, root, root.with_suffix(".log"))
+                walls[name].append(wall)
+                cpus[name].append(cpu)
                 roots.append(root)
-                print(f"  {name}: {walls[name][-1]:.1f} s (load average "
+                print(f"  {name}: {wall:.1f} s, CPU {cpu:.1f} s (load average "
                       f"{os.getloadavg()[0]:.2f})", flush=True)
     finally:
         for process in processes:
@@ -133,10 +142,13 @@ def main():
             process.wait()
 
     base = sum(walls["yade-batch"]) / args.repeat
+    base_cpu = sum(cpus["yade-batch"]) / args.repeat
+    print(f"{'':40s} {'wall (s)':>9s} {'ratio':>6s} {'CPU (s)':>9s} {'ratio':>6s}")
     for name, times in walls.items():
-        mean = sum(times) / len(times)
-        print(f"{name:40s} {mean:8.1f} s   ratio to yade-batch {mean / base:.3f}"
-              + (f"   (each: {', '.join(f'{t:.1f}' for t in times)})" if args.repeat > 1 else ""))
+        wall, cpu = sum(times) / len(times), sum(cpus[name]) / len(times)
+        print(f"{name:40s} {wall:9.1f} {wall / base:6.3f} {cpu:9.1f} {cpu / base_cpu:6.3f}")
+    print("(means over the repeats; CPU: the command and every process it waited for, so "
+          "without the loopback's separately started workers)")
     differing = compare(table, roots)
     print("breaks.csv byte-identical across engines for every row" if not differing
           else f"breaks.csv DIFFERS for {', '.join(differing)}")

@@ -4,7 +4,6 @@ import argparse
 import pathlib
 import sys
 
-from .report import build_report
 from .table import output_folders, read_table
 
 
@@ -70,6 +69,7 @@ def _run(args):
 
 
 def _report(args):
+    from .report import build_report
     expected = ()
     try:
         if args.table:

@@ -21,11 +21,23 @@ import shutil
 import sys
 import uuid
 
+import dask
+from distributed import Client, LocalCluster, wait
+from distributed.scheduler import KilledWorker
+
 from .ledger import read_ledger, write_ledger
 from .progress import StudyProgress
 from .runfolder import completion, unpack
 from .table import output_folders, read_table
 from .task import IgnoreInterrupt, RowJob, run_row, worker_check
+
+# Dask's statistical profiler and monitors cost about 5 % of a core for an idle
+# local cluster of two workers (measured: 0.046 CPU-s/s, 0.009 with these); a
+# row is one wait on a subprocess, which the profiler cannot see into anyway.
+QUIET_WORKERS = {"distributed.worker.profile.enabled": False,
+                 "distributed.admin.system-monitor.interval": "2s",
+                 "distributed.admin.tick.interval": "1s",
+                 "distributed.worker.memory.monitor-interval": "1s"}
 
 
 @dataclass
@@ -114,9 +126,10 @@ def run_study(table_path, out_root=".", *, scheduler=None, workers=None, retries
     write_ledger(ledger_path, table.columns, [r.record() for r in runs])
     try:
         if todo:
-            _run_rows(todo, table, out_root, runs, ledger_path, scheduler=scheduler,
-                      workers=workers, retries=retries, shared_fs=shared_fs, yade=yade,
-                      script=script, dashboard=dashboard, stream=stream)
+            with dask.config.set(QUIET_WORKERS):
+                _run_rows(todo, table, out_root, runs, ledger_path, scheduler=scheduler,
+                          workers=workers, retries=retries, shared_fs=shared_fs, yade=yade,
+                          script=script, dashboard=dashboard, stream=stream)
     finally:  # also when interrupted: the ledger says which rows are done
         write_ledger(ledger_path, table.columns, [r.record() for r in runs])
     print(f"study: {study.count('complete')} complete, {study.count('failed')} failed; "
@@ -152,7 +165,6 @@ def _prepare_folders(runs, ledger_path, resume, overwrite, stream):
 
 def _connect(scheduler, workers, dashboard, stream):
     """A Dask client and the cluster this study started (None for a scheduler's)."""
-    from distributed import Client, LocalCluster
     if scheduler:
         client = Client(scheduler, timeout="30s")
         cluster = None
@@ -188,8 +200,6 @@ def _dashboard_problem():
 
 def _run_rows(todo, table, out_root, runs, ledger_path, *, scheduler, workers, retries,
               shared_fs, yade, script, dashboard, stream):
-    from distributed import wait
-    from distributed.scheduler import KilledWorker
     client, cluster = _connect(scheduler, workers, dashboard, stream)
     progress = StudyProgress(len(runs), stream)
     token = uuid.uuid4().hex[:8]
@@ -219,7 +229,7 @@ def _run_rows(todo, table, out_root, runs, ledger_path, *, scheduler, workers, r
                 done = ()
             for future in done:
                 run = pending.pop(future)
-                retry = _take(run, future, KilledWorker, shared_fs, logs)
+                retry = _take(run, future, shared_fs, logs)
                 future.release()
                 if retry and run.attempts <= retries:
                     progress.event(f"  retry   {run.row.description} (attempt {run.attempts} "
@@ -245,11 +255,11 @@ def _run_rows(todo, table, out_root, runs, ledger_path, *, scheduler, workers, r
             cluster.close()
 
 
-def _take(run, future, killed_worker, shared_fs, logs):
+def _take(run, future, shared_fs, logs):
     """Record what an attempt gave; return whether another attempt may help."""
     try:
         result = future.result()
-    except killed_worker as error:
+    except KilledWorker as error:
         run.status = "failed"
         run.message = ("its worker died while running it more often than the scheduler allows "
                        f"(distributed.scheduler.allowed-failures): killed, or out of memory? "

@@ -120,6 +120,9 @@ def run_row(job):
         script = job.script or str(default_script())
         command = [job.yade, "--threads=1", "-n", "-x", script, "--out", str(out)]
         env = dict(os.environ, YADE_BATCH=f"{table}:{job.line}", DISPLAY="")
+        # Dask's nanny sets this for the worker's own memory; in YADE it only
+        # costs system time (measured: 0.2 s of 4 s per short row)
+        env.pop("MALLOC_TRIM_THRESHOLD_", None)
         log_path = scratch / "yade.log"
         returncode, peak_mib = _run(command, scratch, env, log_path)
         log = log_path.read_bytes()
