@@ -15,6 +15,7 @@ the row is reported failed. A row whose YADE fails is this module's to retry
 """
 from dataclasses import dataclass, field
 import asyncio
+import glob
 import os
 import pathlib
 import shutil
@@ -143,7 +144,7 @@ def _prepare_folders(runs, ledger_path, resume, overwrite, stream):
     earlier = read_ledger(ledger_path)
     complete = []
     for run in runs:
-        for leftover in run.folder.parent.glob(f".{run.folder.name}.*-*"):
+        for leftover in run.folder.parent.glob(f".{glob.escape(run.folder.name)}.*-*"):
             shutil.rmtree(leftover, ignore_errors=True)  # a client killed while unpacking
         info, _ = completion(run.folder)
         if info is not None:

@@ -172,7 +172,10 @@ def _run(command, cwd, env, log_path):
 
 def _exit(returncode):
     if returncode < 0:
-        return f"on signal {signal.Signals(-returncode).name}"
+        try:
+            return f"on signal {signal.Signals(-returncode).name}"
+        except ValueError:
+            return f"on signal {-returncode}"
     return f"with status {returncode}"
 
 
