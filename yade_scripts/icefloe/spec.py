@@ -10,6 +10,8 @@ import os
 
 from .packing import GENERATORS, PAPER_DENSITY_PER_M2, PAPER_LMIN
 
+#: The minimum particle distance of the model, m (the paper's is PAPER_LMIN).
+DEFAULT_LMIN = 0.75
 #: How the links' εb/εp follows the spacing (see :class:`FloeSpec`).
 SOFTENING_RULES = ("crack-band", "strain")
 
@@ -20,7 +22,9 @@ class FloeSpec:
 
     Geometry and packing (the paper's "Simulation of ice fracture test"):
     ``size`` floe side L; ``notch`` a0 (None: L/3); ``thickness`` H;
-    ``lmin``/``lmax`` minimum particle distance and link range; ``particles``
+    ``lmin``/``lmax`` minimum particle distance and link range (None:
+    :data:`DEFAULT_LMIN`, the paper's 0.75 m with ``lattice="paper"``, and
+    ``lmax = 2 lmin``); ``particles``
     count (None: the paper's density, 1,024 on 30 m x 30 m at lmin = 0.75 m,
     scaled by (0.75 m / lmin)² for other spacings).
 
@@ -69,8 +73,8 @@ class FloeSpec:
     size: float = 30.0
     notch: float = None
     thickness: float = 1.75
-    lmin: float = 0.75
-    lmax: float = 1.5
+    lmin: float = None
+    lmax: float = None
     particles: int = None
     lattice: str = "rsa"
     young: float = 5.0e9
@@ -100,6 +104,10 @@ class FloeSpec:
     progress_every: float = 2.0
 
     def __post_init__(self):
+        if self.lmin is None:
+            self.lmin = PAPER_LMIN if self.lattice == "paper" else DEFAULT_LMIN
+        if self.lmax is None and _is_real(self.lmin):
+            self.lmax = 2.0 * self.lmin
         if self.notch is None:
             self.notch = self.size / 3.0 if _is_real(self.size) else self.size
         if self.particles is None and _is_real(self.size) and _is_real(self.lmin) and self.lmin > 0:
