@@ -62,12 +62,23 @@ def bursts(times_s, burst_gap_s=0.01):
         if times_s.size else np.empty(0, int)
 
 
-def summary(located, breaks, matches, burst_gap_s=0.01):
-    """Counts and error quartiles of a comparison, as a JSON-ready dict."""
+def summary(located, breaks, matches, unlocated_s=(), burst_gap_s=0.01, travel_s=0.02):
+    """Counts and error quartiles of a comparison, as a JSON-ready dict.
+
+    A burst counts as detected when a located jump was matched in it, or a
+    detection not located (its first pick at one of ``unlocated_s``) came
+    between the burst's first jump and ``travel_s`` after its last (the
+    longest first-arrival time over the array).
+    """
     n_true, n_located = breaks["t_s"].size, np.asarray(located["t0_s"]).size
     burst = bursts(breaks["t_s"], burst_gap_s)
     n_bursts = int(burst.max()) + 1 if burst.size else 0
-    matched_bursts = np.unique(burst[matches["break_index"]]).size
+    matched_bursts = np.unique(burst[matches["break_index"]])
+    heard = set(matched_bursts.tolist())
+    for b in range(n_bursts):
+        times = breaks["t_s"][burst == b]
+        if any(times[0] <= t <= times[-1] + travel_s for t in unlocated_s):
+            heard.add(b)
 
     def quartiles(values):
         return ([float(v) for v in np.percentile(values, [25, 50, 75])]
@@ -79,7 +90,8 @@ def summary(located, breaks, matches, burst_gap_s=0.01):
         "fraction_of_jumps_located": matches["break_index"].size / n_true if n_true else None,
         "located_without_a_true_jump": int(n_located - matches["break_index"].size),
         "bursts": n_bursts, "burst_gap_s": burst_gap_s,
-        "bursts_with_a_located_jump": int(matched_bursts),
+        "bursts_with_a_located_jump": int(matched_bursts.size),
+        "bursts_detected": len(heard),
         "error_m_quartiles": quartiles(matches["error_m"]),
         "error_to_start_m_quartiles": quartiles(matches["error_start_m"]),
         "dt_s_quartiles": quartiles(matches["dt_s"]),

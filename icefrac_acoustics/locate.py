@@ -204,7 +204,7 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
             continue
         group = _candidates(picks, used, seed, spread, locator.candidates)
         # A seed where a located jump's seafloor path arrives is that path.
-        if _explained_by_seafloor(picks, [seed], detections, later, model, medium, xyz,
+        if _explained_by_seafloor(picks, [seed], detections, later, medium, xyz,
                                   locator, source_depth_m, located_only=True):
             used[seed] = True
             continue
@@ -223,7 +223,7 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
             used[seed] = True
             first = {picks.channel[i]: i for i in _earliest(picks, group)}
             if _explained_by_seafloor(picks, _earliest(picks, group), detections, later,
-                                      model, medium, xyz, locator, source_depth_m):
+                                      medium, xyz, locator, source_depth_m):
                 seafloor_groups += 1
                 continue
             unlocated["t_first_s"].append(picks.time_s[seed])
@@ -232,7 +232,7 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
             detections.append((first, None))
             continue
         members, solution = best
-        if _explained_by_seafloor(picks, members, detections, later, model, medium, xyz,
+        if _explained_by_seafloor(picks, members, detections, later, medium, xyz,
                                   locator, source_depth_m):
             used[members] = True
             seafloor_groups += 1
@@ -365,7 +365,7 @@ def _least_squares(picks, sigma, members, model, x0, y0, t_at_grid):
             float(np.sqrt(covariance[1, 1])), residual_s, chi2)
 
 
-def _explained_by_seafloor(picks, members, detections, later, model, medium, xyz, locator,
+def _explained_by_seafloor(picks, members, detections, later, medium, xyz, locator,
                            source_depth_m, located_only=False):
     """Whether every pick in ``members`` comes when a seafloor path of one
     earlier detection arrives at its hydrophone: for a located one, within

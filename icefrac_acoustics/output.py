@@ -121,7 +121,8 @@ def write_located(location, out_dir, hydrophones_xyz_m, floe=None, breaks=None, 
     matches = None
     if breaks is not None:
         matches = match_breaks(located, breaks)
-        meta["comparison_with_breaks"] = summary(located, breaks, matches)
+        meta["comparison_with_breaks"] = summary(located, breaks, matches,
+                                                 location.unlocated["t_first_s"])
     meta_path = out_dir / "locate.json"
     meta_path.write_text(json.dumps(meta, indent=2) + "\n")
     figure = located_figure(out_dir / "figures" / "located.png", located, hydrophones_xyz_m,

@@ -96,22 +96,52 @@ def haskell_rate_spectrum(omega_rad_s, rise_time_s, roughening_amplitude,
     return np.where(mirror, np.conj(spectrum), spectrum)
 
 
-def moving_crack_factor(omega_rad_s, delay_s, shift_s=0.0):
+def moving_crack_factor(omega_rad_s, delay_s, shift_s=0.0, phasor=None):
     """(1 − e^{iωτ})/τ · e^{iωs}, 1/s: the running crack's spread of the emission.
 
     Paper's eqs. 8–9 with eq. 8's 1/τ kept; tends to −iω (a time derivative)
     as τ → 0, which is its value at τ = 0. The difference is taken by
     ``expm1``, so it keeps its digits when ωτ is small; a time shift s
-    (``shift_s``, default none) comes in the same call.
+    (``shift_s``, default none) comes in the same call. ``phasor``, if given,
+    computes e^{iωt} for an array of times t (see :func:`uniform_phasor`); the
+    factor is then (e^{iωs} − e^{iω(s+τ)})/τ, which keeps its digits as long
+    as ωτ is well above the phasor's relative error.
     """
     omega = np.asarray(omega_rad_s)
     tau = np.asarray(delay_s, dtype=float)
     zero = tau == 0
     safe = np.where(zero, 1.0, tau)
-    spread = np.expm1(1j * omega * safe) / -safe
+    if phasor is None:
+        start = np.exp(1j * omega * shift_s)
+        spread = np.expm1(1j * omega * safe) / -safe * start
+    else:
+        start = phasor(shift_s)
+        spread = (start - phasor(shift_s + safe)) / safe
     if zero.any():
-        spread = np.where(zero, -1j * omega, spread)
-    return spread * np.exp(1j * omega * shift_s)
+        spread = np.where(zero, -1j * omega * start, spread)
+    return spread
+
+
+def uniform_phasor(n_freq, spacing_rad_s, damping_per_s=0.0):
+    """e^{iω_m t} for ω_m = m Δω + iσ, m = 0 … n_freq − 1, as a function of t.
+
+    t broadcasts against the frequencies as an array of them would: a
+    scalar, or an array whose last axis has length 1 (it becomes the
+    frequency axis). Powers of e^{iΔωt} by a running product: one complex
+    multiplication a frequency instead of a complex exponential, and a
+    relative error of about m·2⁻⁵³ (2e-13 at 2,048 frequencies).
+    """
+    def phasor(t_s):
+        t = np.asarray(t_s, dtype=float)
+        if t.ndim and t.shape[-1] != 1:
+            raise ValueError(f"times for a phasor need a last axis of length 1, got shape "
+                             f"{t.shape}")
+        t = t.reshape(t.shape if t.ndim else (1,))
+        powers = np.empty(t.shape[:-1] + (n_freq,), dtype=complex)
+        powers[..., :1] = np.exp(-damping_per_s * t)
+        powers[..., 1:] = np.exp(1j * spacing_rad_s * t)
+        return np.cumprod(powers, axis=-1)
+    return phasor
 
 
 def crack_delay(length_m, cos_angle, crack_speed_m_s, sound_speed_m_s):
@@ -158,10 +188,12 @@ def jump_rate_spectrum(omega_rad_s, length_m, opening_m, medium, source=CrackSou
 
 
 def jump_directivity(omega_rad_s, length_m, cos_angle, medium, source=CrackSource(),
-                     delay_s=0.0):
+                     delay_s=0.0, phasor=None):
     """(1 − e^{iωτ})/τ · e^{iωL cosΦ/2c} · e^{iω delay}, 1/s: the part of S(ω)
     that depends on where the receiver is (eqs. 8–9), delayed by ``delay_s``
-    (s, broadcast like ``cos_angle``; one exponential serves all three)."""
+    (s, broadcast like ``cos_angle``; one exponential serves all three).
+    ``phasor``: see :func:`moving_crack_factor`."""
     c = medium.water.speed_m_s
     tau = crack_delay(length_m, cos_angle, source.crack_speed_m_s, c)
-    return moving_crack_factor(omega_rad_s, tau, 0.5 * length_m * cos_angle / c + delay_s)
+    return moving_crack_factor(omega_rad_s, tau, 0.5 * length_m * cos_angle / c + delay_s,
+                               phasor)

@@ -27,7 +27,7 @@ from .events import jump_directions, read_breaks, validate_breaks
 from .green import TransferFunction
 from .hydrophones import check_in_water, hydrophone_array
 from .progress import Progress
-from .source import CrackSource, jump_directivity, jump_rate_spectrum
+from .source import CrackSource, jump_directivity, jump_rate_spectrum, uniform_phasor
 
 # Samples the window starts before the earliest possible arrival, so that the
 # band-limited onset is not cut.
@@ -180,6 +180,7 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
     freq = np.fft.rfftfreq(n_window, dt)
     omega = 2.0 * np.pi * freq + 1j * damping
     undamp = np.exp(damping * np.arange(n_window) * dt)
+    phasor = uniform_phasor(freq.size, 2.0 * np.pi * (freq[1] - freq[0]), damping)
     setup_s = time.perf_counter() - clock
     clock = time.perf_counter()
     # One kernel per hydrophone depth: the channels at one depth share it.
@@ -214,7 +215,7 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
                 offset = table["t_s"][batch] - start[channel, batch] * dt
                 spectrum = jump_directivity(omega, table["length_m"][batch, None],
                                             cos_angle[channel, batch, None], medium, source,
-                                            delay_s=offset[:, None])
+                                            delay_s=offset[:, None], phasor=phasor)
                 spectrum *= field_rows
                 spectrum *= emitted
                 spectra[count:] = 0.0

@@ -6,7 +6,7 @@ import pytest
 
 from icefrac_acoustics import Medium, cli, synthesize
 from icefrac_acoustics.compare import match_breaks
-from icefrac_acoustics.detect import Picker, aic_pick, pick_record
+from icefrac_acoustics.detect import aic_pick, pick_record
 from icefrac_acoustics.events import jump_directions
 from icefrac_acoustics.locate import locate
 from icefrac_acoustics.noise import AmbientNoise, add_noise

@@ -62,3 +62,22 @@ def test_bad_source_parameters_are_named(kwargs, field):
 def test_default_medium_and_source_are_the_papers():
     assert CrackSource().crack_speed_m_s == 430.0
     assert Medium.default().ice.thickness_m == 1.75
+
+
+def test_phasor_powers_equal_the_exponentials_they_replace():
+    """synthesis computes e^{iωt} on its uniform, damped frequency grid by
+    running products; they must give the moving-crack factor of the plain
+    exponentials, and its limit −iω at τ = 0."""
+    from icefrac_acoustics.source import uniform_phasor
+    n, step, damping = 2049, 2 * np.pi * 10000 / 2048, 17.0
+    omega = step * np.arange(n) + 1j * damping
+    phasor = uniform_phasor(n, step, damping)
+    t = np.array([[-0.02], [0.0], [0.0073]])
+    tau = np.array([[2e-3], [0.0], [4e-3]])
+    assert np.max(np.abs(phasor(t) - np.exp(1j * omega * t))) < 1e-12
+    exact = moving_crack_factor(omega, tau, t)
+    assert np.max(np.abs(moving_crack_factor(omega, tau, t, phasor) - exact)) \
+        < 1e-11 * np.max(np.abs(exact))
+    assert np.allclose(exact[1], -1j * omega)
+    with pytest.raises(ValueError, match="last axis of length 1"):
+        phasor(np.zeros(3))

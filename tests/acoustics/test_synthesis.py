@@ -177,7 +177,8 @@ ARRAY = np.array([[31.75, 15.0, 5.0], [-1.75, 15.0, 5.0], [15.0, 31.75, 8.0],
 def test_each_channel_of_an_array_is_that_hydrophone_alone():
     """Channels share kernels (one per depth; here two) and source spectra;
     each must still be the record of its hydrophone alone."""
-    medium, ev = Medium.default(), jumps([0.01, 0.06, 0.2], [12.0, 20.0, 27.0], y=[15.0, 14.0, 16.5])
+    medium = Medium.default()
+    ev = jumps([0.01, 0.06, 0.2], [12.0, 20.0, 27.0], y=[15.0, 14.0, 16.5])
     kwargs = dict(fs_hz=10000.0, duration_s=0.5, window_s=0.1)
     array = synthesize(ev, medium, ARRAY, **kwargs)
     assert array.p_pa.shape == (4, 5000) and array.hydrophones_xyz_m.shape == (4, 3)
