@@ -4,7 +4,7 @@ Reads a finished floe run (``breaks.csv`` and ``run.json``, made by
 ``yade -n -x yade_scripts/floe30m.py``), synthesises its record at four
 hydrophones 1.75 m off the middle of each side, 5 m deep (the paper's
 hydrophone is the first), adds the sea's ambient noise (Knudsen's spectrum,
-60 dB re 1 µPa²/Hz at 1 kHz, about sea state 1; seeded), locates the crack
+60 dB re 1 µPa²/Hz at 1 kHz, between sea states 1 and 2; seeded), locates the crack
 jumps from the noisy record alone and compares them with the run's breaks.
 Writes the record (``OUT/``), the located jumps (``OUT/located/``) and a
 ``summary.json``, copies the figure to ``docs/floe30m_located.png`` and

@@ -18,7 +18,7 @@ ARRAY = np.array([[31.75, 15.0, 5.0], [-1.75, 15.0, 5.0], [15.0, 31.75, 5.0],
                   [15.0, -1.75, 5.0]])
 FLOE = (0.0, 30.0, 0.0, 30.0)
 FS = 20000.0
-NOISE = AmbientNoise(75.0, "knudsen", seed=5)  # a rough sea's noise, at 1 kHz
+NOISE = AmbientNoise(75.0, "knudsen", seed=5)  # at 1 kHz: rougher than sea state 6
 
 
 def separated_jumps(n, length_m, seed, spacing_s=0.25):
