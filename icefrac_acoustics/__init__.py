@@ -22,7 +22,8 @@ from .locate import Locator, locate
 from .medium import HalfSpace, Layer, Medium
 from .noise import AmbientNoise, add_noise
 from .detect import Picker
-from .source import CrackSource, haskell_ramp, haskell_rate_spectrum, jump_spectrum
+from .source import (CrackSource, haskell_ramp, haskell_rate_spectrum, jump_spectrum,
+                     source_for_run)
 from .synthesis import Record, synthesize
 from .traveltime import first_arrival
 from ._version import __version__
@@ -31,4 +32,4 @@ __all__ = ["AmbientNoise", "COLUMNS", "CrackSource", "HalfSpace", "Layer", "Loca
            "MODELS", "Medium", "Picker", "Record", "TransferFunction", "add_noise",
            "field_table", "first_arrival", "haskell_ramp", "haskell_rate_spectrum",
            "jump_spectrum", "locate", "point_source_field", "read_breaks", "rms_history",
-           "spectrogram_db", "spectrum", "synthesize", "validate_breaks"]
+           "source_for_run", "spectrogram_db", "spectrum", "synthesize", "validate_breaks"]

@@ -13,6 +13,7 @@ from .locate import check_array, locate
 from .medium import Medium, medium_for_run
 from .noise import SPECTRA, AmbientNoise, add_noise
 from .output import read_record, write_located, write_record
+from .source import source_for_run
 from .synthesis import synthesize
 
 
@@ -49,6 +50,9 @@ def _parser():
                        help="field model (default exact)")
     synth.add_argument("--window", type=float, default=0.2, metavar="S",
                        help="window per jump, s (default 0.2)")
+    synth.add_argument("--crack-speed", type=float, metavar="M_S",
+                       help="crack-front speed of the source, m/s (default: the floe's "
+                            "measured crack speed from run.json, else 430)")
     synth.add_argument("--noise", type=float, metavar="LEVEL",
                        help="add ambient noise of this spectrum level, dB re 1 µPa²/Hz "
                             "(for knudsen: at 1 kHz), independent on each channel")
@@ -111,10 +115,13 @@ def _synth(args):
     hydrophones = _hydrophones(args, run)
     medium = medium_for_run(run)
     try:
+        source, speed_from = source_for_run(run, args.crack_speed)
         noise = (None if args.noise is None else
                  AmbientNoise(args.noise, args.noise_spectrum, args.noise_seed))
         record = synthesize(args.breaks, medium, hydrophones, fs_hz=args.fs,
-                            duration_s=args.duration, model=args.model, window_s=args.window)
+                            duration_s=args.duration, model=args.model, source=source,
+                            window_s=args.window)
+        record.meta["source"]["crack_speed_from"] = speed_from
         paths = write_record(record, args.clean_out) if args.clean_out else []
         if noise is not None:
             record = add_noise(record, noise)
@@ -126,7 +133,8 @@ def _synth(args):
     print(f"{record.meta['events']} crack jumps → {record.t_s.size} samples at "
           f"{record.fs_hz:g} Hz ({record.meta['duration_s']:.3f} s)"
           + (f", {channels} channels" if channels > 1 else "")
-          + f", model {args.model}; transfer function {timings['transfer_function']:.2f} s, "
+          + f", model {args.model}, crack speed {source.crack_speed_m_s:.0f} m/s ({speed_from})"
+          + f"; transfer function {timings['transfer_function']:.2f} s, "
           f"synthesis {timings['synthesis']:.2f} s"
           + ("" if noise is None else
              f"; noise {noise.level_db:g} dB re 1 µPa²/Hz ({noise.spectrum}), seed {noise.seed}"))

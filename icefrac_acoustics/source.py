@@ -64,6 +64,22 @@ class CrackSource:
                              f"got {n!r}")
 
 
+def source_for_run(run, crack_speed_m_s=None):
+    """The crack source of a floe run (its ``run.json`` as a dict), and where its speed came from.
+
+    One crack speed for the floe and its sound: ``crack_speed_m_s`` when
+    given, else the speed the floe's crack ran at (``crack_path`` →
+    ``whole_record`` → ``speed_m_s``: the median of distance over time between
+    consecutive breaks), else the 430 m/s of the field records.
+    """
+    if crack_speed_m_s is not None:
+        return CrackSource(crack_speed_m_s=float(crack_speed_m_s)), "given"
+    measured = ((run.get("crack_path") or {}).get("whole_record") or {}).get("speed_m_s")
+    if measured:
+        return CrackSource(crack_speed_m_s=float(measured)), "floe's crack (run.json)"
+    return CrackSource(), "field records (Xie 1994)"
+
+
 def haskell_ramp(t_s, rise_time_s, roughening_amplitude, roughening_frequency):
     """Haskell's sinusoidally roughened unit ramp G(t) (paper's eq. 10).
 

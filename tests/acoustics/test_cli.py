@@ -132,3 +132,23 @@ def test_bad_array_files_are_refused_naming_the_problem(run_folder, content, mes
     with pytest.raises(SystemExit, match=message):
         cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(run_folder / "o"),
                   "--array", str(run_folder / "array.csv")])
+
+
+def test_the_source_runs_at_the_floes_crack_speed(run_folder, capsys):
+    """One crack speed: the floe's measured one from run.json, unless told otherwise."""
+    def synth_speed(*extra):
+        out = run_folder / "speed"
+        cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(out), "--fs", "8000",
+                  "--duration", "0.3", *extra])
+        return json.loads((out / "synth.json").read_text())["source"]
+
+    assert synth_speed() == {"crack_speed_m_s": 430.0, "roughening_amplitude": 0.5,
+                             "roughening_frequency": 3,
+                             "crack_speed_from": "field records (Xie 1994)"}
+    run = json.loads((run_folder / "run.json").read_text())
+    run["crack_path"] = {"whole_record": {"speed_m_s": 812.5}}
+    (run_folder / "run.json").write_text(json.dumps(run))
+    src = synth_speed()
+    assert src["crack_speed_m_s"] == 812.5 and src["crack_speed_from"] == "floe's crack (run.json)"
+    assert "crack speed 812 m/s" in capsys.readouterr().out
+    assert synth_speed("--crack-speed", "600")["crack_speed_m_s"] == 600.0
