@@ -139,7 +139,7 @@ def test_the_source_runs_at_the_floes_crack_speed(run_folder, capsys):
     def synth_speed(*extra):
         out = run_folder / "speed"
         cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(out), "--fs", "8000",
-                  "--duration", "0.3", *extra])
+                  "--duration", "0.5", *extra])
         return json.loads((out / "synth.json").read_text())["source"]
 
     assert synth_speed() == {"crack_speed_m_s": 430.0, "roughening_amplitude": 0.5,
