@@ -6,7 +6,7 @@ in one run; prints both wall times, their ratio, and whether the rows agree.
     /usr/bin/python3 benchmarks/bench_study.py --loopback       # also: dask scheduler + workers
 
 Both engines run two rows at a time (``--workers``): yade-batch with
-``--job-threads=1 -j N``, the study on a LocalCluster of N single-threaded
+``--job-threads=1 -j N --nice 0``, the study on a LocalCluster of N single-threaded
 workers (with ``--loopback`` also on a separately started ``dask scheduler``
 and ``dask worker --nthreads 1 --nworkers N`` on this machine, as on many
 machines). The study runs without its report, which yade-batch does not make.
@@ -55,8 +55,10 @@ def timed(command, cwd, log):
 
 def batch_command(table_path, workers):
     def command(root):
-        return ["yade-batch", "--job-threads=1", "-j", str(workers), "--disable-pynotify",
-                str(table_path), str(FLOE)]
+        # nice 0 (yade-batch's default is 10) as the study's YADE, so that other
+        # load on the machine takes as much from both
+        return ["yade-batch", "--job-threads=1", "-j", str(workers), "--nice", "0",
+                "--disable-pynotify", str(table_path), str(FLOE)]
     return command
 
 
