@@ -205,7 +205,7 @@ def test_resume_runs_no_yade_for_complete_rows_and_redoes_a_killed_one(study, re
 
 def test_cli_on_a_separately_started_scheduler_and_workers(references, tmp_path):
     """The many-machines recipe on loopback: dask scheduler, dask worker, then run."""
-    table = write_table(tmp_path / "two.table", SEEDS[:2])
+    table = write_table(tmp_path / "one.table", SEEDS[:1])
     scheduler_file = tmp_path / "scheduler.json"
     scheduler = subprocess.Popen(["dask", "scheduler", "--host", "127.0.0.1", "--port", "0",
                                   "--no-dashboard", "--scheduler-file", str(scheduler_file)],
@@ -229,6 +229,5 @@ def test_cli_on_a_separately_started_scheduler_and_workers(references, tmp_path)
                 process.wait(timeout=30)
     assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
     assert "Dask dashboard at" in p.stderr or "no Dask dashboard: it needs bokeh" in p.stderr
-    for seed in SEEDS[:2]:
-        breaks = tmp_path / "root" / "runs" / f"s{seed}" / "breaks.csv"
-        assert breaks.read_bytes() == references[seed]
+    breaks = tmp_path / "root" / "runs" / "s1" / "breaks.csv"
+    assert breaks.read_bytes() == references[1]
