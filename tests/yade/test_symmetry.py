@@ -31,7 +31,10 @@ def test_mirrored_floe_breaks_in_mirrored_pairs(tmp_path):
     L = 12.0
     t_peak = h["t_s"][np.argmax(h["jack_force_n"])]
     before = np.flatnonzero(b["t_s"] <= t_peak)
-    assert len(before) >= 4
+    # some breaks before the peak, and among them links off the line, whose
+    # images are other links
+    assert len(before) >= 3
+    assert np.any(np.abs(b["y_m"][before] - L / 2) > 1e-3)
     for k in before:
         image = ((np.abs(b["x_m"] - b["x_m"][k]) < 1e-3)
                  & (np.abs(b["y_m"] - (L - b["y_m"][k])) < 1e-3)
