@@ -344,7 +344,12 @@ def energy_balance(O, model, driver, broken_energy_j):
     dissipated = {"broken": float(broken_energy_j), "damaged": damaged,
                   "crushed": float(np.sum(cap * crushed * volume))}
     damping = O.energy["nonviscDamp"] if "nonviscDamp" in O.energy.keys() else 0.0
-    return energy.balance(work, elastic, kinetic, dissipated, damping)
+    record = energy.balance(work, elastic, kinetic, dissipated, damping)
+    if spec.viscous_time > 0:
+        # YADE's viscous law adds its dissipation to no energy tracker, and
+        # summing it here would take a Python pass over every link every step
+        record["not_counted"] = "the viscous link dashpots' dissipation (untracked)"
+    return record
 
 
 def particle_motion(O, n):
