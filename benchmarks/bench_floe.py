@@ -1,14 +1,15 @@
-"""Benchmark: the paper's full 30 m, 12 s run, end to end, and one damping alternative.
+"""Benchmark: the README's first run, the 30 m floe for 12 s, end to end, and one damping alternative.
 
     /usr/bin/python3 benchmarks/bench_floe.py [--out DIR] [--alt-damping 0.0] [--skip-alt]
 
 Runs ``yade -n -x yade_scripts/floe30m.py`` (acoustics included) as a child
-process and prints its wall time, the split between YADE's own step and
-icefrac's engines (servo, break detector, history), steps per second and the
-child's peak memory; then the same run with another local-damping coefficient
-(no acoustics) and what that changes: peak load, its time, number of breaks,
-servo tracking.  Target: the whole run under 60 s on one core.  The paper
-needed about 2 h on a workstation of its day for its 40,000 steps.
+process on one core and prints its wall time, the split between YADE's own
+step and icefrac's engines (jack ramp and servo, break detector, history),
+steps per second, the child's peak memory, the energy balance and the crack
+path; then the same run with another local-damping coefficient (no
+acoustics) and what that changes: peak load, its time, number of breaks,
+servo tracking.  Target: the whole run within 10 minutes on one core.  The
+paper needed about 2 h on a workstation of its day for its 40,000 steps.
 """
 import argparse
 import json
@@ -26,8 +27,9 @@ def run(out, *extra):
     """One child run; returns (run.json as dict, wall time s, child peak RSS MiB)."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     t0 = time.perf_counter()
-    subprocess.run(["yade", "-n", "-x", SCRIPT, "--out", out, "--progress-every", "1e9",
-                    *extra], check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
+    subprocess.run(["yade", "--threads=1", "-n", "-x", SCRIPT, "--out", out,
+                    "--progress-every", "1e9", *extra], check=True, cwd=ROOT,
+                   stdout=subprocess.DEVNULL)
     wall = time.perf_counter() - t0
     peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     with open(os.path.join(out, "run.json")) as f:
@@ -56,7 +58,7 @@ def main():
     m, r, s = rec["model"], rec["results"], rec["stages_s"]
     print(f"30 m floe, 12 s: {m['particles']} particles, {m['links']} links, "
           f"dt {m['dt_s'] * 1e3:.4f} ms (stable {m['dt_stable_s'] * 1e3:.4f} ms, paper 0.3 ms)")
-    print(f"  whole run (yade start to acoustics done): {wall:.1f} s wall; target < 60 s")
+    print(f"  whole run (yade start to acoustics done): {wall:.1f} s wall; target < 600 s")
     print("  stages: " + ", ".join(f"{k} {v:.2f} s" for k, v in s.items()))
     print(f"  time loop: {r['steps']} steps, {r['steps_per_s']:.0f} steps/s; YADE step "
           f"{r['yade_step_s']:.2f} s ({1e6 * r['yade_step_s'] / r['steps']:.0f} us/step), "
@@ -64,6 +66,14 @@ def main():
           f"of YADE's step ({r['break_scans']} link scans)")
     print(f"  peak memory (child RSS): {rss:.0f} MiB")
     print(f"  damping {rec['parameters']['damping']}: {summary(rec)}")
+    e = rec["energy"]
+    print("  energy (J): jack work {jack_work_j:.0f} = elastic {elastic_j:.0f} + kinetic "
+          "{kinetic_j:.1f} + links {dissipated_by_links_j:.0f} + damping {damping_j:.0f}; "
+          "imbalance {relative_imbalance:.2%}".format(**e))
+    c = rec["crack_path"]["whole_record"]
+    print(f"  crack path: {c['fraction_in_band']:.2f} of {c['breaks']} breaks within "
+          f"{c['band_m']:g} m of the line, reach x = {c['reach_x_m']:.1f} m, spread "
+          f"{c['spread_m']:.2f} m, speed {c['speed_m_s']:.0f} m/s")
     print(f"  acoustics: {rec['acoustics']['status']}")
     if not args.skip_alt:
         alt, alt_wall, _ = run(os.path.join(base, "alt_damping"), "--damping",

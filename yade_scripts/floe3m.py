@@ -1,9 +1,9 @@
 """The 3 m floe (notch 1 m, ice 1.75 m, 12 s): `yade yade_scripts/floe3m.py [options]`.
 
-Same options as floe.py.  With the paper's 0.75 m spacing a 3 m floe would hold
-about ten particles and its notch faces none for a jack, so this floe uses a
-quarter of it (lmin 0.1875 m, lmax 0.375 m: 164 particles, as many as the 12 m
-floe); override with --lmin/--lmax.
+Same options as floe.py.  At the model's 0.375 m spacing a 3 m floe would hold
+about forty particles and a handful of notch-face particles for the jack, so
+this floe uses half of it (lmin 0.1875 m, lmax 0.375 m: 164 particles; the
+crack-band rule keeps the ice's fracture energy); override with --lmin/--lmax.
 """
 import os
 import sys

@@ -50,7 +50,7 @@ def test_every_row_is_a_valid_floe_with_the_studys_geometry(specs):
     outs = [s["out"] for s in specs]
     assert len(set(outs)) == len(outs)  # no two jobs write one folder
     # one material for the sizes that can hold it (see the table's comment)
-    assert {(s["lmin"], s["lmax"]) for s in specs if s["size"] >= 12} == {(0.75, 1.5)}
+    assert {(s["lmin"], s["lmax"]) for s in specs if s["size"] >= 12} == {(0.375, 0.75)}
 
 
 def test_our_reader_finds_the_same_run_folders_as_yade(specs):

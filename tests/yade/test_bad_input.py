@@ -39,13 +39,15 @@ def test_defaults_follow_the_size(tmp_path):
     spec = spec_from_args(["--size", "12", "--out", str(tmp_path / "r")], {})
     assert spec.notch == pytest.approx(4.0)
     assert spec.hydrophone == [13.75, 6.0, 5.0]
-    assert spec.particles == round(1024 * (12 / 30) ** 2)
+    # the model's spacing is half the paper's: four times its 1,024 per 900 m²
+    assert (spec.lmin, spec.lmax) == (0.375, 0.75)
+    assert spec.particles == round(4096 * (12 / 30) ** 2)
 
 
 @pytest.mark.parametrize("argv, name", [
     (["--size", "12", "--notch", "12"], "notch"),
-    # found only when the packing is made: more particles than fit 0.75 m apart
-    (["--size", "12", "--particles", "400"], "particles"),
+    # found only when the packing is made: more particles than fit 0.375 m apart
+    (["--size", "12", "--particles", "800"], "particles"),
 ])
 def test_yade_script_exits_with_the_message_and_writes_nothing(tmp_path, argv, name):
     out = tmp_path / "run"

@@ -1,4 +1,5 @@
-"""Jack faces, jack springs and the COD servo on a model plant (pure numpy)."""
+"""Jack faces, jack springs and the COD servo on a model plant (pure numpy),
+on the paper's 30 m floe at its 0.75 m spacing."""
 import numpy as np
 import pytest
 
@@ -8,7 +9,7 @@ from icefloe.spec import FloeSpec
 
 @pytest.fixture(scope="module")
 def floe():
-    spec = FloeSpec()
+    spec = FloeSpec(lmin=0.75)
     pk = packing.square_floe(spec.size, spec.notch, spec.particles, spec.lmin, spec.lmax,
                              np.random.default_rng(spec.seed))
     return spec, pk, jack.notch_faces(pk, spec.jack_length, spec.gauge_particles)

@@ -1,4 +1,8 @@
-"""Linear lattice: stable step, moduli, isotropy (pure numpy/scipy)."""
+"""Linear lattice: stable step, moduli, isotropy (pure numpy/scipy).
+
+On the paper's 30 m floe at its 0.75 m spacing (a quarter of the model's
+particles, and the same random pattern at twice the scale).
+"""
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -32,7 +36,7 @@ def test_triangular_lattice_moduli_closed_form():
 
 @pytest.fixture(scope="module")
 def floe():
-    spec = FloeSpec()
+    spec = FloeSpec(lmin=0.75)
     rng = np.random.default_rng(7)
     pk = packing.square_floe(spec.size, spec.notch, spec.particles, spec.lmin, spec.lmax, rng)
     ls = links.make_links(len(pk.links), links.link_width(pk.pos, pk.all_pairs, spec.size),
@@ -72,7 +76,7 @@ def test_rotated_packing_has_the_same_modulus(angle, generator="rsa"):
     (The paper's lattice fails this: its 30 m squares differ from cut to cut by
     13 %, see test_one_packing_is_as_stiff_along_any_direction.)
     """
-    spec = FloeSpec()
+    spec = FloeSpec(lmin=0.75)
 
     def modulus(theta):
         pk = packing.rotated_floe(spec.size, spec.particles, spec.lmin, spec.lmax, theta,
@@ -96,7 +100,7 @@ def test_one_packing_is_as_stiff_along_any_direction(seed):
     30 m square stiffer one way than another (by 27 % for seed 12, 9 % for
     seed 11) — measured, and the reason it is not the default.
     """
-    spec = FloeSpec()
+    spec = FloeSpec(lmin=0.75)
     pk = packing.square_floe(spec.size, 0.0, spec.particles, spec.lmin, spec.lmax,
                              np.random.default_rng(seed))
     k = spec.young * spec.thickness * links.link_width(pk.pos, pk.links, spec.size) / pk.length
@@ -116,7 +120,7 @@ def test_crack_parallel_tension_ahead_of_the_tip():
     random drift of the crack (see icefloe/jack.py).
     """
     from icefloe import jack
-    spec = FloeSpec()
+    spec = FloeSpec(lmin=0.75)
     pk = packing.square_floe(spec.size, spec.notch, spec.particles, spec.lmin, spec.lmax,
                              np.random.default_rng(spec.seed))
     k = spec.young * spec.thickness * links.link_width(pk.pos, pk.all_pairs, spec.size) / pk.length

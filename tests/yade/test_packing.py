@@ -1,4 +1,8 @@
-"""The random particle system: distances, links, notch, counts (pure numpy)."""
+"""The random particle system: distances, links, notch, counts (pure numpy).
+
+On the paper's 30 m floe at its 0.75 m spacing: the generators are free of scale,
+so the model's 0.375 m floe is the same pattern at half the size.
+"""
 import numpy as np
 import pytest
 
@@ -8,7 +12,7 @@ from icefloe.spec import FloeSpec
 
 @pytest.fixture(scope="module")
 def floe30():
-    spec = FloeSpec()
+    spec = FloeSpec(lmin=0.75)
     return spec, packing.square_floe(spec.size, spec.notch, spec.particles, spec.lmin,
                                      spec.lmax, np.random.default_rng(spec.seed))
 

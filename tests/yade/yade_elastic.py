@@ -20,7 +20,7 @@ from icefloe.spec import FloeSpec                    # noqa: E402
 
 mode, out_json = sys.argv[1], sys.argv[2]
 size = 15.0 if mode == "uniaxial" else 30.0
-spec = FloeSpec(size=size, damping=0.8 if mode == "uniaxial" else 0.0)
+spec = FloeSpec(size=size, lmin=0.75, damping=0.8 if mode == "uniaxial" else 0.0)
 rng = np.random.default_rng(5)
 pos = packing.random_sequential(size, size, spec.particles, spec.lmin, rng)
 pairs, length = packing.find_links(pos, spec.lmax)

@@ -21,7 +21,7 @@ from icefloe import lattice, links, packing, scenario    # noqa: E402
 from icefloe.spec import FloeSpec                    # noqa: E402
 
 damping = float(sys.argv[2]) if len(sys.argv) > 2 else 0.0
-spec = FloeSpec(size=15.0, damping=damping)
+spec = FloeSpec(size=15.0, lmin=0.75, damping=damping)
 rng = np.random.default_rng(2)
 pos = packing.random_sequential(spec.size, spec.size, spec.particles, spec.lmin, rng)
 pairs, length = packing.find_links(pos, spec.lmax)

@@ -2,7 +2,7 @@
 
 :class:`FloeSpec` holds every input of a run in SI units; :meth:`FloeSpec.check`
 rejects bad input with a ``ValueError`` naming the parameter, before anything is
-built or written.  Defaults are the paper's 30 m test.
+built or written.  Defaults are the paper's 30 m test, at half its particle spacing.
 """
 from dataclasses import asdict, dataclass, fields
 import numbers
@@ -10,8 +10,9 @@ import os
 
 from .packing import GENERATORS, PAPER_DENSITY_PER_M2, PAPER_LMIN
 
-#: The minimum particle distance of the model, m (the paper's is PAPER_LMIN).
-DEFAULT_LMIN = 0.75
+#: The minimum particle distance of the model, m: half the paper's PAPER_LMIN, the
+#: coarsest at which the 30 m floe's crack runs along its ligament (README).
+DEFAULT_LMIN = 0.375
 #: How the links' εb/εp follows the spacing (see :class:`FloeSpec`).
 SOFTENING_RULES = ("crack-band", "strain")
 
