@@ -26,7 +26,8 @@ import numpy as np
 
 from floe_runs import run_many
 
-from icefrac_acoustics import medium_for_run, rms_history, source_for_run, synthesize
+from icefrac_acoustics import rms_history, source_for_run, synthesize
+from icefrac_acoustics.medium import medium_for_run
 
 
 def record_stats(folder, run):
