@@ -50,7 +50,10 @@ def test_outputs_and_run_record(run):
     assert rec["versions"]["yade"].startswith("2023")
     assert rec["model"]["particles"] > 0 and rec["model"]["links"] > 0
     assert rec["model"]["dt_s"] < rec["model"]["dt_stable_s"]
-    assert {"model_s", "scene_s", "simulate_s", "figures_s"} <= set(rec["stages_s"])
+    assert {"model_s", "scene_s", "simulate_s", "figures_s", "run_s"} <= set(rec["stages_s"])
+    assert rec["stages_s"]["run_s"] >= rec["stages_s"]["simulate_s"]
+    assert rec["host"] and rec["started_utc"] <= rec["finished_utc"]
+    assert rec["peak_memory_mib"] > 10
     assert rec["acoustics"]["status"] == "skipped"
     header = (out / "breaks.csv").read_text().splitlines()[0]
     assert header == ",".join(breaklog.COLUMNS)

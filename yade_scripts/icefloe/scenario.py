@@ -13,9 +13,11 @@ broken link whose particles later come closer than two radii makes a new,
 non-cohesive CPM contact (compression only), as closing crack faces would.
 """
 from dataclasses import dataclass
+import datetime
 import json
 import os
 import platform
+import resource
 import sys
 import time
 
@@ -424,6 +426,15 @@ def simulate(O, model, log, history_path, progress=print):
             "energy": energy_balance(O, model, driver, log.energy_j)}
 
 
+def _utc_now():
+    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+
+
+def _peak_memory_mib():
+    """The process's largest resident set so far, MiB (Linux reports KiB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
 def versions():
     """Versions of the software a run used."""
     import matplotlib
@@ -534,6 +545,7 @@ def run(spec, model=None, model_s=None, progress=print):
     if model is None:
         model = prepare(spec)
         model_s = clock() - t0
+    start = clock() - model_s              # the run's own clock, the model included
     stages = {"model_s": model_s}
     os.makedirs(spec.out, exist_ok=True)
     paths = {name: os.path.join(spec.out, name) for name in
@@ -546,7 +558,7 @@ def run(spec, model=None, model_s=None, progress=print):
               "model": model_summary(model), "stages_s": stages,
               "damping": {"local": spec.damping, "viscous_time_s": spec.viscous_time,
                           "viscous_ratio_highest_mode": 0.5 * model.omega_max * spec.viscous_time},
-              "status": "running"}
+              "host": platform.node(), "started_utc": _utc_now(), "status": "running"}
     write_json(paths["run.json"], record)
     s = record["model"]
     progress(f"icefloe: {s['particles']} particles, {s['links']} links "
@@ -588,7 +600,8 @@ def run(spec, model=None, model_s=None, progress=print):
         stages["acoustics_s"] = clock() - t0
     else:
         record["acoustics"] = {"status": "skipped", "reason": "acoustics disabled (--no-acoustics)"}
-    record["status"] = "complete"
+    stages["run_s"] = clock() - start
+    record.update(finished_utc=_utc_now(), peak_memory_mib=_peak_memory_mib(), status="complete")
     write_json(paths["run.json"], record)
     progress(f"icefloe: {results['breaks']} breaks; peak load {results['peak_load_n'] / 1e6:.3f} MN "
              f"at {results['peak_time_s']:.3f} s; {loop['steps']} steps at "
