@@ -93,7 +93,7 @@ class Study:
 
 def run_study(table_path, out_root=".", *, scheduler=None, workers=None, retries=2,
               resume=False, overwrite=False, shared_fs=False, yade="yade", script=None,
-              report=True, dashboard=True, stream=None):
+              report=True, dashboard=True, stream=None, after=None):
     """Run every row of the table at ``table_path``; return a :class:`Study`.
 
     Rows write to their ``out`` value below ``out_root``, or to
@@ -104,7 +104,9 @@ def run_study(table_path, out_root=".", *, scheduler=None, workers=None, retries
     folders in place (the same paths must reach the same disk on every
     machine) instead of sending them back. ``yade``, ``script``: the YADE
     command and floe script on the workers (default: the worker's own
-    ``yade_scripts/floe.py``).
+    ``yade_scripts/floe.py``). ``after``: a function of a table row that
+    gives what the worker does with the row's folder once its run is
+    complete (:attr:`icefrac_study.task.RowJob.after`), or None.
     """
     stream = sys.stderr if stream is None else stream
     if retries < 0:
@@ -130,7 +132,7 @@ def run_study(table_path, out_root=".", *, scheduler=None, workers=None, retries
             with dask.config.set(QUIET_WORKERS):
                 _run_rows(todo, table, out_root, runs, ledger_path, scheduler=scheduler,
                           workers=workers, retries=retries, shared_fs=shared_fs, yade=yade,
-                          script=script, dashboard=dashboard, stream=stream)
+                          script=script, dashboard=dashboard, stream=stream, after=after)
     finally:  # also when interrupted: the ledger says which rows are done
         write_ledger(ledger_path, table.columns, [r.record() for r in runs])
     print(f"study: {study.count('complete')} complete, {study.count('failed')} failed; "
@@ -200,7 +202,7 @@ def _dashboard_problem():
 
 
 def _run_rows(todo, table, out_root, runs, ledger_path, *, scheduler, workers, retries,
-              shared_fs, yade, script, dashboard, stream):
+              shared_fs, yade, script, dashboard, stream, after):
     client, cluster = _connect(scheduler, workers, dashboard, stream)
     progress = StudyProgress(len(runs), stream)
     token = uuid.uuid4().hex[:8]
@@ -214,7 +216,8 @@ def _run_rows(todo, table, out_root, runs, ledger_path, *, scheduler, workers, r
         target = run.folder.resolve()
         folder = str(target) if shared_fs else _relative_folder(target, root)
         job = RowJob(run.row.line, run.row.description, table.path.name, table.text, folder,
-                     shared_fs, yade, None if script is None else str(script), run.attempts)
+                     shared_fs, yade, None if script is None else str(script), run.attempts,
+                     None if after is None else after(run.row))
         key = f"icefrac-row-{token}-{run.row.line}-{run.attempts}"
         return client.submit(run_row, job, key=key, pure=False)
 

@@ -43,6 +43,10 @@ class RowJob:
     folder (the client gets the files back), or, with ``shared_fs``, an
     absolute path the workers share with the client. ``script`` None means
     ``yade_scripts/floe.py`` of the icefrac installed on the worker.
+    ``after``, if given, is called with the run's folder once the run is
+    complete, before the folder is sent back (a picklable callable: what a
+    study does with each run on the worker, e.g. a record and its features);
+    if it raises, the attempt fails with its message.
     """
 
     line: int
@@ -54,13 +58,15 @@ class RowJob:
     yade: str = "yade"
     script: str = None
     attempt: int = 1
+    after: object = None
 
 
 @dataclass(frozen=True)
 class RowResult:
     """What came of one attempt. ``archive`` holds the run folder as tar.gz
     bytes (None with a shared file system or when the run failed); ``log_z``
-    YADE's whole output, zlib-compressed."""
+    YADE's whole output, zlib-compressed; ``after_s`` the wall time of the
+    job's ``after`` (included in ``wall_s``)."""
 
     line: int
     attempt: int
@@ -74,6 +80,7 @@ class RowResult:
     peak_memory_mib: float
     log_z: bytes
     archive: bytes = None
+    after_s: float = 0.0
 
     def log(self):
         return zlib.decompress(self.log_z).decode(errors="replace")
@@ -126,19 +133,31 @@ def run_row(job):
         log_path = scratch / "yade.log"
         returncode, peak_mib = _run(command, scratch, env, log_path)
         log = log_path.read_bytes()
-        info, reason = completion(out if out.is_absolute() else scratch / out)
-        archive = None
+        folder = out if out.is_absolute() else scratch / out
+        info, reason = completion(folder)
+        archive, after_s, after_error = None, 0.0, None
+        if info is not None and job.after is not None:
+            clock = time.perf_counter()
+            try:
+                job.after(folder)
+            except Exception as error:  # the run is good, what was made of it is not
+                info, after_error = None, f"{type(error).__name__}: {error}"
+            after_s = time.perf_counter() - clock
         if info is not None:
             message = "" if returncode == 0 else f"complete, then YADE exited {_exit(returncode)}"
             if not job.shared_fs:
-                archive = pack(scratch / out)
+                archive = pack(folder)
+        elif after_error is not None:
+            message = f"YADE completed the run, then the study's step after it failed: " \
+                      f"{after_error}"
         elif returncode != 0:
             message = f"YADE exited {_exit(returncode)}:\n{_tail(log)}"
         else:
             message = f"YADE exited 0 but the run is not complete ({reason}):\n{_tail(log)}"
         return RowResult(job.line, job.attempt, info is not None, returncode, message,
                          socket.gethostname(), _worker_address(), os.getpid(),
-                         time.perf_counter() - start, peak_mib, zlib.compress(log), archive)
+                         time.perf_counter() - start, peak_mib, zlib.compress(log), archive,
+                         after_s)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
 
