@@ -1,5 +1,6 @@
-"""Command line: ``python3 -m icefrac_study run TABLE [options]`` and
-``python3 -m icefrac_study report ROOT [--table TABLE]``."""
+"""Command line: ``python3 -m icefrac_study run TABLE [options]``,
+``python3 -m icefrac_study report ROOT [--table TABLE]`` and
+``python3 -m icefrac_study identify OBS [OBS ...] --out DIR --vary ... --vary ...``."""
 import argparse
 import pathlib
 import sys
@@ -51,6 +52,39 @@ def _parser():
     report.add_argument("--out-root", type=pathlib.Path, default=pathlib.Path("."),
                         metavar="DIR", help="the table's --out-root (default: the current "
                                             "folder)")
+
+    identify = commands.add_parser(
+        "identify", help="observed records -> link strength and particle spacing",
+        description="Identify the links' strength ft and the minimum particle distance lmin "
+                    "(and so the micro-fracture energy G_f^m and the mean spacing) from "
+                    "observed records: every grid point x seed x observed test is a floe run "
+                    "with the test's geometry and loading, its record made at the test's "
+                    "hydrophones, all as Dask tasks. Writes identified.json, misfit.csv and "
+                    "figures/misfit.png in --out.")
+    identify.add_argument("observations", type=pathlib.Path, nargs="+", metavar="OBS",
+                          help="observation folder (observation.json + pressure.npz) or a "
+                               "floe run's folder (run.json + pressure.npz)")
+    identify.add_argument("--out", type=pathlib.Path, required=True, metavar="DIR",
+                          help="output folder (the runs go in DIR/runs)")
+    identify.add_argument("--vary", action="append", required=True, metavar="NAME=LO:HI:N",
+                          help="grid of a parameter, N values from LO to HI: strength (Pa) "
+                               "and lmin (m), one --vary each")
+    identify.add_argument("--seeds", type=int, default=3, metavar="K",
+                          help="seeds per grid point (default 3; at least 2)")
+    identify.add_argument("--scheduler", metavar="tcp://HOST:8786",
+                          help="a running Dask scheduler (default: a local cluster)")
+    identify.add_argument("--workers", type=int, metavar="N",
+                          help="local cluster's single-threaded workers (default: one per "
+                               "core)")
+    identify.add_argument("--truth", metavar="strength=PA,lmin=M",
+                          help="the true values, when known (a synthetic test), to draw")
+    identify.add_argument("--retries", type=int, default=1, metavar="N",
+                          help="more attempts for a run whose YADE fails (default 1)")
+    keep = identify.add_mutually_exclusive_group()
+    keep.add_argument("--resume", action="store_true",
+                      help="keep the complete runs of an earlier identification in DIR")
+    keep.add_argument("--overwrite", action="store_true",
+                      help="run again where complete runs are (deleting them)")
     return parser
 
 
@@ -83,9 +117,26 @@ def _report(args):
     return 1 if failures else 0
 
 
+def _identify(args):
+    from .identify import identify, parse_truth
+    from .simulate import parse_vary
+    try:
+        grid = parse_vary(args.vary)
+        truth = parse_truth(args.truth) if args.truth else None
+        identify(args.observations, args.out, grid, args.seeds, scheduler=args.scheduler,
+                 workers=args.workers, truth=truth, resume=args.resume,
+                 overwrite=args.overwrite, retries=args.retries)
+    except (ValueError, RuntimeError, OSError) as error:
+        raise SystemExit(f"icefrac_study identify: {error}") from None
+    except KeyboardInterrupt:
+        raise SystemExit("icefrac_study identify: interrupted; run again with --resume") \
+            from None
+    return 0
+
+
 def main(argv=None):
     args = _parser().parse_args(argv)
-    return _run(args) if args.command == "run" else _report(args)
+    return {"run": _run, "report": _report, "identify": _identify}[args.command](args)
 
 
 if __name__ == "__main__":

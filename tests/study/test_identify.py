@@ -1,0 +1,147 @@
+"""Identification end to end: a synthetic observation at known values recovered from the
+records of a small grid run on two local Dask workers; bad input refused before any run.
+
+The case: an 8 m floe (notch 8/3 m), a COD ramp of 10 mm/s, half a second of record at
+10 kHz on two hydrophones, made at ft = 0.42 MPa and lmin = 0.32 m with a seed of its own
+(7); the grid: ft 0.3, 0.4, 0.5 MPa × lmin 0.25, 0.4 m × 3 seeds (18 floe runs). The
+strength sets when the floe breaks (every time scales with ft), so it is asked to come out
+within 15 % of the truth; one small floe, three seeds and two spacings pin the spacing
+only loosely (benchmarks/bench_identify.py: errors of 10-25 % on such cases), so of lmin
+and of what follows from it only the 68 % intervals are asked to hold the truth.
+"""
+import contextlib
+import csv
+import io
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from icefrac_study.cli import main
+from icefrac_study.features import NAMES, transform
+from icefrac_study.observation import Setup
+from icefrac_study.synthetic import TRUTH_FILE, make_observation
+
+SETUP = Setup(size_m=8.0, notch_m=8.0 / 3, thickness_m=1.75,
+              hydrophones_xyz_m=((9.75, 4.0, 5.0), (4.0, 9.75, 5.0)), cod_rate_m_s=1e-2,
+              duration_s=0.5, fs_hz=10000.0)
+TRUTH = {"strength_pa": 4.2e5, "lmin_m": 0.32}
+GRID = ["--vary", "strength=3e5:5e5:3", "--vary", "lmin=0.25:0.4:2", "--seeds", "3"]
+
+
+def identify(*argv):
+    """Run the command line; return (exit status or SystemExit's message, what it printed)."""
+    stream = io.StringIO()
+    with contextlib.redirect_stderr(stream):
+        try:
+            status = main(["identify", *map(str, argv)])
+        except SystemExit as stop:
+            status = stop.code
+    return status, stream.getvalue()
+
+
+@pytest.fixture(scope="module")
+def identified(tmp_path_factory):
+    if shutil.which("yade") is None:
+        pytest.fail("yade is not installed: run ./install.sh")
+    tmp = tmp_path_factory.mktemp("identify")
+    observation = make_observation(tmp / "floe8m", SETUP, TRUTH["strength_pa"],
+                                   TRUTH["lmin_m"], seed=7)
+    out = tmp / "out"
+    status, printed = identify(observation, "--out", out, *GRID, "--workers", "2",
+                               "--truth", "strength=4.2e5,lmin=0.32")
+    assert status == 0, printed[-3000:]
+    result = json.loads((out / "identified.json").read_text())
+    truth = json.loads((observation / TRUTH_FILE).read_text())
+    return tmp, observation, out, result, truth, printed
+
+
+def test_the_truth_is_recovered_within_the_stated_bounds(identified):
+    _, _, _, result, truth, _ = identified
+    for key in ("strength_pa", "lmin_m", "micro_fracture_energy_j_m2", "mean_spacing_m",
+                "mean_link_length_m"):
+        assert result[f"{key}_lo"] <= result[key] <= result[f"{key}_hi"], key
+    assert abs(result["strength_pa"] / truth["strength_pa"] - 1) < 0.15
+    for key in ("strength_pa", "lmin_m", "micro_fracture_energy_j_m2", "mean_spacing_m"):
+        assert result[f"{key}_lo"] <= truth[key] <= result[f"{key}_hi"], key
+    assert result["truth"] == TRUTH
+
+
+def test_misfit_csv_holds_every_run_with_its_features_and_misfits(identified):
+    _, _, out, result, _, _ = identified
+    with open(out / "misfit.csv", newline="") as stream:
+        rows = list(csv.DictReader(stream))
+    assert len(rows) == 3 * 2 * 3 and {r["status"] for r in rows} == {"complete"}
+    points = {}
+    for row in rows:
+        points.setdefault((row["strength_pa"], row["lmin_m"]), []).append(row)
+        assert float(row["onset_s"]) < float(row["t50_s"]) < 0.5
+        assert float(row["centroid_hz"]) > 0 and float(row["misfit"]) >= 0
+    assert len(points) == 6
+    for runs in points.values():
+        assert sorted(int(r["seed"]) for r in runs) == [1, 2, 3]
+        assert len({r["point_misfit"] for r in runs}) == 1
+    # the misfits are what the features say: recomputed from the file itself
+    observed = {n: transform(n, v) for n, v in result["observations"][0]["features"].items()}
+    values = np.array([[transform(n, float(r[n])) for n in NAMES] for r in rows])
+    keys = [(r["strength_pa"], r["lmin_m"]) for r in rows]
+    means = {k: values[[i for i, q in enumerate(keys) if q == k]].mean(axis=0) for k in points}
+    deviation = values - np.array([means[k] for k in keys])
+    variance = np.sum(deviation ** 2, axis=0) / (len(rows) - len(points))
+    y = np.array([observed[n] for n in NAMES])
+    for i, row in enumerate(rows):
+        point = np.sum((y - means[keys[i]]) ** 2 / variance) / (1 + 1 / 3)
+        assert float(row["point_misfit"]) == pytest.approx(point, rel=1e-3)
+        run = np.sum((y - values[i]) ** 2 / (2 * variance))
+        assert float(row["misfit"]) == pytest.approx(run, rel=1e-3)
+
+
+def test_the_figure_progress_and_cost_are_written(identified):
+    _, _, out, result, _, printed = identified
+    assert (out / "figures" / "misfit.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "18/18 rows done" in printed and "identified: ft = " in printed
+    cost = result["cost"]
+    assert cost["runs"] == 18 and cost["yade_s"] > 0 and cost["synthesis_s"] > 0
+    # each of the two workers makes the field once, every other record reuses it
+    assert cost["transfer_functions_reused"] >= 16
+    assert sum(cost[k] for k in cost if k.endswith("_share")) == pytest.approx(1.0)
+
+
+def test_resume_keeps_every_run_and_gives_the_same_result(identified):
+    _, observation, out, result, _, _ = identified
+    status, printed = identify(observation, "--out", out, *GRID)
+    assert status != 0 and "pass --resume to keep them" in printed + str(status)
+    status, printed = identify(observation, "--out", out, *GRID, "--resume")
+    assert status == 0, printed[-2000:]
+    assert "18 complete already, 0 to run" in printed
+    again = json.loads((out / "identified.json").read_text())
+    for key in ("strength_pa", "strength_pa_lo", "lmin_m", "lmin_m_hi"):
+        assert again[key] == result[key]
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--vary", "strength=3e5:5e5:3"], "--vary lmin=LO:HI:N missing"),
+    (["--vary", "strength=3e5:5e5:1", "--vary", "lmin=0.2:0.3:2"], "N must be at least 2"),
+    (["--vary", "strength=5e5:3e5:3", "--vary", "lmin=0.2:0.3:2"], "need 0 < LO < HI"),
+    (["--vary", "young=1e9:5e9:3", "--vary", "lmin=0.2:0.3:2"], "'young' is not identified"),
+    (GRID[:4] + ["--seeds", "1"], "seeds must be at least 2"),
+    (GRID + ["--truth", "strength=4e5"], "give both strength and lmin"),
+])
+def test_bad_arguments_are_refused_before_any_run(tmp_path, argv, message):
+    folder = tmp_path / "obs"
+    folder.mkdir()
+    status, printed = identify(folder, "--out", tmp_path / "out", *argv)
+    assert message in str(status)
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_bad_observation_is_refused_by_name_before_any_run(tmp_path):
+    folder = tmp_path / "obs"
+    folder.mkdir()
+    (folder / "observation.json").write_text(json.dumps({"size_m": 8.0}))
+    np.savez(folder / "pressure.npz", t_s=np.arange(10) / 1e4, p_pa=np.zeros(10),
+             fs_hz=np.float64(1e4))
+    status, _ = identify(folder, "--out", tmp_path / "out", *GRID)
+    assert "observation.json: missing key(s) notch_m, thickness_m" in str(status)
+    assert not (tmp_path / "out").exists()
