@@ -34,10 +34,11 @@ and so is one that no grid point ran twice for.
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import sparse
 from scipy.interpolate import RegularGridInterpolator
 
 #: Points of the fine grid per parameter.
-FINE = 121
+FINE = 81
 #: Bootstrap replicates of the interval, and their seed (the interval is reproducible).
 REPLICATES = 400
 BOOTSTRAP_SEED = 20240
@@ -97,8 +98,8 @@ def deviations(samples):
     counts = np.sum(np.isfinite(values[..., 0]), axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         scale = np.sqrt(counts / (counts - 1.0))
-    out = ((values - seed_means(values)[:, None, :]) * scale[:, None, None]).reshape(
-        -1, samples.shape[-1])
+        out = ((values - seed_means(values)[:, None, :]) * scale[:, None, None]).reshape(
+            -1, samples.shape[-1])
     return out[np.isfinite(out).all(axis=1)]
 
 
@@ -112,23 +113,30 @@ class _Surface:
         mesh = np.stack(np.meshgrid(*self.fine, indexing="ij"), axis=-1)
         points = strength_pa.size * lmin_m.size
         unit = np.eye(points).reshape(strength_pa.size, lmin_m.size, points)
-        self.weights = RegularGridInterpolator((strength_pa, lmin_m), unit)(mesh).reshape(
-            -1, points)
+        # each fine point takes at most four grid points: a sparse matrix
+        self.weights = sparse.csr_matrix(
+            RegularGridInterpolator((strength_pa, lmin_m), unit)(mesh).reshape(-1, points))
 
     def chi2(self, observed, means, inflation, variance):
-        """χ² on the fine grid, (FINE, FINE); NaN where a grid point next to
-        it has no runs."""
+        """χ² on the fine grid, (FINE, FINE); NaN where a grid point it is
+        interpolated from has no runs."""
         total = 0.0
         for name, y in observed.items():
-            at = self.weights @ means[name].reshape(self.weights.shape[1], -1)
-            spread = self.weights @ inflation[name].ravel()
-            total = total + np.sum((y - at) ** 2 / variance[name], axis=1) / spread
+            grid = means[name].reshape(self.weights.shape[1], -1)
+            missing = ~np.isfinite(grid).all(axis=1)
+            at = self.weights @ np.where(missing[:, None], 0.0, grid)
+            spread = self.weights @ np.where(missing, 0.0, inflation[name].ravel())
+            with np.errstate(invalid="ignore", divide="ignore"):
+                term = np.sum((y - at) ** 2 / variance[name], axis=1) / spread
+            uses_missing = np.asarray(self.weights[:, missing].sum(axis=1)).ravel() > 0
+            total = total + np.where(uses_missing, np.nan, term)
         return np.reshape(total, (FINE, FINE))
 
     def at(self, index, grid_values):
         """Grid values (points…, features) interpolated at a fine-grid index."""
-        row = self.weights[np.ravel_multi_index(index, (FINE, FINE))]
-        return row @ grid_values.reshape(self.weights.shape[1], -1)
+        row = self.weights[np.ravel_multi_index(index, (FINE, FINE))].toarray().ravel()
+        values = grid_values.reshape(self.weights.shape[1], -1)
+        return row @ np.where(row[:, None] > 0, values, 0.0)   # points it does not use may be NaN
 
 
 def fit(strength_pa, lmin_m, simulated, observed, names, derived=None):
@@ -181,7 +189,7 @@ def fit(strength_pa, lmin_m, simulated, observed, names, derived=None):
                  lmin_fine=surface.fine[1], chi2_fine=chi2_fine, replicates=replicates,
                  variance=variance, left_out=left_out, at_edge=at_edge)
     for quantity, values in (derived or {}).items():
-        on_fine = (surface.weights @ np.asarray(values, float).ravel()).reshape(FINE, FINE)
+        on_fine = np.reshape(surface.weights @ np.asarray(values, float).ravel(), (FINE, FINE))
         at = on_fine[_indices(surface, replicates)]
         result.derived[quantity] = (float(on_fine[best]),
                                     float(min(np.nanpercentile(at, PERCENTILES[0]),
