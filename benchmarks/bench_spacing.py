@@ -74,6 +74,8 @@ def main():
     table = {name: [measures(os.path.join(root, name, f"seed{s}"), runs[name][s]) for s in seeds]
              for name, _ in variants}
     keys = list(next(iter(table.values()))[0])
+    digits = {"in band": 2, "reach x (m)": 1, "peak load (MN)": 2, "breaks per m": 1,
+              "RMS > 10 % (s)": 2, "link energy per m (kJ/m)": 3}
     print("30 m floe, 12 s, seeds 1-%d: median (min-max) over seeds" % args.seeds)
     print("| variant | " + " | ".join(keys) + " |")
     print("|---|" + "---|" * len(keys))
@@ -81,7 +83,9 @@ def main():
         cells = []
         for k in keys:
             v = [r[k] for r in rows if r[k] == r[k]]
-            cells.append(f"{statistics.median(v):.3g} ({min(v):.3g}-{max(v):.3g})" if v else "–")
+            d = digits.get(k, 0)
+            cells.append(f"{statistics.median(v):.{d}f} ({min(v):.{d}f}–{max(v):.{d}f})"
+                         if v else "–")
         print(f"| {name} | " + " | ".join(cells) + " |")
     print(f"runs in {root}")
 
