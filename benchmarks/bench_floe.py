@@ -24,18 +24,19 @@ SCRIPT = os.path.join(ROOT, "yade_scripts", "floe30m.py")
 
 
 def run(out, *extra):
-    """One child run; returns (run.json as dict, wall time s, child peak RSS MiB)."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    """One child run; returns (run.json as dict, wall time s, child peak RSS MiB, CPU time s)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run(["yade", "--threads=1", "-n", "-x", SCRIPT, "--out", out,
                     "--progress-every", "1e9", *extra], check=True, cwd=ROOT,
                    stdout=subprocess.DEVNULL)
     wall = time.perf_counter() - t0
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
     with open(os.path.join(out, "run.json")) as f:
         rec = json.load(f)
     # ru_maxrss is the largest child so far (KiB on Linux): exact for the first run
-    return rec, wall, max(peak, before) / 1024.0
+    return rec, wall, max(after.ru_maxrss, before.ru_maxrss) / 1024.0, cpu
 
 
 def summary(rec):
@@ -54,11 +55,12 @@ def main():
     p.add_argument("--skip-alt", action="store_true", help="only the main run")
     args = p.parse_args()
     base = args.out or tempfile.mkdtemp(prefix="bench_floe_")
-    rec, wall, rss = run(os.path.join(base, "floe30m"))
+    rec, wall, rss, cpu = run(os.path.join(base, "floe30m"))
     m, r, s = rec["model"], rec["results"], rec["stages_s"]
     print(f"30 m floe, 12 s: {m['particles']} particles, {m['links']} links, "
           f"dt {m['dt_s'] * 1e3:.4f} ms (stable {m['dt_stable_s'] * 1e3:.4f} ms, paper 0.3 ms)")
-    print(f"  whole run (yade start to acoustics done): {wall:.1f} s wall; target < 600 s")
+    print(f"  whole run (yade start to acoustics done): {wall:.1f} s wall, {cpu:.1f} s of CPU "
+          f"on one core; target < 600 s")
     print("  stages: " + ", ".join(f"{k} {v:.2f} s" for k, v in s.items()))
     print(f"  time loop: {r['steps']} steps, {r['steps_per_s']:.0f} steps/s; YADE step "
           f"{r['yade_step_s']:.2f} s ({1e6 * r['yade_step_s'] / r['steps']:.0f} us/step), "
@@ -76,7 +78,7 @@ def main():
           f"{c['spread_m']:.2f} m, speed {c['speed_m_s']:.0f} m/s")
     print(f"  acoustics: {rec['acoustics']['status']}")
     if not args.skip_alt:
-        alt, alt_wall, _ = run(os.path.join(base, "alt_damping"), "--damping",
+        alt, alt_wall, _, _ = run(os.path.join(base, "alt_damping"), "--damping",
                                str(args.alt_damping), "--no-acoustics")
         print(f"  damping {args.alt_damping}: {summary(alt)} ({alt_wall:.1f} s wall)")
     print(f"outputs in {base}")
