@@ -15,7 +15,7 @@ A floe run's own folder (``run.json`` and ``pressure.npz``) is an observation
 too: its geometry, loading and duration are in ``run.json``.
 
 :func:`read_observation` refuses, naming the problem: missing keys, values that
-are no positive numbers, a hydrophone outside the water, a record that does
+are not positive numbers, a hydrophone outside the water, a record that does
 not cover ``0 ≤ t < duration_s``, a sampling rate that does not match ``t_s``,
 channels that do not match the hydrophones.
 """
