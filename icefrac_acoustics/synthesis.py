@@ -84,7 +84,7 @@ def antialias_response(omega_rad_s, fs_hz, order=8, corner_fraction=0.4):
 
 def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
                model="exact", source=CrackSource(), source_depth_m=None, window_s=0.2,
-               antialias=True, progress=True):
+               antialias=True, progress=True, fields=None, max_range_m=None):
     """Pressure history at one hydrophone or an array from a table of crack jumps.
 
     Parameters
@@ -121,6 +121,15 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
         0.4 fs).
     progress : bool
         Show a progress bar on runs longer than two seconds.
+    fields : dict or None
+        Where to keep the fields of unit monopoles (one wavenumber kernel per
+        hydrophone depth, with its range grid) for later calls: records of
+        many runs in one stack at the same depths share them, since the field
+        depends on neither the jumps nor the source. An empty dict to start;
+        ``meta["fields_reused"]`` counts the kernels taken from it.
+    max_range_m : float or None
+        With ``fields``: make each new field for ranges up to this (m), so
+        that later calls with farther jumps can reuse it.
 
     Returns
     -------
@@ -185,13 +194,24 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
     clock = time.perf_counter()
     # One kernel per hydrophone depth: the channels at one depth share it.
     depths, depth_index = np.unique(hydrophones[:, 2], return_inverse=True)
-    groups = []
+    groups, reused = [], 0
     for d, depth in enumerate(depths):
         members = np.flatnonzero(depth_index == d)
-        transfer = TransferFunction(medium, freq, h, depth, model,
-                                    max_range_m=float(r[members].max()) if n_events else 1.0,
-                                    damping_per_s=damping)
-        groups.append((members, transfer.for_ranges(members.size * n_events)))
+        needed = float(r[members].max()) if n_events else 1.0
+        key = (medium, model, float(h), float(depth), n_window, float(fs_hz))
+        kept = None if fields is None else fields.get(key)
+        if kept is not None and kept[0] >= needed:
+            field_at, reused = kept[1], reused + 1
+        else:
+            reach = max(needed, max_range_m or 0.0)
+            transfer = TransferFunction(medium, freq, h, depth, model, max_range_m=reach,
+                                        damping_per_s=damping)
+            # a field kept for other calls pays its range grid at once
+            field_at = transfer.for_ranges(math.inf if fields is not None
+                                           else members.size * n_events)
+            if fields is not None:
+                fields[key] = (reach, field_at)
+        groups.append((members, field_at))
     filter_response = antialias_response(omega, fs_hz) if antialias else np.ones(freq.size)
     table_s = time.perf_counter() - clock
 
@@ -256,6 +276,7 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
                      "scipy": scipy.__version__, "pyfftw": pyfftw.__version__},
         "timings_s": {"setup": setup_s, "transfer_function": table_s,
                       "synthesis": synthesis_s},
+        "fields_reused": reused,
     })
     return Record(t_s=np.arange(n_samples) * dt,
                   p_pa=pressure[0] if one_channel else pressure, fs_hz=fs_hz, meta=meta,

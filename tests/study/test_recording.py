@@ -52,7 +52,8 @@ def test_the_field_is_made_once_and_reused_for_other_jumps_and_crack_speeds(list
     again = reused.record(jumps([0.2], seed=3), CrackSource(900.0))
     fresh = Recorder(listening).record(jumps([0.2], seed=3), CrackSource(900.0))
     assert again.meta["transfer_function_reused"]
-    assert again.meta["timings_s"]["transfer_function"] == 0.0
+    made = first.meta["timings_s"]["transfer_function"]
+    assert again.meta["timings_s"]["transfer_function"] < 0.1 * made
     np.testing.assert_array_equal(again.p_pa, fresh.p_pa)
 
 
