@@ -5,6 +5,8 @@ triangle (Fig. 2), per unit of cut area (length x ice thickness).  With the
 paper's micro values at every spacing ("strain" softening) it falls in
 proportion to the spacing; with the crack-band rule it stays put.
 """
+import functools
+
 import numpy as np
 import pytest
 
@@ -15,11 +17,20 @@ SIDE = 15.0
 SPACINGS = (0.75, 0.53, 0.375)
 
 
+@functools.lru_cache(maxsize=None)
+def square(lmin, seed):
+    """The packing of a seed and its generator, the same for both softening rules."""
+    spec = FloeSpec(size=SIDE, lmin=lmin, lmax=2 * lmin)
+    rng = np.random.default_rng(seed)
+    return packing.square_floe(SIDE, 0.0, spec.particles, lmin, 2 * lmin, rng), rng.bit_generator.state
+
+
 def cut_energy(lmin, softening, seed):
     """Mean energy per area (J/m²) of horizontal and vertical cuts across the middle half."""
     spec = FloeSpec(size=SIDE, lmin=lmin, lmax=2 * lmin, softening=softening).check()
-    rng = np.random.default_rng(seed)
-    pk = packing.square_floe(SIDE, 0.0, spec.particles, lmin, 2 * lmin, rng)
+    pk, state = square(lmin, seed)
+    rng = np.random.default_rng()
+    rng.bit_generator.state = state
     ls = links.make_links(len(pk.links), links.link_width(pk.pos, pk.all_pairs, SIDE),
                           spec.thickness, spec.young, spec.strength, spec.link_ductility,
                           spec.strength_cov, rng)

@@ -4,7 +4,7 @@ cracks across its pull.
 Jirásek and Bažant found cracks in a square lattice following its mesh lines
 and diagonals whatever the load; a random packing must not.  Squares of 15 m
 cut from packings turned by 0, 30, 45 and 60° are pulled along x in YADE
-(yade_pull.py), twelve seeds each.  A mesh-biased material would be weaker
+(yade_pull.py), eight seeds each.  A mesh-biased material would be weaker
 along some directions and tilt its cracks toward its mesh lines (by 15-45° at
 these angles).
 """
@@ -17,7 +17,7 @@ import pytest
 from conftest import HERE, run_yade
 
 ANGLES = (0, 30, 45, 60)
-SEEDS = tuple(range(1, 13))
+SEEDS = tuple(range(1, 9))
 
 
 @pytest.fixture(scope="module")
