@@ -47,9 +47,13 @@ class FloeSpec:
     gives the paper's 2,745 m/s P-wave speed); ``damping`` YADE's local
     (non-viscous) damping coefficient, NewtonIntegrator.damping.  The paper's
     viscous link stress has no counterpart in YADE's CPM law; local damping
-    takes the ringing out of the lattice after each break.  Without it (0) the
-    30 m floe's peak load rises by about a third and the COD overshoots the
-    ramp by 14 % before the peak (benchmarks/bench_floe.py compares the two).
+    takes the ringing out of the lattice after each break.  The default, 0.6,
+    is the one at which the 30 m floe's crack runs at the field's speed
+    (a median 470 m/s over ten seeds against Xie's 430 m/s; 690 m/s at 0.2,
+    where two more of the ten cracks branch at the tip; README, "The crack
+    along the ligament").  Without damping (0) the peak load rises by about
+    a third and the COD overshoots the ramp before the peak
+    (benchmarks/bench_floe.py compares the two).
     ``dt_safety`` fraction of the stable step used, 2/(ω_max √(1 + damping)):
     local damping amplifies a force opposing the motion by 1 + damping, so the
     undamped limit 2/ω_max is unstable for damping above about 0.23 at
@@ -86,7 +90,7 @@ class FloeSpec:
     compression: float = 6.0
     strength_cov: float = 0.2
     density: float = 900.0
-    damping: float = 0.2
+    damping: float = 0.6
     viscous_time: float = 0.0
     dt_safety: float = 0.9
     duration: float = 12.0
