@@ -51,9 +51,9 @@ class FloeSpec:
     is the one at which the 30 m floe's crack runs at the field's speed
     (a median 470 m/s over ten seeds against Xie's 430 m/s; 690 m/s at 0.2,
     where two more of the ten cracks branch at the tip; README, "The crack
-    along the ligament").  Without damping (0) the peak load rises by about
-    a third and the COD overshoots the ramp before the peak
-    (benchmarks/bench_floe.py compares the two).
+    along the ligament").  Without damping (0) the peak load rises by a
+    fifth, to 1.01 MN, and the COD strays from the ramp by two thirds before
+    the peak (benchmarks/bench_floe.py compares the two).
     ``dt_safety`` fraction of the stable step used, 2/(ω_max √(1 + damping)):
     local damping amplifies a force opposing the motion by 1 + damping, so the
     undamped limit 2/ω_max is unstable for damping above about 0.23 at
