@@ -137,6 +137,22 @@ def test_vtk_frames_show_the_broken_links(run):
     assert broken.sum() == int(np.sum(b["t_s"] <= times[3]))
 
 
+def test_viscous_links_break_with_their_dashpots(run, tmp_path_factory):
+    """The paper's viscous link stress (clumps of a CPM and a dashpot sphere):
+    the crack still runs, the step shrinks by the viscous rule, and erasing a
+    broken link's dashpot is not taken for another break (no extra scan)."""
+    out, _ = _run(tmp_path_factory, "viscous", "--damping", "0", "--viscous-time", "8e-5")
+    rec = json.loads((out / "run.json").read_text())
+    plain = json.loads((run[0] / "run.json").read_text())
+    b = breaklog.read_breaks(str(out / "breaks.csv"))
+    assert rec["status"] == "complete" and len(b["t_s"]) >= 10
+    assert rec["results"]["break_scans"] == len(np.unique(b["iter"]))
+    assert rec["damping"]["viscous_ratio_highest_mode"] > 0.05
+    assert rec["model"]["dt_stable_s"] < rec["model"]["dt_stable_undamped_s"]
+    assert rec["model"]["omega_max_rad_s"] == pytest.approx(plain["model"]["omega_max_rad_s"])
+    assert "not_counted" in rec["energy"]
+
+
 def test_same_seed_same_breaks_and_the_acoustics_step(run, tmp_path_factory):
     """The repeat also runs the acoustics step: it is made, or skipped with a reason."""
     out, _ = run

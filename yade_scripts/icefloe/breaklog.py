@@ -120,6 +120,7 @@ class BreakDetector:
         ids = self.links[idx]
         if self.on_break is not None:
             self.on_break(ids)
+            self.n_real = O.interactions.countReal()   # what on_break erased is no break
         p1 = np.array([self._start_of_step(i, dt) for i in ids[:, 0]])
         p2 = np.array([self._start_of_step(i, dt) for i in ids[:, 1]])
         d = p2 - p1

@@ -309,21 +309,23 @@ class JackDriver:
         return self.work.on_floe(self.compression())
 
 
-def energy_balance(O, model, driver, broken_energy_j):
+def energy_balance(O, model, driver, detector):
     """``run.json``'s ``energy`` at the end of the loop (see :mod:`icefloe.energy`).
 
-    ``broken_energy_j`` is what the broken links dissipated (breaks.csv).  The
-    balance is taken at a whole step ``n``: positions ``x_n`` for the elastic
-    energy and the jack, and for the kinetic energy leap-frog's own measure
-    ``½ m v(n−½)·v(n+½)``, which it conserves with ``½ xᵀKx`` (``½ m v²`` at a
-    half step overstates the lattice's fastest modes, up to fivefold near the
-    stable step).  So one more step is made here.
+    The balance is taken at a whole step ``n``: positions ``x_n`` for the
+    elastic energy and the jack, and for the kinetic energy leap-frog's own
+    measure ``½ m v(n−½)·v(n+½)``, which it conserves with ``½ xᵀKx``
+    (``½ m v²`` at a half step overstates the lattice's fastest modes, up to
+    fivefold near the stable step).  So one more step is made here, and the
+    ``detector`` logs what breaks in it; what the broken links dissipated is
+    its log's (breaks.csv).
     """
     pk, ls, spec = model.packing, model.links, model.spec
     work = driver.work_on_floe()
     movers = [b for b in O.bodies if b.dynamic and not b.isClumpMember]
     before = [tuple(b.state.vel) for b in movers]   # copies: state.vel is a live view
     O.step()
+    detector.check()
     kinetic = sum(0.5 * b.state.mass * (b.state.vel[0] * v[0] + b.state.vel[1] * v[1])
                   for b, v in zip(movers, before))
     elastic = 0.0
@@ -343,7 +345,7 @@ def energy_balance(O, model, driver, broken_energy_j):
     damaged = energy.damage_dissipation(kappa, ls.eps_peak[idx], ls.eps_break[idx],
                                         ls.strength[idx], ls.area[idx], pk.length[idx])
     cap = spec.compression * spec.strength
-    dissipated = {"broken": float(broken_energy_j), "damaged": damaged,
+    dissipated = {"broken": float(detector.log.energy_j), "damaged": damaged,
                   "crushed": float(np.sum(cap * crushed * volume))}
     damping = O.energy["nonviscDamp"] if "nonviscDamp" in O.energy.keys() else 0.0
     record = energy.balance(work, elastic, kinetic, dissipated, damping)
@@ -420,10 +422,10 @@ def simulate(O, model, log, history_path, progress=print):
                          f"ETA {(now - start) * (1 - done) / done:5.1f} s")
                 hist.flush()
     wall = clock() - start
+    energy = energy_balance(O, model, driver, detector)
     return {"steps": n_blocks * every, "wall_s": wall, "yade_step_s": step_time,
             "engines_s": wall - step_time, "broken_links": log.count,
-            "break_scans": detector.scans,
-            "energy": energy_balance(O, model, driver, log.energy_j)}
+            "break_scans": detector.scans, "energy": energy}
 
 
 def _utc_now():
