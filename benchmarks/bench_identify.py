@@ -45,14 +45,14 @@ import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-from icefrac_acoustics import read_breaks, source_for_run, synthesize  # noqa: E402
+from icefrac_acoustics import read_breaks, synthesize  # noqa: E402
 from icefrac_study.features import NAMES, channel_features  # noqa: E402
 from icefrac_study.identify import Simulations, cost_shares, fit_observations  # noqa: E402
 from icefrac_study.misfit import fit, pooled_variance, seed_means  # noqa: E402
 from icefrac_study.misfitplot import misfit_figure  # noqa: E402
 from icefrac_study.observation import Setup, read_observation  # noqa: E402
 from icefrac_study.recording import Recorder  # noqa: E402
-from icefrac_study.simulate import listening, parse_vary, plan_runs, simulate  # noqa: E402
+from icefrac_study.simulate import SOURCE, listening, parse_vary, plan_runs, simulate  # noqa: E402
 from icefrac_study.synthetic import TRUTH_FILE, make_observation  # noqa: E402
 
 QUANTITIES = (("strength_pa", "ft"), ("lmin_m", "lmin"),
@@ -188,24 +188,22 @@ def reuse_ratio(setup, folder):
     """Seconds for one record of the run in ``folder`` by ``synthesize`` (its
     transfer functions made afresh), by a new :class:`Recorder` (made for the
     whole floe) and by that recorder again (reused), measured here in a row."""
-    run = json.loads((folder / "run.json").read_text())
     events = read_breaks(folder / "breaks.csv")
     inside = events["t_s"] < setup.samples / setup.fs_hz
     events = {k: v[inside] for k, v in events.items()}
-    source, _ = source_for_run(run)
     times = []
     clock = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         synthesize(events, setup.medium(), np.array(setup.hydrophones_xyz_m), fs_hz=setup.fs_hz,
-                   duration_s=setup.samples / setup.fs_hz, source=source, progress=False)
+                   duration_s=setup.samples / setup.fs_hz, source=SOURCE, progress=False)
     times.append(time.perf_counter() - clock)
     clock = time.perf_counter()
     recorder = Recorder(listening(setup))
-    recorder.record(events, source)
+    recorder.record(events, SOURCE)
     times.append(time.perf_counter() - clock)
     clock = time.perf_counter()
-    recorder.record(events, source)
+    recorder.record(events, SOURCE)
     times.append(time.perf_counter() - clock)
     return times
 

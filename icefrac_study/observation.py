@@ -78,6 +78,11 @@ class Setup:
                            self.duration_s, self.fs_hz, self.ice_density_kg_m3])
         return hashlib.sha1(text.encode()).hexdigest()[:8]
 
+    def floe_options(self):
+        """The FloeSpec fields the test fixes, its geometry and loading."""
+        return {"size": self.size_m, "notch": self.notch_m, "thickness": self.thickness_m,
+                "cod_rate": self.cod_rate_m_s, "duration": self.duration_s}
+
     def as_dict(self):
         return {"size_m": self.size_m, "notch_m": self.notch_m,
                 "thickness_m": self.thickness_m,
@@ -85,14 +90,6 @@ class Setup:
                 "cod_rate_m_s": self.cod_rate_m_s, "duration_s": self.duration_s,
                 "fs_hz": self.fs_hz, "ice_density_kg_m3": self.ice_density_kg_m3}
 
-    @classmethod
-    def from_dict(cls, values):
-        return cls(size_m=values["size_m"], notch_m=values["notch_m"],
-                   thickness_m=values["thickness_m"],
-                   hydrophones_xyz_m=tuple(tuple(map(float, h))
-                                           for h in values["hydrophone_xyz_m"]),
-                   cod_rate_m_s=values["cod_rate_m_s"], duration_s=values["duration_s"],
-                   fs_hz=values["fs_hz"], ice_density_kg_m3=values.get("ice_density_kg_m3"))
 
 
 @dataclass

@@ -36,18 +36,12 @@ class Listening:
 
 
 class Recorder:
-    """Records at one :class:`Listening`, its fields made once.
-
-    ``transfer_s`` is the time it took to make them; ``records`` counts the
-    records made with them.
-    """
+    """Records at one :class:`Listening`, its fields made once."""
 
     def __init__(self, listening):
         self.listening = listening
         self.hydrophones, _ = hydrophone_array(listening.hydrophones_xyz_m)
         self.fields = {}
-        self.transfer_s = 0.0
-        self.records = 0
 
     def record(self, events, source):
         """The pressure of the crack jumps ``events`` (a ``breaks.csv`` table)
@@ -60,10 +54,6 @@ class Recorder:
         if r.size and r.max() > self.listening.max_range_m:
             raise ValueError(f"a crack jump {r.max():.3g} m from a hydrophone, beyond the "
                              f"{self.listening.max_range_m:.3g} m the field was made for")
-        late = np.flatnonzero(table["t_s"] >= self.listening.duration_s)
-        if late.size:
-            raise ValueError(f"{late.size} crack jumps at or after the record's end "
-                             f"({self.listening.duration_s} s)")
         with warnings.catch_warnings():
             # windows that run past the record's end are cut, and counted in the meta
             warnings.simplefilter("ignore")
@@ -72,11 +62,7 @@ class Recorder:
                                 model=self.listening.model, source=source,
                                 window_s=self.listening.window_s, progress=False,
                                 fields=self.fields, max_range_m=self.listening.max_range_m)
-        self.records += 1
-        reused = record.meta["fields_reused"] > 0
-        if not reused:
-            self.transfer_s += record.meta["timings_s"]["transfer_function"]
-        record.meta["transfer_function_reused"] = reused
+        record.meta["transfer_function_reused"] = record.meta["fields_reused"] > 0
         return record
 
 

@@ -9,6 +9,9 @@ duration) and is written without its own acoustics; on the worker,
 :class:`RecordAndFeatures` then synthesises its record at the observation's
 hydrophones and sampling rate (:mod:`.recording`, the field made once per
 worker and reused) and writes the record's features into ``features.json``.
+
+Every record of an identification, simulated or synthetic, radiates from one
+crack source, :data:`SOURCE`.
 """
 from dataclasses import dataclass
 import itertools
@@ -20,7 +23,7 @@ import time
 
 import numpy as np
 
-from icefrac_acoustics import read_breaks, source_for_run
+from icefrac_acoustics import CrackSource, read_breaks
 
 from .features import channel_features
 from .observation import Setup
@@ -29,7 +32,16 @@ from .runfolder import completion
 
 FEATURES_FILE = "features.json"
 #: What :class:`RecordAndFeatures` writes; a features.json of another version is made again.
-FEATURES_VERSION = 1
+FEATURES_VERSION = 2
+#: The crack source of every record of an identification: the field records'
+#: 430 m/s (Xie 1994), one speed for all.  The speed a floe run measures
+#: (run.json, what ``synth`` uses) comes, in the small floes an identification
+#: runs, from a few dozen pairs of breaks and scatters threefold between seeds
+#: (130–650 m/s among the 8 m floes of tests/study/test_identify.py); it enters
+#: a jump's pressure squared and its spectrum's corner, and the misfit would
+#: read that scatter as a difference in the ice (there, chi² 27 over 10
+#: terms and ft 29 % off with each run's own speed, 2.9 and 14 % with this).
+SOURCE = CrackSource()
 #: The parameters identified: the links' mean strength ft (Pa) and lmin (m).
 PARAMETERS = ("strength", "lmin")
 #: What the runs' ``run.json`` ``model`` says of the particle system, kept in features.json.
@@ -111,15 +123,14 @@ def plan_runs(setups, grid, seeds):
 
 def write_table(path, runs, setups):
     """The runs as a ``yade-batch`` table (columns named like FloeSpec fields)."""
-    columns = ("description", "size", "notch", "thickness", "cod_rate", "duration",
-               "strength", "lmin", "seed", "acoustics", "out")
+    fixed = list(next(iter(setups.values())).floe_options())
+    columns = ("description", *fixed, "strength", "lmin", "seed", "acoustics", "out")
     lines = ["# identification runs: each observed test's geometry and loading at every",
              "# grid point (strength, lmin) and seed; records are made after each run",
              " ".join(columns)]
     for run in runs:
-        s = setups[run.setup_name]
-        lines.append(" ".join([run.description, repr(s.size_m), repr(s.notch_m),
-                               repr(s.thickness_m), repr(s.cod_rate_m_s), repr(s.duration_s),
+        options = setups[run.setup_name].floe_options()
+        lines.append(" ".join([run.description, *(repr(options[name]) for name in fixed),
                                repr(run.strength_pa), repr(run.lmin_m), str(run.seed), "False",
                                f"'{run.folder}'"]))
     path = pathlib.Path(path)
@@ -157,8 +168,7 @@ def record_features(folder, setup):
     # the floe's loop can end a step past the duration; the record cannot hold that
     inside = events["t_s"] < setup.samples / setup.fs_hz
     events = {name: column[inside] for name, column in events.items()}
-    source, speed_from = source_for_run(run)
-    record = recorder(listening(setup)).record(events, source)
+    record = recorder(listening(setup)).record(events, SOURCE)
     synthesis_s = time.perf_counter() - clock
     clock = time.perf_counter()
     features = channel_features(record, setup)
@@ -169,8 +179,9 @@ def record_features(folder, setup):
                       "breaks": run["results"]["breaks"],
                       "peak_load_n": run["results"]["peak_load_n"],
                       "yade_stages_s": run["stages_s"],
-                      "crack_speed_m_s": source.crack_speed_m_s,
-                      "crack_speed_from": speed_from, "jumps": int(inside.sum()),
+                      "crack_speed_m_s": SOURCE.crack_speed_m_s,
+                      "floe_crack_speed_m_s": run["crack_path"]["whole_record"]["speed_m_s"],
+                      "jumps": int(inside.sum()),
                       "jumps_after_record": int((~inside).sum()),
                       "transfer_function_reused": record.meta["transfer_function_reused"],
                       "timings_s": timings}

@@ -58,7 +58,7 @@ def test_the_field_is_made_once_and_reused_for_other_jumps_and_crack_speeds(list
 
 
 def test_jumps_beyond_the_record_or_the_floe_are_refused(listening):
-    with pytest.raises(ValueError, match="1 crack jumps at or after the record's end"):
+    with pytest.raises(ValueError, match="ends before 1 of the 2 crack jumps"):
         Recorder(listening).record(jumps([0.1, 0.6]), CrackSource())
     far = jumps([0.1])
     far["x_m"] = np.array([40.0])

@@ -70,7 +70,7 @@ def test_modulus_and_poisson_in_range(floe):
 
 
 @pytest.mark.parametrize("angle", [0.41, 1.1])
-def test_rotated_packing_has_the_same_modulus(angle, generator="rsa"):
+def test_rotated_packing_has_the_same_modulus(angle):
     """The same random packing turned by an arbitrary angle: E within 5 %.
 
     (The paper's lattice fails this: its 30 m squares differ from cut to cut by
@@ -80,7 +80,7 @@ def test_rotated_packing_has_the_same_modulus(angle, generator="rsa"):
 
     def modulus(theta):
         pk = packing.rotated_floe(spec.size, spec.particles, spec.lmin, spec.lmax, theta,
-                                  np.random.default_rng(11), generator)
+                                  np.random.default_rng(11), "rsa")
         k = spec.young * spec.thickness * links.link_width(pk.pos, pk.links, spec.size) / pk.length
         return lattice.uniaxial_moduli(pk.pos, pk.links, k, spec.size, spec.thickness)
 
