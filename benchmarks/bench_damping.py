@@ -18,7 +18,7 @@ import tempfile
 
 from floe_runs import ROOT, parse_variant
 
-DEFAULT = ["local0.2=--damping 0.2", "local0.05=--damping 0.05", "local0.6=--damping 0.6",
+DEFAULT = ["local0.6=--damping 0.6", "local0.2=--damping 0.2",
            "viscous8e-5=--damping 0 --viscous-time 8e-5"]
 
 
