@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-from icefrac_acoustics import read_breaks, synthesize
+from icefrac_acoustics import read_breaks, source_for_run, synthesize
 from icefrac_acoustics.compare import match_breaks, summary
 from icefrac_acoustics.events import jump_directions
 from icefrac_acoustics.locate import locate
@@ -55,8 +55,10 @@ def main(argv=None):
     size, notch = run["floe_size_m"], run["notch_m"]
 
     clock = time.perf_counter()
+    source, _ = source_for_run(run)     # the floe's own crack speed
     record = add_noise(synthesize(breaks, medium, ARRAY, fs_hz=20000.0,
-                                  duration_s=run["parameters"]["duration"], progress=False),
+                                  duration_s=run["parameters"]["duration"], source=source,
+                                  progress=False),
                        NOISE)
     synth_s = time.perf_counter() - clock
     write_record(record, args.out)
