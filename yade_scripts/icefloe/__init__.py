@@ -8,8 +8,12 @@ The modules follow the data flow of a run:
 - :mod:`icefloe.lattice`   the linear lattice: stiffness, stable time step, moduli
 - :mod:`icefloe.jack`      flat-jack faces, COD gauge and the closed-loop servo
 - :mod:`icefloe.breaklog`  the record of link breaks (``breaks.csv``)
+- :mod:`icefloe.crackpath` how closely the breaks follow the symmetry line, and how fast
+- :mod:`icefloe.energy`    the energy balance's terms (jack work, links, kinetic)
+- :mod:`icefloe.vtk`       ParaView frames of the particles and the links
 - :mod:`icefloe.scenario`  the YADE scene, its time loop and a run's outputs
 - :mod:`icefloe.plots`     figures of the particle system, the cracks and the load
+- :mod:`icefloe.cli`       the scripts' command line: FloeSpec fields as options
 
 Only :mod:`icefloe.scenario` and the YADE-facing parts of :mod:`icefloe.breaklog`
 and :mod:`icefloe.jack` need YADE; the rest runs under any Python with numpy.

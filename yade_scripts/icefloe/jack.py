@@ -8,39 +8,37 @@ at ``a0/5`` from the mouth followed a linear ramp.  Here:
   joining a particle of the upper face to one of the lower face, from the mouth
   to ``jack_length``: the jack's oil column.  It pushes the faces apart and
   cannot pull them together;
-- the servo, like a servo-valve, sets the jack's stroke (the springs' free
-  length) every few steps, at a hydraulic loop's rate; the jack force is what
-  the springs then carry.  The springs' small components along the notch
-  (they join particles not exactly facing each other) are cancelled at each
-  update, so the jack pushes normal to the faces: pure mode I;
+- the servo, like a servo-valve, updates every few steps, at a hydraulic
+  loop's rate, the stroke (the springs' free length) the jack aims at, and
+  the stroke moves there in equal parts before every step
+  (:meth:`JackDriver.ramp`), as an oil column does: moved in one jump per
+  update it rang the lattice.  The jack force is what the springs then
+  carry.  The springs' small components along the notch (they join
+  particles not exactly facing each other) are cancelled at each update, so
+  the jack pushes normal to the faces: pure mode I;
 - the COD is the difference of the median ``y`` of the gauge particles of the
   upper and lower faces (the ``gauge_particles`` nearest to ``x = a0/5``) minus
   its initial value, and the servo low-pass filters it, so the vibration of
   single particles does not drive the loop.
 
-Why a stiff jack and not a force set each step: a crack in this very brittle
-lattice (εb/εp = 1.2) releases the floe's stored energy faster than any loop a
-few milliseconds slow can take the force off; under a force-driven jack the
-crack ran dynamically, branched and turned off the symmetry line.  A stiff jack
+Why a stiff jack and not a force set each step: a crack in this brittle
+lattice releases the floe's stored energy faster than any loop a few
+milliseconds slow can take the force off; under a force-driven jack the crack
+ran dynamically, branched and turned off the symmetry line.  A stiff jack
 unloads in the step the faces move, as the paper's loading did (it tied the
 load point to the COD point through the first vibration mode), and the crack
-grows jump by jump from the tip across the ligament.  It still wanders off the
-line over the ligament, by a few metres either way, and that is the random
-lattice, not the jack: a floe mirrored about the notch line (uniform strengths)
-breaks in mirrored pairs and keeps the crack on the line
-(tests/yade/test_symmetry.py); a quasi-static, sequentially linear analysis of
-the ordinary packings with uniform strengths (no dynamics, no servo) puts the
-crack 3.4 m RMS off the line at x = 20 m of the 30 m floe under this jack
-(56 packings), and 2.9 m RMS under remote tension (13 packings), where the
-T-stress is negative.  The normal-only links of a random packing strain
-unevenly under a uniform stress (near-vertical links under uniform tension:
-coefficient of variation 0.26-0.31 of their strains), which acts like a
-strength scatter larger than ``strength_cov = 0.2``.  The positive T-stress
-of this geometry (a plane-stress finite-element model of the notched square
-gives T √(π a0) / K ≈ +0.68 under the jack; in the lattice σxx > σyy ahead
-of the tip, tests/yade/test_lattice.py) is real and favours branching, but is
-not what sends the crack off the line.  The default jack, ``jack_length = 0.4 a0``, is
-centred on the gauge, so the load acts where the COD is controlled.
+grows jump by jump from the tip across the ligament.  At the paper's spacing
+(0.75 m, εb/εp = 1.2) it still wanders off the line, by a few metres either
+way, and that is the coarse random lattice, not the jack: a floe mirrored
+about the notch line (uniform strengths) breaks in mirrored pairs and keeps
+the crack on the line (tests/yade/test_symmetry.py), and at the default
+spacing the crack runs along it (README, "The crack along the ligament").
+The positive T-stress of this geometry (a plane-stress finite-element model
+of the notched square gives T √(π a0) / K ≈ +0.68 under the jack; in the
+lattice σxx > σyy ahead of the tip, tests/yade/test_lattice.py) pushes a
+crack that steps off the line further off.  The default jack,
+``jack_length = 0.4 a0``, is centred on the gauge, so the load acts where
+the COD is controlled.
 """
 from dataclasses import dataclass
 from statistics import median
