@@ -30,7 +30,7 @@ import numpy as np
 from scipy import optimize, stats
 
 from .detect import Picker, pick_record
-from .hydrophones import check_in_water
+from .hydrophones import check_in_water, hydrophone_array
 from .traveltime import TravelTimeTable, water_leg_times
 
 LOCATED_COLUMNS = ("t0_s", "x_m", "y_m", "sx_m", "sy_m", "channels", "residual_s", "snr_db")
@@ -120,16 +120,14 @@ def check_array(record, medium):
     if record.hydrophones_xyz_m is None:
         raise ValueError("the record has no hydrophones_xyz_m: where its hydrophones were "
                          "is unknown")
-    xyz = np.atleast_2d(np.asarray(record.hydrophones_xyz_m, dtype=float))
+    xyz, _ = hydrophone_array(record.hydrophones_xyz_m)
     channels = record.channels.shape[0]
-    if xyz.shape != (channels, 3):
-        raise ValueError(f"hydrophones_xyz_m has shape {xyz.shape}, the record {channels} "
+    if xyz.shape[0] != channels:
+        raise ValueError(f"hydrophones_xyz_m has {xyz.shape[0]} row(s), the record {channels} "
                          "channel(s): need one (x, y, z) per channel")
     if channels < 3:
         raise ValueError(f"the record has {channels} hydrophone(s); locating needs at "
                          "least 3")
-    if not np.isfinite(xyz).all():
-        raise ValueError("hydrophones_xyz_m has a non-finite position")
     check_in_water(xyz, medium)
     return xyz
 
