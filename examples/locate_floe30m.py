@@ -28,8 +28,7 @@ import time
 import numpy as np
 
 from icefrac_acoustics import read_breaks, source_for_run, synthesize
-from icefrac_acoustics.compare import match_breaks, summary
-from icefrac_acoustics.events import jump_directions
+from icefrac_acoustics.compare import error_to_first_sound, match_breaks, summary
 from icefrac_acoustics.locate import locate
 from icefrac_acoustics.medium import medium_for_run
 from icefrac_acoustics.noise import AmbientNoise, add_noise
@@ -69,11 +68,7 @@ def main(argv=None):
                           breaks=breaks, inputs={"run": str(args.run), "noise": NOISE.as_dict()})
 
     matches = match_breaks(location.located, breaks)
-    j, i = matches["break_index"], matches["located_index"]
-    tx, ty = jump_directions(breaks)
-    behind = 0.5 * breaks["length_m"][j] * medium.ice.speed_m_s / medium.water.speed_m_s
-    apparent = np.hypot(location.located["x_m"][i] - (breaks["x_m"][j] - behind * tx[j]),
-                        location.located["y_m"][i] - (breaks["y_m"][j] - behind * ty[j]))
+    apparent = error_to_first_sound(location.located, breaks, matches, medium)
     result = summary(location.located, breaks, matches, location.unlocated["t_first_s"])
     result.update({
         "error_to_first_sound_m_quartiles": ([float(v) for v in np.percentile(apparent,

@@ -55,6 +55,20 @@ def match_breaks(located, breaks, max_dt_s=2e-3):
                                       y - (breaks["y_m"][cols] - half * ty[cols]))}
 
 
+def error_to_first_sound(located, breaks, matches, medium):
+    """Distance (m) from each matched located jump (``matches`` of
+    :func:`match_breaks`) to where the synthetic source's first sound seems
+    to come from: (α₁/c)·L/2 behind the link midpoint along the jump.  The
+    source (the paper's eq. 8) delays a jump's sound by L cos Φ/2c against
+    its midpoint with the water's speed c, which a first arrival through the
+    ice, with slowness about 1/α₁, reads as a source shifted so."""
+    j, i = matches["break_index"], matches["located_index"]
+    tx, ty = jump_directions(breaks)
+    behind = 0.5 * breaks["length_m"][j] * medium.ice.speed_m_s / medium.water.speed_m_s
+    return np.hypot(np.asarray(located["x_m"])[i] - (breaks["x_m"][j] - behind * tx[j]),
+                    np.asarray(located["y_m"])[i] - (breaks["y_m"][j] - behind * ty[j]))
+
+
 def bursts(times_s, burst_gap_s=0.01):
     """Burst number of each jump: a new burst starts after a gap > ``burst_gap_s``."""
     times_s = np.asarray(times_s)

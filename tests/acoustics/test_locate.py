@@ -5,9 +5,8 @@ import numpy as np
 import pytest
 
 from icefrac_acoustics import Medium, cli, synthesize
-from icefrac_acoustics.compare import match_breaks
+from icefrac_acoustics.compare import error_to_first_sound, match_breaks
 from icefrac_acoustics.detect import aic_pick, pick_record
-from icefrac_acoustics.events import jump_directions
 from icefrac_acoustics.locate import locate
 from icefrac_acoustics.noise import AmbientNoise, add_noise
 from icefrac_acoustics.output import write_record
@@ -70,11 +69,7 @@ def test_metre_long_jumps_are_located_where_their_first_sound_comes_from():
     location = locate(noisy_record(events), medium, region=FLOE)
     matches = match_breaks(location.located, events)
     assert matches["break_index"].size >= 9
-    j, i = matches["break_index"], matches["located_index"]
-    tx, ty = jump_directions(events)
-    shift = 0.5 * events["length_m"][j] * medium.ice.speed_m_s / medium.water.speed_m_s
-    apparent = np.hypot(location.located["x_m"][i] - (events["x_m"][j] - shift * tx[j]),
-                        location.located["y_m"][i] - (events["y_m"][j] - shift * ty[j]))
+    apparent = error_to_first_sound(location.located, events, matches, medium)
     assert np.median(apparent) < 0.3
     assert 0.7 < np.median(matches["error_m"]) < 1.5
 
