@@ -1,10 +1,15 @@
 """An exactly symmetric floe cracks symmetrically: the code adds no asymmetry.
 
 The packing is mirrored about the notch line (tests/yade/yade_mirror.py) and
-the link strengths are uniform, so masses, jack springs, gauges, servo and
-local damping all see a mirror-symmetric model.  Every link break must then
-come with the break of its mirror image (or be its own image, on the line),
-in the same step up to round-off, until round-off itself tips the balance.
+the link strengths are uniform, so masses, jack springs, gauges and servo all
+see a mirror-symmetric model.  Every link break must then come with the break
+of its mirror image (or be its own image, on the line), in the same step up to
+round-off, until round-off itself tips the balance.  Without local damping:
+YADE's rule scales a force by 1 ± λ with the sign of force × velocity, and a
+particle whose velocity reverses within round-off of zero gets the other sign
+from its image, a kick of 2λ times its force; at the default λ = 0.6 the
+images' first pair of breaks off the line then parts by 49 steps (0.2: 9,
+0: none, every pair in one step).
 On the 30 m floe the same experiment keeps the crack on the line (within
 1 m up to x = 27 m), whereas the random packings of the ordinary runs send
 it off by a few metres either way: the deviation is the random lattice's.
@@ -19,7 +24,7 @@ from icefloe import breaklog
 # The paper's brittle links at this spacing (softening by strain): many mirrored
 # pairs break before the peak, where round-off has not yet tipped the balance.
 ARGS = ["--size", "12", "--lmin", "0.5", "--lmax", "1.0", "--duration", "0.8",
-        "--cod-rate", "5e-3", "--strength-cov", "0", "--softening", "strain",
+        "--cod-rate", "5e-3", "--strength-cov", "0", "--softening", "strain", "--damping", "0",
         "--no-acoustics", "--progress-every", "5"]
 
 
