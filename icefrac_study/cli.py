@@ -21,17 +21,9 @@ def _parser():
     run.add_argument("--out-root", type=pathlib.Path, default=pathlib.Path("."), metavar="DIR",
                      help="folder the 'out' column is relative to, or that gets one folder "
                           "per description without it (default: the current folder)")
-    run.add_argument("--scheduler", metavar="tcp://HOST:8786",
-                     help="a running Dask scheduler (default: a local cluster)")
-    run.add_argument("--workers", type=int, metavar="N",
-                     help="local cluster's single-threaded workers (default: one per core)")
-    run.add_argument("--retries", type=int, default=2, metavar="N",
-                     help="more attempts for a row whose YADE fails (default 2)")
-    keep = run.add_mutually_exclusive_group()
-    keep.add_argument("--resume", action="store_true",
-                      help="keep the rows whose runs are complete, run the others")
-    keep.add_argument("--overwrite", action="store_true",
-                      help="run rows again even where a complete run is (deleting it)")
+    _cluster_options(run, retries=2,
+                     resume="keep the rows whose runs are complete, run the others",
+                     overwrite="run rows again even where a complete run is (deleting it)")
     run.add_argument("--shared-fs", action="store_true",
                      help="workers write the row folders in place (one file system, same "
                           "paths, on all machines) instead of sending them back")
@@ -71,21 +63,27 @@ def _parser():
                                "and lmin (m), one --vary each")
     identify.add_argument("--seeds", type=int, default=3, metavar="K",
                           help="seeds per grid point (default 3; at least 2)")
-    identify.add_argument("--scheduler", metavar="tcp://HOST:8786",
-                          help="a running Dask scheduler (default: a local cluster)")
-    identify.add_argument("--workers", type=int, metavar="N",
-                          help="local cluster's single-threaded workers (default: one per "
-                               "core)")
     identify.add_argument("--truth", metavar="strength=PA,lmin=M",
                           help="the true values, when known (a synthetic test), to draw")
-    identify.add_argument("--retries", type=int, default=1, metavar="N",
-                          help="more attempts for a run whose YADE fails (default 1)")
-    keep = identify.add_mutually_exclusive_group()
-    keep.add_argument("--resume", action="store_true",
-                      help="keep the complete runs of an earlier identification in DIR")
-    keep.add_argument("--overwrite", action="store_true",
-                      help="run again where complete runs are (deleting them)")
+    _cluster_options(identify, retries=1,
+                     resume="keep the complete runs of an earlier identification in DIR",
+                     overwrite="run again where complete runs are (deleting them)")
     return parser
+
+
+def _cluster_options(parser, retries, resume, overwrite):
+    """Where the floe runs go (--scheduler, --workers), how often a failed one
+    is tried again (--retries) and what complete runs become (--resume |
+    --overwrite)."""
+    parser.add_argument("--scheduler", metavar="tcp://HOST:8786",
+                        help="a running Dask scheduler (default: a local cluster)")
+    parser.add_argument("--workers", type=int, metavar="N",
+                        help="local cluster's single-threaded workers (default: one per core)")
+    parser.add_argument("--retries", type=int, default=retries, metavar="N",
+                        help=f"more attempts for a run whose YADE fails (default {retries})")
+    keep = parser.add_mutually_exclusive_group()
+    keep.add_argument("--resume", action="store_true", help=resume)
+    keep.add_argument("--overwrite", action="store_true", help=overwrite)
 
 
 def _run(args):
