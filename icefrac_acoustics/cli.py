@@ -34,14 +34,15 @@ def _parser():
     synth = commands.add_parser("synth", help="breaks.csv → pressure.npz, .wav, rms.csv, figures")
     synth.add_argument("breaks", type=pathlib.Path, help="crack-jump table (breaks.csv)")
     synth.add_argument("--out", type=pathlib.Path, required=True, help="output folder")
-    synth.add_argument("--hydrophone", type=_hydrophone_arg, metavar="X,Y,Z",
-                       action="append",
-                       help="hydrophone position, m; repeat it for several (default: "
-                            "hydrophone_xyz_m of the run.json beside BREAKS, which may "
-                            "also give ice_thickness_m and ice_density_kg_m3)")
-    synth.add_argument("--array", type=pathlib.Path, metavar="ARRAY.csv",
-                       help="hydrophone array: columns x_m,y_m,z_m, one hydrophone a row "
-                            "(instead of --hydrophone)")
+    where_heard = synth.add_mutually_exclusive_group()
+    where_heard.add_argument("--hydrophone", type=_hydrophone_arg, metavar="X,Y,Z",
+                             action="append",
+                             help="hydrophone position, m; repeat it for several (default: "
+                                  "hydrophone_xyz_m of the run.json beside BREAKS, which may "
+                                  "also give ice_thickness_m and ice_density_kg_m3)")
+    where_heard.add_argument("--array", type=pathlib.Path, metavar="ARRAY.csv",
+                             help="hydrophone array: columns x_m,y_m,z_m, one hydrophone a "
+                                  "row (instead of --hydrophone)")
     synth.add_argument("--fs", type=float, default=20000.0, metavar="HZ",
                        help="sampling rate, Hz (default 20000)")
     synth.add_argument("--duration", type=float, metavar="S",
@@ -91,10 +92,6 @@ def _read_json(path):
 
 
 def _hydrophones(args, run):
-    given = [name for name, value in (("--hydrophone", args.hydrophone),
-                                      ("--array", args.array)) if value]
-    if len(given) > 1:
-        raise SystemExit("icefrac_acoustics: give --hydrophone or --array, not both")
     if args.array:
         try:
             return read_array(args.array)

@@ -134,6 +134,15 @@ def test_bad_array_files_are_refused_naming_the_problem(run_folder, content, mes
                   "--array", str(run_folder / "array.csv")])
 
 
+def test_hydrophone_and_array_together_are_refused(run_folder, capsys):
+    (run_folder / "array.csv").write_text("x_m,y_m,z_m\n31.75,15,5\n")
+    with pytest.raises(SystemExit):
+        cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(run_folder / "o"),
+                  "--hydrophone", "31.75,15,5", "--array", str(run_folder / "array.csv")])
+    assert "--array: not allowed with argument --hydrophone" in capsys.readouterr().err
+    assert not (run_folder / "o").exists()
+
+
 def test_the_source_runs_at_the_floes_crack_speed(run_folder, capsys):
     """One crack speed: the floe's measured one from run.json, unless told otherwise."""
     def synth_speed(*extra):
