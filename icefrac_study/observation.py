@@ -91,7 +91,6 @@ class Setup:
                 "fs_hz": self.fs_hz, "ice_density_kg_m3": self.ice_density_kg_m3}
 
 
-
 @dataclass
 class Observation:
     """An observed test: its ``name``, ``setup``, the record as (channels,
