@@ -64,9 +64,7 @@ out = sys.argv[1]
 spec = cli.spec_from_args(sys.argv[2:] + ["--out", "/tmp/modes-unused"], {})
 rng = np.random.default_rng(spec.seed)
 pk = packing.square_floe(spec.size, 0.0, spec.particles, spec.lmin, spec.lmax, rng, spec.lattice)
-ls = links.make_links(len(pk.links), links.link_width(pk.pos, pk.all_pairs, spec.size),
-                      spec.thickness, spec.young, spec.strength, spec.link_ductility,
-                      spec.strength_cov, rng)
+ls = links.for_packing(spec, pk, rng)
 mass = spec.density * spec.thickness * pk.area
 (w_low, phi_low), (w_high, phi_high) = modes(pk.pos, pk.links, ls.stiffness(pk.length), mass)
 dt = spec.dt_safety * lattice.stable_time_step(w_high, spec.damping, spec.viscous_time)

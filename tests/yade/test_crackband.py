@@ -31,9 +31,7 @@ def cut_energy(lmin, softening, seed):
     pk, state = square(lmin, seed)
     rng = np.random.default_rng()
     rng.bit_generator.state = state
-    ls = links.make_links(len(pk.links), links.link_width(pk.pos, pk.all_pairs, SIDE),
-                          spec.thickness, spec.young, spec.strength, spec.link_ductility,
-                          spec.strength_cov, rng)
+    ls = links.for_packing(spec, pk, rng)
     work = ls.fracture_energy(pk.length)
     per_area = []
     for pos in (pk.pos, pk.pos[:, ::-1]):            # a horizontal and a vertical cut

@@ -39,9 +39,7 @@ def floe():
     spec = FloeSpec(lmin=0.75)
     rng = np.random.default_rng(7)
     pk = packing.square_floe(spec.size, spec.notch, spec.particles, spec.lmin, spec.lmax, rng)
-    ls = links.make_links(len(pk.links), links.link_width(pk.pos, pk.all_pairs, spec.size),
-                          spec.thickness, spec.young, spec.strength, spec.ductility,
-                          spec.strength_cov, rng)
+    ls = links.for_packing(spec, pk, rng)
     return spec, pk, ls
 
 

@@ -29,9 +29,7 @@ def pull(generator, seed, angle):
     spec = FloeSpec(size=SIDE, lmin=LMIN, lmax=2 * LMIN, lattice=generator).check()
     rng = np.random.default_rng(seed)
     pk = packing.rotated_floe(SIDE, spec.particles, LMIN, 2 * LMIN, angle, rng, generator)
-    ls = links.make_links(len(pk.links), links.link_width(pk.pos, pk.links, SIDE),
-                          spec.thickness, spec.young, spec.strength, spec.link_ductility,
-                          spec.strength_cov, rng)
+    ls = links.for_packing(spec, pk, rng)
     mass = spec.density * spec.thickness * pk.area
     k = ls.stiffness(pk.length)
     omega = lattice.max_angular_frequency(lattice.stiffness_matrix(pk.pos, pk.links, k), mass)

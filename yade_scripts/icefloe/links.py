@@ -87,6 +87,15 @@ def lognormal_strengths(n, mean, cov, rng):
     return mean * np.exp(rng.normal(-0.5 * s2, np.sqrt(s2), n))
 
 
+def for_packing(spec, pk, rng):
+    """The links of packing ``pk`` (:class:`icefloe.packing.Packing`) as ``spec``
+    makes them: the cross-section rule's width over every pair in range, the
+    spec's thickness, modulus, strength and ductility, strengths drawn from
+    ``rng``."""
+    return make_links(len(pk.links), link_width(pk.pos, pk.all_pairs, pk.size), spec.thickness,
+                      spec.young, spec.strength, spec.link_ductility, spec.strength_cov, rng)
+
+
 def make_links(n, width, thickness, young, strength, ductility, cov, rng):
     """Properties of ``n`` links of cross-section ``thickness`` x ``width`` (m).
 

@@ -61,9 +61,7 @@ def prepare(spec):
     rng = np.random.default_rng(spec.seed)
     pk = packing.square_floe(spec.size, spec.notch, spec.particles, spec.lmin, spec.lmax, rng,
                              spec.lattice)
-    ls = links.make_links(len(pk.links), links.link_width(pk.pos, pk.all_pairs, spec.size),
-                          spec.thickness, spec.young, spec.strength, spec.link_ductility,
-                          spec.strength_cov, rng)
+    ls = links.for_packing(spec, pk, rng)
     mass = spec.density * spec.thickness * pk.area
     k = ls.stiffness(pk.length)
     faces = jack.notch_faces(pk, spec.jack_length, spec.gauge_particles)
