@@ -75,7 +75,8 @@ class Run:
         return float(self.info["results"]["peak_load_n"])
 
     def wall_time_s(self):
-        return float(sum(self.info.get("stages_s", {}).values()))
+        """The run's own time, from its model to its last file (YADE's start not counted)."""
+        return float(self.info["stages_s"]["run_s"])
 
     def jump_distances_m(self):
         """Slant distance from each crack jump to the hydrophone, m."""

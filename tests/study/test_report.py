@@ -40,6 +40,8 @@ def test_report_from_short_runs_has_every_section_and_figure(runs, tmp_path):
         assert len(row) == 1
         assert f"| {run.info['model']['particles']} |" in row[0]
         assert f"| {run.breaks['t_s'].size} |" in row[0]
+        # the wall time is the run's own, not its stages summed with their total
+        assert row[0].endswith(f"| {run.info['stages_s']['run_s']:.1f} |")
         assert (tmp_path / "report" / f"floe_{size:g}m.png").stat().st_size > 20000
     for figure in ("size_effect.png", "rms_sizes.png"):
         assert (tmp_path / "report" / figure).stat().st_size > 20000
