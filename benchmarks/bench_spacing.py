@@ -1,7 +1,7 @@
 """Benchmark: the particle spacing as a lever, at the paper's micro values and at fixed fracture energy.
 
     /usr/bin/python3 benchmarks/bench_spacing.py [--seeds 5] [--jobs 2] [--out DIR]
-        [--spacings 0.75,0.53,0.375]
+        [--spacings 0.75,0.53,0.375] [--damping LAMBDA]
 
 The 30 m floe (12 s) at each minimum spacing Lmin (Lmax = 2 Lmin, particles
 at the paper's density scaled by (0.75 m / Lmin)²), once with the links'
@@ -61,6 +61,8 @@ def main():
     p.add_argument("--jobs", type=int, default=os.cpu_count(), help="YADE runs at a time")
     p.add_argument("--spacings", default="0.75,0.53,0.375", help="Lmin values, m")
     p.add_argument("--out", default=None, help="folder for the runs (default: a temporary one)")
+    p.add_argument("--damping", type=float, default=None,
+                   help="YADE local damping of every run (default: the model's)")
     args = p.parse_args()
     variants = []
     for s in (float(v) for v in args.spacings.split(",")):
@@ -70,6 +72,8 @@ def main():
     seeds = list(range(1, args.seeds + 1))
     root = args.out or tempfile.mkdtemp(prefix="bench_spacing_")
     common = ["--size", "30.0", "--duration", "12.0", "--no-acoustics"]
+    if args.damping is not None:
+        common += ["--damping", str(args.damping)]
     runs = run_many(variants, seeds, root, args.jobs, common)
     table = {name: [measures(os.path.join(root, name, f"seed{s}"), runs[name][s]) for s in seeds]
              for name, _ in variants}
