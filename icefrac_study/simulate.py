@@ -159,16 +159,24 @@ def listening(setup):
                      farthest_range_m(setup.size_m, setup.hydrophones_xyz_m))
 
 
-def record_features(folder, setup):
-    """The record of the run in ``folder`` at ``setup`` and its channels'
-    features; returns (features, what else ``features.json`` says)."""
-    clock = time.perf_counter()
+def run_record(folder, setup):
+    """The record at ``setup`` of the floe run in ``folder``, radiated from
+    :data:`SOURCE`; returns (record, the run's ``run.json``, the number of
+    its jumps inside the record, the number after its end, left out)."""
     run = json.loads((pathlib.Path(folder) / "run.json").read_text())
     events = read_breaks(pathlib.Path(folder) / "breaks.csv")
     # the floe's loop can end a step past the duration; the record cannot hold that
     inside = events["t_s"] < setup.samples / setup.fs_hz
-    events = {name: column[inside] for name, column in events.items()}
-    record = recorder(listening(setup)).record(events, SOURCE)
+    record = recorder(listening(setup)).record(
+        {name: column[inside] for name, column in events.items()}, SOURCE)
+    return record, run, int(inside.sum()), int((~inside).sum())
+
+
+def record_features(folder, setup):
+    """The record of the run in ``folder`` at ``setup`` and its channels'
+    features; returns (features, what else ``features.json`` says)."""
+    clock = time.perf_counter()
+    record, run, jumps, late = run_record(folder, setup)
     synthesis_s = time.perf_counter() - clock
     clock = time.perf_counter()
     features = channel_features(record, setup)
@@ -181,8 +189,7 @@ def record_features(folder, setup):
                       "yade_stages_s": run["stages_s"],
                       "crack_speed_m_s": SOURCE.crack_speed_m_s,
                       "floe_crack_speed_m_s": run["crack_path"]["whole_record"]["speed_m_s"],
-                      "jumps": int(inside.sum()),
-                      "jumps_after_record": int((~inside).sum()),
+                      "jumps": jumps, "jumps_after_record": late,
                       "transfer_function_reused": record.meta["transfer_function_reused"],
                       "timings_s": timings}
 

@@ -13,11 +13,8 @@ import json
 import pathlib
 import subprocess
 
-from icefrac_acoustics import read_breaks
-
 from .observation import write_observation
-from .recording import recorder
-from .simulate import SOURCE, listening
+from .simulate import SOURCE, run_record
 from .task import default_script
 
 TRUTH_FILE = "truth.json"
@@ -43,11 +40,7 @@ def make_observation(folder, setup, strength_pa, lmin_m, seed, yade="yade", scri
     if done.returncode != 0:
         tail = "\n".join((done.stdout + done.stderr).strip().splitlines()[-10:])
         raise RuntimeError(f"the floe run for {folder} failed (exit {done.returncode}):\n{tail}")
-    run = json.loads((run_dir / "run.json").read_text())
-    events = read_breaks(run_dir / "breaks.csv")
-    inside = events["t_s"] < setup.samples / setup.fs_hz
-    record = recorder(listening(setup)).record(
-        {name: column[inside] for name, column in events.items()}, SOURCE)
+    record, run, _, _ = run_record(run_dir, setup)
     write_observation(folder, setup, record.channels)
     model = run["model"]
     truth = {"strength_pa": strength_pa, "lmin_m": lmin_m, "seed": seed,
