@@ -8,7 +8,7 @@ hydrophone is the first), adds the sea's ambient noise (Knudsen's spectrum,
 jumps from the noisy record alone and compares them with the run's breaks.
 Writes the record (``OUT/``), the located jumps (``OUT/located/``) and a
 ``summary.json``, copies the figure to ``docs/floe30m_located.png`` and
-prints the numbers the README quotes:
+prints the numbers docs/acoustics.md quotes:
 
     /usr/bin/python3 examples/locate_floe30m.py [--run out/floe30m] [--out DIR]
 

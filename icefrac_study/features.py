@@ -6,7 +6,7 @@ channels of the feature's transform (:func:`combine`), the logarithm, since
 every feature is a positive scale (a time, a count, a pressure, a frequency)
 and seed-to-seed scatter is relative.
 
-Why these (README, "Reading the ice from its sound"; source model of
+Why these (docs/identification.md; source model of
 :mod:`icefrac_acoustics.source`): with the crack-band softening the links'
 breaking elongation εb·l = 1.35 ft/E · l/L̄ is the same for every spacing, so a
 jump opens by D₀ ∝ ft whatever its length L ≈ L̄. Its pressure at low

@@ -32,7 +32,7 @@ grows jump by jump from the tip across the ligament.  At the paper's spacing
 way, and that is the coarse random lattice, not the jack: a floe mirrored
 about the notch line (uniform strengths) breaks in mirrored pairs and keeps
 the crack on the line (tests/yade/test_symmetry.py), and at the default
-spacing the crack runs along it (README, "The crack along the ligament").
+spacing the crack runs along it (docs/floe.md, "The crack along the ligament").
 The positive T-stress of this geometry (a plane-stress finite-element model
 of the notched square gives T √(π a0) / K ≈ +0.68 under the jack; in the
 lattice σxx > σyy ahead of the tip, tests/yade/test_lattice.py) pushes a

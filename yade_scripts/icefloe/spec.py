@@ -11,7 +11,7 @@ import os
 from .packing import GENERATORS, PAPER_DENSITY_PER_M2, PAPER_LMIN
 
 #: The minimum particle distance of the model, m: half the paper's PAPER_LMIN, the
-#: coarsest at which the 30 m floe's crack runs along its ligament (README).
+#: coarsest at which the 30 m floe's crack runs along its ligament (docs/floe.md).
 DEFAULT_LMIN = 0.375
 #: How the links' εb/εp follows the spacing (see :class:`FloeSpec`).
 SOFTENING_RULES = ("crack-band", "strain")
@@ -50,7 +50,7 @@ class FloeSpec:
     takes the ringing out of the lattice after each break.  The default, 0.6,
     is the one at which the 30 m floe's crack runs at the field's speed
     (a median 470 m/s over ten seeds against Xie's 430 m/s; 690 m/s at 0.2,
-    where two more of the ten cracks branch at the tip; README, "The crack
+    where two more of the ten cracks branch at the tip; docs/floe.md, "The crack
     along the ligament").  Without damping (0) the peak load rises by a
     fifth, to 1.01 MN, and the COD strays from the ramp by two thirds before
     the peak (benchmarks/bench_floe.py compares the two).
