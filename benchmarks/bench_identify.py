@@ -1,313 +1,506 @@
-"""Identifiability of the links' strength and the particle spacing from records: synthetic
-observations at known values, identified from two floe sizes, from one size only and from
-one hydrophone only; and where the time goes (YADE, synthesis, features).
+"""Identification you can trust: how often the intervals hold the truth, with records
+heard in noise and radiating at their own crack speeds; why they missed before; and what
+the paper's own floe costs.
 
-    /usr/bin/python3 benchmarks/bench_identify.py              # default: about 20 min on 2 cores
-    /usr/bin/python3 benchmarks/bench_identify.py --resume     # keep the runs already made
-    /usr/bin/python3 benchmarks/bench_identify.py --sizes 4,12,24 --cod-rates 5e-3,1e-2,2e-2 \
-        --seeds 5 --strength 2.5e5:5.5e5:7 --lmin 0.18:0.28:6 --workers 16   # hours
+    /usr/bin/python3 benchmarks/bench_identify.py --out DIR --workers 1            # default case
+    /usr/bin/python3 benchmarks/bench_identify.py --case paper --out DIR --workers 1
+    /usr/bin/python3 benchmarks/bench_identify.py --out DIR --refine-truth 1 --refine 1
 
-Default: floes of 4 m and 12 m (notch a third of the side, 1.75 m ice), COD
-ramps of 5 and 10 mm/s, 1 s of record at 20 kHz on four hydrophones 1.75 m
-beyond the middle of each edge, 5 m deep (channel 0 beyond the far edge, the
-paper's place); a grid of 4 strengths (0.3-0.5 MPa) x 4 spacings (0.2-0.28 m;
-the 4 m floe's jack finds no notch-face particle at 0.3 m for some seeds) x 3
-seeds; five truths off the grid points, each observed with its own seed (1001,
-1002, ..., none of the grid's). All simulations run once, through the study
-runner on a local Dask cluster; every variant below is identified from the
-same runs:
+Every floe run is kept in DIR (truths in DIR/observations, the grid in DIR/runs); a run
+made before is never made again, so the benchmark resumes where it stopped, and a
+second case or a refinement reuses what it can.
 
-- both sizes, four hydrophones;
-- each size alone, four hydrophones;
-- both sizes, one hydrophone (channel 0).
+Cases (``--case``):
 
-Printed: per size, how each feature's grid mean moves with log ft and with log
-lmin, against its seed-to-seed scatter; per variant, the error of each
-identified quantity against the truth (median over the truths, and the
-largest), the half-width of its 68 % interval, and how many truths the
-interval holds; the same for a cross-validation with more cases (every
-interior grid point's runs, one seed at a time, taken as the observation and
-identified from the other seeds); then the share of the tasks' time spent in
-YADE, in the transfer functions, in synthesis and in the features, and what
-reusing a transfer function saves, measured in one run. The misfit surface of
-each truth from both sizes goes to OUT/figures/misfit_truth<N>.png.
+- ``coverage`` (default): floes of 12 m and 36 m (notch a third of the side, 1.75 m ice,
+  a COD ramp of 2 mm/s), 6 s of record at 20 kHz on one hydrophone 1.75 m beyond the far
+  edge, 5 m deep (a floe run's own); grid ft 0.3-0.6 MPa x lmin 0.55-0.85 m, 4 x 4, three
+  seeds; twelve truths off the grid points, four of them within a tenth of the grid from
+  an edge, each observed with a seed of its own (1001-1012): 120 floe runs.
+- ``paper``: the 30 m floe at the default spacing (lmin 0.375 m) and a 12 m floe, 3 s of
+  record; grid ft 0.3-0.5 MPa x lmin 0.3-0.5 m, 3 x 3, three seeds; five truths, the
+  first the default model itself (ft 0.4 MPa, lmin 0.375 m): 64 floe runs.
+
+Every truth's record is made by its floe run at its own crack speed, as a field
+record is, and heard noise-free and in flat ambient noise of 70, 80 and 90 dB re
+1 uPa^2/Hz (seeded by the truth's seed); the identification measures the level
+from the record and hears every simulated record in it. Printed:
+
+- the diagnosis: each feature's pull (observed minus model at the best fit, in
+  units of its scatter and the surrogate's error) when every simulated record
+  radiates at 430 m/s as before, and when the record's crack speed is identified;
+  the truths' own crack speeds; the observed values of one truth against the grid
+  means and scatter at the grid point nearest it, at 430 m/s and at the speed heard
+  nearest its own;
+- per variant (sizes, noise): the error of each quantity against the truth (median,
+  largest), the 68 % interval's half-width, and how many truths the 68 % and the 95 %
+  intervals hold; the same for leave-one-seed-out cases (every interior grid
+  point's runs, one seed at a time, as the observation, identified from the other
+  seeds);
+- each truth's identification from both sizes in noise-free records;
+- the cost: floe runs and core-hours, and where the time went.
+
+With ``--refine-truth I``, truth I (noise-free; its floes ``--refine-sizes``, default
+all) is also identified by ``identify --refine N`` (``--refine``) in DIR, its first
+round the grid's runs.
 """
 import argparse
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor
 import itertools
 import json
 import pathlib
 import sys
 import time
-import warnings
 
 import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-from icefrac_acoustics import read_breaks, synthesize  # noqa: E402
-from icefrac_study.features import NAMES, channel_features  # noqa: E402
-from icefrac_study.identify import Simulations, cost_shares, fit_observations  # noqa: E402
-from icefrac_study.misfit import fit, pooled_variance, seed_means  # noqa: E402
+sys.path[:0] = [str(ROOT), str(ROOT / "yade_scripts")]
+from icefrac_study.features import NAMES, channel_features, combine  # noqa: E402
+from icefrac_study.identify import Simulations, fit_observations, identify  # noqa: E402
+from icefrac_study.misfit import UnsupportedFit, fit  # noqa: E402
 from icefrac_study.misfitplot import misfit_figure  # noqa: E402
 from icefrac_study.observation import Setup, read_observation  # noqa: E402
-from icefrac_study.recording import Recorder  # noqa: E402
-from icefrac_study.simulate import SOURCE, listening, parse_vary, plan_runs, simulate  # noqa: E402
+from icefrac_study.runfolder import completion  # noqa: E402
+from icefrac_study.runner import run_study  # noqa: E402
+from icefrac_study.simulate import (SPEEDS_M_S, Hearing, features_of, floe_name,  # noqa: E402
+                                    make_grid, plan_runs, write_table)
 from icefrac_study.synthetic import TRUTH_FILE, make_observation  # noqa: E402
 
+CASES = {
+    "coverage": {"sizes": (12.0, 36.0), "duration": 6.0, "cod_rate": 2e-3,
+                 "strength": (3e5, 6e5, 4), "lmin": (0.55, 0.85, 4), "seed0": 1001,
+                 "truths": [(4.6e5, 0.70), (3.3e5, 0.58), (5.7e5, 0.82), (3.5e5, 0.80),
+                            (5.5e5, 0.60), (3.8e5, 0.68), (5.2e5, 0.77), (4.5e5, 0.57),
+                            (3.1e5, 0.72), (5.9e5, 0.67), (4.2e5, 0.84), (4.8e5, 0.63)]},
+    "paper": {"sizes": (30.0, 12.0), "duration": 3.0, "cod_rate": 2e-3,
+              "strength": (3e5, 5e5, 3), "lmin": (0.3, 0.5, 3), "seed0": 2001,
+              "truths": [(4.0e5, 0.375), (3.5e5, 0.34), (4.6e5, 0.44), (3.3e5, 0.47),
+                         (4.8e5, 0.32)]},
+}
+NOISES = (None, 70.0, 80.0, 90.0)
 QUANTITIES = (("strength_pa", "ft"), ("lmin_m", "lmin"),
               ("micro_fracture_energy_j_m2", "G_f^m"), ("mean_spacing_m", "L̄"))
+FS_HZ = 20000.0
 
 
-def numbers(text, kind=float):
-    return [kind(v) for v in text.split(",") if v.strip()]
-
-
-def setup_of(size, cod_rate, duration, fs, ring):
-    """A test of a floe of side ``size``: four hydrophones 1.75 m beyond the
-    middle of each edge (far edge first), or only the first."""
-    m, d = size / 2, 1.75
-    hydrophones = ((size + d, m, 5.0), (m, size + d, 5.0), (-d, m, 5.0), (m, -d, 5.0))
+def setup_of(size, case):
+    """A test of a floe of side ``size``: one hydrophone where a floe run puts its own."""
     return Setup(size_m=size, notch_m=size / 3, thickness_m=1.75,
-                 hydrophones_xyz_m=hydrophones[:ring], cod_rate_m_s=cod_rate,
-                 duration_s=duration, fs_hz=fs)
+                 hydrophones_xyz_m=((size + 1.75, size / 2, 5.0),),
+                 cod_rate_m_s=case["cod_rate"], duration_s=case["duration"], fs_hz=FS_HZ)
 
 
-def make_truths(truths, setups, out, workers, resume):
-    """Each truth's observation of each setup, made two at a time; returns
-    {truth index: {setup name: Observation}}."""
-    jobs = []
-    for index, (strength, lmin) in enumerate(truths):
-        for name, setup in setups.items():
-            folder = out / "observations" / f"truth{index + 1}_{name}"
-            jobs.append((index, name, folder, setup, strength, lmin, 1001 + index))
+def noise_name(level):
+    return "noise-free" if level is None else f"{level:g} dB"
 
-    def make(job):
-        index, name, folder, setup, strength, lmin, seed = job
-        if not (resume and (folder / TRUTH_FILE).is_file()):
-            make_observation(folder, setup, strength, lmin, seed)
-        return index, name, read_observation(folder), json.loads((folder / TRUTH_FILE).read_text())
 
-    observations, truth_records = {}, {}
-    with ThreadPoolExecutor(max_workers=workers) as pool:
-        for index, name, observation, truth in pool.map(make, jobs):
-            observations.setdefault(index, {})[name] = observation
-            truth_records.setdefault(index, {})[name] = truth
-    return observations, truth_records
+def run_truth_floes(case, setups, out, workers):
+    """The truths' floe runs, on the study runner (kept when made before)."""
+    lines = []
+    for (i, (strength, lmin)), (name, setup) in itertools.product(enumerate(case["truths"]),
+                                                                   setups.items()):
+        folder = f"observations/truth{i + 1}_{name}/floe"
+        options = setup.floe_options()
+        lines.append(" ".join([f"truth{i + 1}_{name}", *map(repr, options.values()),
+                               repr(strength), repr(lmin), str(case["seed0"] + i), "False",
+                               f"'{folder}'"]))
+    columns = ("description", *next(iter(setups.values())).floe_options(), "strength", "lmin",
+               "seed", "acoustics", "out")
+    table = out / "truths.table"
+    table.write_text("\n".join([" ".join(columns), *lines]) + "\n")
+    return run_study(table, out, workers=workers, resume=True, report=False, dashboard=False)
+
+
+def make_truths(case, setups, out):
+    """{(truth, setup, noise): (Observation, truth.json)} from the truths' floe runs."""
+    observations = {}
+    for (i, (strength, lmin)), (name, setup), noise in itertools.product(
+            enumerate(case["truths"]), setups.items(), NOISES):
+        floe = out / "observations" / f"truth{i + 1}_{name}" / "floe"
+        folder = out / "observations" / f"truth{i + 1}_{name}" / noise_name(noise).replace(" ", "")
+        if not (folder / TRUTH_FILE).is_file():
+            make_observation(folder, setup, strength, lmin, case["seed0"] + i, noise, floe=floe)
+        observations[(i, name, noise)] = (read_observation(folder),
+                                          json.loads((folder / TRUTH_FILE).read_text()))
+    return observations
+
+
+def _features_job(job):
+    folder, hearings, seed = job
+    return features_of(folder, hearings, seed)
+
+
+def grid_features(runs, results, hearings_by_floe, out, workers):
+    """Every complete grid run's features for every hearing, made where missing."""
+    jobs = [(out / run.folder, hearings_by_floe[run.floe], run.noise_seed()) for run in runs
+            if results.get(run.description) is not None]
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        made = list(pool.map(_features_job, jobs, chunksize=4))
+    done = [run for run in runs if results.get(run.description) is not None]
+    return {run.description: record for run, record in zip(done, made)}
+
+
+def truth_record(truths, names):
+    """The truth of a case from its observations' truth.json (averaged over sizes)."""
+    records = [truths[n] for n in names]
+    return {"strength_pa": records[0]["strength_pa"], "lmin_m": records[0]["lmin_m"],
+            "micro_fracture_energy_j_m2": float(np.mean(
+                [r["micro_fracture_energy_j_m2"] for r in records])),
+            "mean_spacing_m": float(np.mean([r["mean_spacing_m"] for r in records]))}
 
 
 def identified(fitted):
-    """{quantity: (best, lo, hi)} of a fit."""
-    out = {"strength_pa": (fitted.strength_pa, *fitted.strength_interval),
-           "lmin_m": (fitted.lmin_m, *fitted.lmin_interval)}
+    """{quantity: (best, lo, hi, lo95, hi95)} of a fit."""
+    out = {key: (fitted.best[name], *fitted.interval68[name], *fitted.interval95[name])
+           for key, name in (("strength_pa", "strength"), ("lmin_m", "lmin"))}
     out.update(fitted.derived)
     return out
 
 
 def variant_table(results):
-    """Markdown rows: per variant and quantity, the median and largest relative
-    error, the median relative half-width of the interval, truths held."""
-    lines = ["| variant | quantity | error, median (largest) | interval half-width, median "
-             "| truth inside interval |", "|---|---|---|---|---|"]
+    """Markdown: per variant and quantity, the median and largest relative error, the
+    median relative half-width of the 68 % interval, and the truths each interval holds."""
+    lines = ["| variant | quantity | error, median (largest) | 68 % half-width, median "
+             "| 68 % holds the truth | 95 % holds the truth |", "|---|---|---|---|---|---|"]
     for variant, cases in results.items():
+        cases = [c for c in cases if c.get("found")]
+        if not cases:
+            continue
         for key, label in QUANTITIES:
-            errors = [abs(c["found"][key][0] - c["truth"][key]) / c["truth"][key]
-                      for c in cases]
+            errors = [abs(c["found"][key][0] - c["truth"][key]) / c["truth"][key] for c in cases]
             widths = [0.5 * (c["found"][key][2] - c["found"][key][1]) / c["truth"][key]
                       for c in cases]
-            inside = sum(c["found"][key][1] <= c["truth"][key] <= c["found"][key][2]
-                         for c in cases)
+            in68 = sum(c["found"][key][1] <= c["truth"][key] <= c["found"][key][2] for c in cases)
+            in95 = sum(c["found"][key][3] <= c["truth"][key] <= c["found"][key][4] for c in cases)
             lines.append(f"| {variant} | {label} | {100 * np.median(errors):.1f} % "
                          f"({100 * max(errors):.1f} %) | {100 * np.median(widths):.1f} % "
-                         f"| {inside} of {len(cases)} |")
+                         f"| {in68} of {len(cases)} | {in95} of {len(cases)} |")
     return "\n".join(lines)
 
 
-def case_table(results):
-    lines = ["| variant | truth ft (MPa), lmin (m) | identified ft (MPa) | identified lmin (m) "
-             "| χ²_min / terms |", "|---|---|---|---|---|"]
-    for variant, cases in results.items():
-        for c in cases:
-            f = c["found"]
-            lines.append(f"| {variant} | {c['truth']['strength_pa'] / 1e6:.3f}, "
-                         f"{c['truth']['lmin_m']:.3f} | {f['strength_pa'][0] / 1e6:.3f} "
-                         f"[{f['strength_pa'][1] / 1e6:.3f}, {f['strength_pa'][2] / 1e6:.3f}] "
-                         f"| {f['lmin_m'][0]:.3f} [{f['lmin_m'][1]:.3f}, {f['lmin_m'][2]:.3f}] "
-                         f"| {c['chi2_min']:.1f} / {c['terms']} |")
+def goal_table(by_variant, crossed, names):
+    """Markdown: per noise level, the truths and the leave-one-seed-out cases
+    together, how often each interval holds the truth, against the goals
+    (68 %: 55-80 % of the cases; 95 %: at least 85 %)."""
+    lines = ["| records | quantity | cases | 68 % holds the truth | 95 % holds the truth |",
+             "|---|---|---|---|---|"]
+    for noise in NOISES:
+        key = f"{' + '.join(names)}, {noise_name(noise)}"
+        cases = [c for c in by_variant[key] + crossed[key] if c.get("found")]
+        for quantity, label in QUANTITIES[:2]:
+            in68 = sum(c["found"][quantity][1] <= c["truth"][quantity] <= c["found"][quantity][2]
+                       for c in cases)
+            in95 = sum(c["found"][quantity][3] <= c["truth"][quantity] <= c["found"][quantity][4]
+                       for c in cases)
+            n = len(cases)
+            lines.append(f"| {noise_name(noise)} | {label} | {n} | {in68} ({100 * in68 / n:.0f} %"
+                         f"{'' if 0.55 <= in68 / n <= 0.80 else ', off the goal'}) | {in95} "
+                         f"({100 * in95 / n:.0f} %{'' if in95 / n >= 0.85 else ', off the goal'}) |")
     return "\n".join(lines)
 
 
-def cross_validation(simulations, variants):
-    """Each interior grid point's runs, one seed at a time, taken as the
-    observation and identified from the other seeds: {variant: cases}."""
-    grid, derived = simulations.grid, simulations.derived()
-    inner = itertools.product(range(1, grid.shape[0] - 1), range(1, grid.shape[1] - 1),
-                              range(simulations.seeds))
-    inner = list(inner)
-    out = {}
-    for variant, (chosen, channels) in variants.items():
-        samples = {n: simulations.samples(n, channels) for n in chosen}
-        cases = []
-        for i, j, k in inner:
-            observed = {n: s[i, j, k] for n, s in samples.items()}
-            if not all(np.isfinite(v).all() for v in observed.values()):
-                continue
-            others = {n: np.delete(s, k, axis=2) for n, s in samples.items()}
-            fitted = fit(grid.strength_pa, grid.lmin_m, others, observed, NAMES, derived)
-            truth = {"strength_pa": grid.strength_pa[i], "lmin_m": grid.lmin_m[j],
-                     **{key: derived[key][i, j] for key in derived}}
-            cases.append({"truth": truth, "found": identified(fitted),
-                          "chi2_min": fitted.chi2_min, "terms": fitted.terms})
-        out[variant] = cases
-    return out
+def case_table(cases):
+    lines = ["| truth ft (MPa), lmin (m) | crack speeds (m/s): own, identified | identified ft "
+             "(MPa) [68 %] | identified lmin (m) [68 %] | χ²_min / terms |",
+             "|---|---|---|---|---|"]
+    for c in cases:
+        f = c["found"]
+        speeds = "; ".join(f"{own:.0f}, {found[0]:.0f} [{found[1]:.0f}, {found[2]:.0f}]"
+                           for own, found in zip(c["own_speeds"], c["speeds"]))
+        lines.append(f"| {c['truth']['strength_pa'] / 1e6:.3f}, {c['truth']['lmin_m']:.3f} | "
+                     f"{speeds} | {f['strength_pa'][0] / 1e6:.3f} "
+                     f"[{f['strength_pa'][1] / 1e6:.3f}, {f['strength_pa'][2] / 1e6:.3f}] | "
+                     f"{f['lmin_m'][0]:.3f} [{f['lmin_m'][1]:.3f}, {f['lmin_m'][2]:.3f}] | "
+                     f"{c['chi2_min']:.1f} / {c['terms']} |")
+    return "\n".join(lines)
 
 
-def sensitivity_table(simulations, names):
-    """Markdown: per size and feature, the change of its (log) grid mean with log ft
-    and with log lmin (least-squares slopes over the grid) and its seed-to-seed
-    scatter (log units), and the ratio of each slope to the scatter."""
-    grid = simulations.grid
-    log_s, log_l = np.meshgrid(np.log(grid.strength_pa), np.log(grid.lmin_m), indexing="ij")
-    design = np.column_stack([np.ones(log_s.size), log_s.ravel(), log_l.ravel()])
-    lines = ["| size | feature | d/d log ft | d/d log lmin | scatter | ft: slope/scatter "
-             "| lmin: slope/scatter |", "|---|---|---|---|---|---|---|"]
+def pulls_table(by_assumption, names):
+    """Markdown: per size and feature, the median |pull| and the mean pull over the
+    truths, for each assumption about the crack speed."""
+    heads = list(by_assumption)
+    lines = ["| size | feature | " + " | ".join(f"{h}: median abs pull, mean pull"
+                                                 for h in heads) + " |",
+             "|---|---|" + "---|" * len(heads)]
     for name in names:
-        samples = simulations.samples(name)
-        means = seed_means(samples).reshape(-1, len(NAMES))
-        ok = np.isfinite(means).all(axis=1)
-        slopes = np.linalg.lstsq(design[ok], means[ok], rcond=None)[0]
-        scatter = np.sqrt(pooled_variance(samples)[0])
-        for k, feature in enumerate(NAMES):
-            lines.append(f"| {name} | {feature} | {slopes[1, k]:+.2f} | {slopes[2, k]:+.2f} | "
-                         f"{scatter[k]:.2f} | {abs(slopes[1, k]) / scatter[k]:.1f} | "
-                         f"{abs(slopes[2, k]) / scatter[k]:.1f} |")
+        for feature in NAMES:
+            cells = []
+            for head in heads:
+                pulls = [c["pulls"][name][feature]["pull"] for c in by_assumption[head]
+                         if c.get("pulls") and feature in c["pulls"][name]]
+                cells.append(f"{np.median(np.abs(pulls)):.2f}, {np.mean(pulls):+.2f}"
+                             if pulls else "–")
+            lines.append(f"| {name} | {feature} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
-def reuse_ratio(setup, folder):
-    """Seconds for one record of the run in ``folder`` by ``synthesize`` (its
-    transfer functions made afresh), by a new :class:`Recorder` (made for the
-    whole floe) and by that recorder again (reused), measured here in a row."""
-    events = read_breaks(folder / "breaks.csv")
-    inside = events["t_s"] < setup.samples / setup.fs_hz
-    events = {k: v[inside] for k, v in events.items()}
-    times = []
-    clock = time.perf_counter()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        synthesize(events, setup.medium(), np.array(setup.hydrophones_xyz_m), fs_hz=setup.fs_hz,
-                   duration_s=setup.samples / setup.fs_hz, source=SOURCE, progress=False)
-    times.append(time.perf_counter() - clock)
-    clock = time.perf_counter()
-    recorder = Recorder(listening(setup))
-    recorder.record(events, SOURCE)
-    times.append(time.perf_counter() - clock)
-    clock = time.perf_counter()
-    recorder.record(events, SOURCE)
-    times.append(time.perf_counter() - clock)
-    return times
+def nearest_point_table(simulations, hearings430, observed, truth, names, speed_index):
+    """Markdown: one truth's observed features against the mean and scatter of the runs
+    at the grid point nearest it, heard at 430 m/s and at the speed heard nearest the
+    record's own (log units)."""
+    points = simulations.points
+    scaled = (points - [truth["strength_pa"], truth["lmin_m"]]) / np.ptp(points, axis=0)
+    p = int(np.argmin(np.sum(scaled ** 2, axis=1)))
+    lines = [f"Grid point ({points[p, 0] / 1e6:.2f} MPa, {points[p, 1]:.2f} m), log units:\n",
+             "| size | feature | observed | 430 m/s: mean ± scatter | own speed: mean ± "
+             "scatter |", "|---|---|---|---|---|"]
+    for name in names:
+        fixed = hearings430.samples(name)[p, :, 0]
+        own = simulations.samples(name)[p, :, speed_index[name]]
+        y = observed[name]
+        for k, feature in enumerate(NAMES):
+            lines.append(f"| {name} | {feature} | {y[k]:+.2f} | {np.mean(fixed[:, k]):+.2f} ± "
+                         f"{np.std(fixed[:, k], ddof=1):.2f} | {np.mean(own[:, k]):+.2f} ± "
+                         f"{np.std(own[:, k], ddof=1):.2f} |")
+    return "\n".join(lines)
+
+
+def fit_case(simulations, observed, grids, names, covariance="full"):
+    """Fit ``observed`` ({name: channel features}); None when the runs do not support it."""
+    try:
+        return fit_observations(simulations, {n: observed[n] for n in names}, grids,
+                                covariance=covariance)
+    except UnsupportedFit as error:
+        print(f"  unsupported: {error}", file=sys.stderr)
+        return None
+
+
+def record_case(fitted, truth, own_speeds, names):
+    if fitted is None:
+        return {"truth": truth}
+    return {"truth": truth, "found": identified(fitted), "chi2_min": fitted.chi2_min,
+            "terms": fitted.terms, "pulls": fitted.pulls, "own_speeds": own_speeds,
+            "speeds": [fitted.crack_speed[n] or (np.nan,) * 5 for n in names]}
+
+
+def leave_one_seed_out(simulations, grid, names, derived):
+    """Each interior grid point's runs, one seed at a time, as the observation heard at
+    the speed nearest its floe's own, identified from the other seeds."""
+    points = simulations.points.tolist()
+    cases = []
+    inner = itertools.product(grid.strength_pa[1:-1], grid.lmin_m[1:-1],
+                              range(1, simulations.seeds + 1))
+    samples = {n: simulations.samples(n) for n in names}
+    own = {}
+    for run in simulations.runs:
+        records = simulations.results.get(run.description)
+        if records:
+            own[(run.floe, run.point, run.seed)] = next(iter(records.values()))[
+                "floe_crack_speed_m_s"]
+    speeds = np.asarray(SPEEDS_M_S)
+    for strength, lmin, seed in inner:
+        p = points.index([strength, lmin])
+        observed, truth_speeds = {}, []
+        for n in names:
+            speed = own[(simulations.floes[n], (strength, lmin), seed)]
+            s = int(np.argmin(np.abs(np.log(speeds / speed))))
+            observed[n] = samples[n][p, seed - 1, s]
+            truth_speeds.append(speeds[s])
+        others = {n: np.delete(samples[n], seed - 1, axis=1) for n in names}
+        try:
+            fitted = fit(simulations.points, [grid], others, observed, NAMES, SPEEDS_M_S,
+                         derived=derived)
+        except UnsupportedFit:
+            continue
+        truth = {"strength_pa": strength, "lmin_m": lmin,
+                 **{key: derived[key][p] for key in derived}}
+        cases.append(record_case(fitted, truth, truth_speeds, names))
+    return cases
+
+
+def cost_table(study, truths_study, observations_s, fits_s):
+    """Floe runs and core-hours: each run's own time from its model to its last
+    file (run.json's run_s, one core each; YADE's start not counted), the
+    truths' included, and the records' synthesis and features."""
+    by_size = {}
+    for row in study.rows + truths_study.rows:
+        info, _ = completion(row.folder)
+        if info is not None:
+            by_size.setdefault(info["floe_size_m"], []).append(info["stages_s"]["run_s"])
+    lines = ["| floe | runs | median run time (s) | core-hours |", "|---|---|---|---|"]
+    for size, walls in sorted(by_size.items()):
+        lines.append(f"| {size:g} m | {len(walls)} | {np.median(walls):.0f} | "
+                     f"{sum(walls) / 3600:.2f} |")
+    total = [w for walls in by_size.values() for w in walls]
+    lines.append(f"| all | {len(total)} | | {sum(total) / 3600:.2f} |")
+    lines.append(f"\nRecords and features of every run (10 crack speeds, 4 noise levels, "
+                 f"made here): {observations_s / 3600:.2f} core-hours; the fits "
+                 f"{fits_s / 60:.1f} min.")
+    return "\n".join(lines)
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--sizes", default="4,12", help="floe sides, m (default 4,12)")
-    parser.add_argument("--cod-rates", default="5e-3,1e-2",
-                        help="COD rate of each size, m/s (default 5e-3,1e-2)")
-    parser.add_argument("--duration", type=float, default=1.0, help="record, s (default 1)")
-    parser.add_argument("--fs", type=float, default=20000.0, help="sampling rate, Hz")
-    parser.add_argument("--strength", default="3e5:5e5:4", help="grid LO:HI:N, Pa")
-    parser.add_argument("--lmin", default="0.20:0.28:4", help="grid LO:HI:N, m")
-    parser.add_argument("--seeds", type=int, default=3, help="seeds per grid point")
-    parser.add_argument("--truths", default="3.4e5,0.24,4.0e5,0.265,4.6e5,0.215,3.2e5,0.21,4.8e5,0.255",
-                        help="strength,lmin pairs of the synthetic observations")
-    parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--out", type=pathlib.Path, default=ROOT / "out" / "bench_identify")
-    parser.add_argument("--resume", action="store_true", help="keep runs already made")
+    parser.add_argument("--case", choices=sorted(CASES), default="coverage")
+    parser.add_argument("--out", type=pathlib.Path, required=True,
+                        help="folder of the runs (kept; the benchmark resumes from it)")
+    parser.add_argument("--workers", type=int, default=1,
+                        help="floe runs at a time (default 1: the machine is shared)")
+    parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--refine-truth", type=int, metavar="I",
+                        help="also identify truth I with identify --refine")
+    parser.add_argument("--refine", type=int, default=1, metavar="N")
+    parser.add_argument("--refine-sizes", metavar="NAMES",
+                        help="the floes of the refined truth, e.g. 12m (default: all)")
     args = parser.parse_args(argv)
-
-    sizes, rates = numbers(args.sizes), numbers(args.cod_rates)
-    if len(rates) != len(sizes):
-        raise SystemExit("give one --cod-rates value per size")
-    pairs = numbers(args.truths)
-    if len(pairs) % 2:
-        raise SystemExit("--truths: strength,lmin pairs")
-    truths = list(zip(pairs[::2], pairs[1::2]))
-    grid = parse_vary([f"strength={args.strength}", f"lmin={args.lmin}"])
-    setups = {f"{s:g}m": setup_of(s, r, args.duration, args.fs, 4) for s, r in zip(sizes, rates)}
-    start = time.perf_counter()
-    observations, truth_records = make_truths(truths, setups, args.out, args.workers,
-                                              args.resume)
-    truths_s = time.perf_counter() - start
-    runs = plan_runs(setups, grid, args.seeds)
-    print(f"bench_identify: {len(truths) * len(setups)} synthetic observations made in "
-          f"{truths_s:.0f} s; {len(runs)} floe runs to simulate", file=sys.stderr)
-    clock = time.perf_counter()
-    results, study = simulate(runs, setups, args.out, workers=args.workers,
-                              resume=args.resume)
-    simulate_s = time.perf_counter() - clock
-    simulations = Simulations(grid, args.seeds, runs, results)
-
-    clock = time.perf_counter()
-    observed = {i: {name: channel_features(o.record, o.setup) for name, o in obs.items()}
-                for i, obs in observations.items()}
-    observed_s = time.perf_counter() - clock
+    case = CASES[args.case]
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    setups = {f"{s:g}m": setup_of(s, case) for s in case["sizes"]}
     names = list(setups)
-    variants = {f"{' + '.join(names)}, 4 hydrophones": (names, None)}
-    variants.update({f"{name} only, 4 hydrophones": ([name], None) for name in names})
-    variants[f"{' + '.join(names)}, 1 hydrophone"] = (names, [0])
-    results_by_variant = {}
-    for variant, (chosen, channels) in variants.items():
-        cases = []
-        for index, (strength, lmin) in enumerate(truths):
-            fitted = fit_observations(simulations, {n: observed[index][n] for n in chosen},
-                                      {n: channels for n in chosen} if channels else None)
-            records = [truth_records[index][n] for n in chosen]
-            truth = {"strength_pa": strength, "lmin_m": lmin,
-                     "micro_fracture_energy_j_m2":
-                         float(np.mean([r["micro_fracture_energy_j_m2"] for r in records])),
-                     "mean_spacing_m": float(np.mean([r["mean_spacing_m"] for r in records]))}
-            cases.append({"truth": truth, "found": identified(fitted),
-                          "chi2_min": fitted.chi2_min, "terms": fitted.terms})
-            if not results_by_variant and channels is None:   # the first variant: all data
-                misfit_figure(args.out / "figures" / f"misfit_truth{index + 1}.png", fitted,
-                              simulations, truth)
-        results_by_variant[variant] = cases
+    grid = make_grid(np.linspace(*case["strength"][:2], case["strength"][2]),
+                     np.linspace(*case["lmin"][:2], case["lmin"][2]))
+    runs = plan_runs(setups, grid.points, args.seeds)
+    print(f"bench_identify {args.case}: {len(runs)} grid runs and "
+          f"{len(case['truths']) * len(setups)} truths' runs", file=sys.stderr)
+    clock = time.perf_counter()
+    truths_study = run_truth_floes(case, setups, out, args.workers)
+    write_table(out / "identify.table", runs, setups)
+    study = run_study(out / "identify.table", out, workers=args.workers, resume=True,
+                      report=False, dashboard=False)
+    floes_s = time.perf_counter() - clock
 
-    crossed = cross_validation(simulations, variants)
-    costs = cost_shares(study, results, observed_s, simulate_s)
-    complete = [r for r in study.rows if r.status == "complete"]
-    one = next(r for r in complete if r.row.description.startswith(names[-1]))
-    reuse = reuse_ratio(setups[names[-1]], one.folder)
-    print()
-    print(f"Grid: ft {args.strength} Pa × lmin {args.lmin} m × {args.seeds} seeds; sizes "
-          f"{', '.join(names)} (COD rates {args.cod_rates} m/s), {args.duration:g} s at "
-          f"{args.fs:g} Hz; {len(truths)} truths; {study.count('complete')} of {len(runs)} "
-          f"runs complete.\n")
-    print(sensitivity_table(simulations, names))
-    print()
-    print(variant_table(results_by_variant))
-    print()
-    print(case_table(results_by_variant))
-    print("\nCross-validation: every interior grid point's runs, one seed at a time, as the "
-          f"observation, identified from the other {args.seeds - 1} seeds:\n")
-    print(variant_table(crossed))
-    print()
-    print("| stage | time summed over the tasks (s) | share |\n|---|---|---|")
-    for key, label in (("yade", "YADE (floe runs, start and figures included)"),
-                       ("transfer_function", "transfer functions"),
-                       ("synthesis", "synthesis"), ("features", "features")):
-        print(f"| {label} | {costs[key + '_s']:.1f} | {100 * costs[key + '_share']:.1f} % |")
-    print(f"\n{costs['runs']} runs, {costs['transfer_functions_reused']} of them on a reused "
-          f"transfer function; simulations {simulate_s:.0f} s of wall time on {args.workers} "
-          f"workers, synthetic observations {truths_s:.0f} s.")
-    print(f"One record of {one.row.description} ({setups[names[-1]].size_m:g} m, 4 "
-          f"hydrophones): synthesize {reuse[0]:.2f} s, a new Recorder {reuse[1]:.2f} s, the "
-          f"Recorder reused {reuse[2]:.3f} s ({reuse[0] / reuse[2]:.0f}× less than "
-          f"synthesize).")
-    (args.out / "bench_identify.json").write_text(json.dumps(
-        {"args": {k: str(v) for k, v in vars(args).items()}, "variants": results_by_variant,
-         "cross_validation": crossed, "costs": costs, "reuse_s": reuse}, indent=2,
-        default=float) + "\n")
+    clock = time.perf_counter()
+    observations = make_truths(case, setups, out)
+    measured = {noise: {n: observations[(0, n, noise)][0].noise_db for n in names}
+                for noise in NOISES}
+    hearings = {(n, noise): Hearing(setups[n], measured_level)
+                for noise in NOISES for n, measured_level in measured[noise].items()}
+    # every truth's noise is measured from its record; the grid hears each at the first
+    # truth's measured level (they agree within a fraction of a dB, printed below)
+    fixed = {n: Hearing(setups[n], None, (430.0,)) for n in names}
+    by_floe = {floe_name(setups[n]): [hearings[(n, noise)] for noise in NOISES] + [fixed[n]]
+               for n in names}
+    complete = {r.row.description: (r.status == "complete") or None for r in study.rows}
+    results = grid_features(runs, complete, by_floe, out, args.workers)
+    observed = {key: channel_features(o.record, o.setup) for key, (o, _) in observations.items()}
+    observations_s = time.perf_counter() - clock
+
+    clock = time.perf_counter()
+    floes = {n: floe_name(setups[n]) for n in names}
+    sims = {noise: Simulations(runs, results, args.seeds,
+                               {n: hearings[(n, noise)] for n in names}, floes)
+            for noise in NOISES}
+    sims430 = Simulations(runs, results, args.seeds, fixed, floes)
+    derived = sims[None].derived()
+    variants = {f"{' + '.join(names)}, {noise_name(noise)}": (names, noise) for noise in NOISES}
+    variants.update({f"{n} only, noise-free": ([n], None) for n in names})
+    by_variant, lines = {}, []
+    for variant, (chosen, noise) in variants.items():
+        cases = []
+        for i in range(len(case["truths"])):
+            obs = {n: observed[(i, n, noise)] for n in chosen}
+            fitted = fit_case(sims[noise], obs, [grid], chosen)
+            truths = {n: observations[(i, n, noise)][1] for n in chosen}
+            cases.append(record_case(fitted, truth_record(truths, chosen),
+                                     [truths[n]["crack_speed_m_s"] for n in chosen], chosen))
+            if fitted is not None and variant.endswith("noise-free") and len(chosen) > 1:
+                misfit_figure(out / "figures" / f"misfit_truth{i + 1}.png", fitted, sims[noise],
+                              [grid], truths[chosen[0]])
+        by_variant[variant] = cases
+        print(f"  {variant}: {sum('found' in c for c in cases)} fits", file=sys.stderr)
+    cases430 = []
+    for i in range(len(case["truths"])):
+        obs = {n: observed[(i, n, None)] for n in names}
+        fitted = fit_case(sims430, obs, [grid], names)
+        truths = {n: observations[(i, n, None)][1] for n in names}
+        cases430.append(record_case(fitted, truth_record(truths, names),
+                                    [truths[n]["crack_speed_m_s"] for n in names], names))
+    both = f"{' + '.join(names)}, noise-free"
+    assumed = {"every record at 430 m/s": cases430, "crack speed identified": by_variant[both]}
+    diagonal = []
+    for i in range(len(case["truths"])):
+        obs = {n: observed[(i, n, None)] for n in names}
+        fitted = fit_case(sims[None], obs, [grid], names, covariance="diagonal")
+        truths = {n: observations[(i, n, None)][1] for n in names}
+        diagonal.append(record_case(fitted, truth_record(truths, names),
+                                    [truths[n]["crack_speed_m_s"] for n in names], names))
+    crossed = {f"{' + '.join(names)}, {noise_name(noise)}":
+               leave_one_seed_out(sims[noise], grid, names, derived)
+               for noise in NOISES}
+    fits_s = time.perf_counter() - clock
+
+    speeds = np.asarray(SPEEDS_M_S)
+    own = {n: observations[(0, n, None)][1]["crack_speed_m_s"] for n in names}
+    speed_index = {n: int(np.argmin(np.abs(np.log(speeds / own[n])))) for n in names}
+    y = {n: np.array([combine(observed[(0, n, None)])[f] for f in NAMES]) for n in names}
+
+    lines.append(f"Case {args.case}: grid ft {case['strength'][0] / 1e6:g}-"
+                 f"{case['strength'][1] / 1e6:g} MPa × lmin {case['lmin'][0]:g}-"
+                 f"{case['lmin'][1]:g} m, {case['strength'][2]} × {case['lmin'][2]} × "
+                 f"{args.seeds} seeds; floes {', '.join(names)}, {case['duration']:g} s at "
+                 f"{FS_HZ:g} Hz, one hydrophone; {len(case['truths'])} truths; "
+                 f"{study.count('complete')} of {len(runs)} grid runs complete.")
+    lines.append("\nNoise levels measured from the truths' records (dB re 1 µPa²/Hz): "
+                 + "; ".join(f"{noise_name(noise)}: " + ", ".join(
+                     f"{n} {np.min(v):.1f}-{np.max(v):.1f}" if v else f"{n} none"
+                     for n, v in ((n, [observations[(i, n, noise)][0].noise_db
+                                       for i in range(len(case["truths"]))
+                                       if observations[(i, n, noise)][0].noise_db is not None])
+                                  for n in names)) for noise in NOISES))
+    lines.append("\nThe truths' own crack speeds (m/s): " + "; ".join(
+        f"{n}: " + ", ".join(f"{observations[(i, n, None)][1]['crack_speed_m_s']:.0f}"
+                             for i in range(len(case["truths"]))) for n in names))
+    lines.append("\nPulls over the truths, noise-free, both sizes:\n")
+    lines.append(pulls_table(assumed, names))
+    lines.append(f"\nTruth 1 ({case['truths'][0][0] / 1e6:g} MPa, {case['truths'][0][1]:g} m; "
+                 "own crack speeds " + ", ".join(f"{own[n]:.0f}" for n in names)
+                 + " m/s; heard nearest at " + ", ".join(f"{speeds[speed_index[n]]:.0f}"
+                                                         for n in names) + " m/s):\n")
+    lines.append(nearest_point_table(sims[None], sims430, y, case_truth(case), names,
+                                     speed_index))
+    lines.append("\nAs before (every record at 430 m/s) against the crack speed identified, "
+                 "and a diagonal covariance:\n")
+    lines.append(variant_table({**assumed,
+                                "crack speed identified, diagonal covariance": diagonal}))
+    lines.append("\nTruths off the grid points:\n")
+    lines.append(variant_table(by_variant))
+    lines.append("\nLeave one seed out (interior grid points):\n")
+    lines.append(variant_table(crossed))
+    lines.append("\nThe goals, truths and leave-one-seed-out cases together:\n")
+    lines.append(goal_table(by_variant, crossed, names))
+    lines.append("\nEach truth, both sizes, noise-free:\n")
+    lines.append(case_table(by_variant[both]))
+    lines.append("\nCost:\n")
+    lines.append(cost_table(study, truths_study, observations_s, fits_s))
+    lines.append(f"\n(floe runs waited for here: {floes_s / 60:.1f} min of wall time)")
+
+    if args.refine_truth:
+        i = args.refine_truth - 1
+        chosen = args.refine_sizes.split(",") if args.refine_sizes else names
+        folders = [observations[(i, n, None)][0].folder for n in chosen]
+        strength, lmin = case["truths"][i]
+        # in the benchmark's own folder: the grid's runs are the first round's
+        identify(folders, out, grid, args.seeds, refine=args.refine, workers=args.workers,
+                 resume=True, truth={"strength_pa": strength, "lmin_m": lmin})
+        record = json.loads((out / "identified.json").read_text())
+        lines.append(f"\nTruth {i + 1} from {' + '.join(chosen)}, refined "
+                     f"(--refine {args.refine}):\n")
+        lines.append("| round | grid | new runs | ft (MPa) [68 %] [95 %] | lmin (m) [68 %] "
+                     "[95 %] | refine because |\n|---|---|---|---|---|---|")
+        for r in record["rounds"]:
+            g = r["grid"]
+            lines.append(f"| {r['round']} | {len(g['strength_pa'])} × {len(g['lmin_m'])}, "
+                         f"ft {g['strength_pa'][0] / 1e6:g}-{g['strength_pa'][-1] / 1e6:g}, "
+                         f"lmin {g['lmin_m'][0]:g}-{g['lmin_m'][-1]:g} | {r['runs_new']} | "
+                         f"{r['strength_pa'] / 1e6:.3f} [{r['strength_pa_lo'] / 1e6:.3f}, "
+                         f"{r['strength_pa_hi'] / 1e6:.3f}] [{r['strength_pa_lo95'] / 1e6:.3f}, "
+                         f"{r['strength_pa_hi95'] / 1e6:.3f}] | {r['lmin_m']:.3f} "
+                         f"[{r['lmin_m_lo']:.3f}, {r['lmin_m_hi']:.3f}] [{r['lmin_m_lo95']:.3f}, "
+                         f"{r['lmin_m_hi95']:.3f}] | {r['refine_because'] or '–'} |")
+        lines.append(f"\nSettled in round {record['settled_round']}; at the edge: "
+                     f"{record['at_edge'] or 'none'}.")
+    print("\n".join(lines))
+    (out / "bench_identify.json").write_text(json.dumps(
+        {"case": args.case, "variants": by_variant, "assumed_430": cases430,
+         "diagonal": diagonal, "leave_one_seed_out": crossed}, indent=2,
+        default=lambda v: None if v is None else float(v)) + "\n")
+
+
+def case_truth(case):
+    strength, lmin = case["truths"][0]
+    return {"strength_pa": strength, "lmin_m": lmin}
 
 
 if __name__ == "__main__":

@@ -50,8 +50,9 @@ def _parser():
         description="Identify the links' strength ft and the minimum particle distance lmin "
                     "(and so the micro-fracture energy G_f^m and the mean spacing) from "
                     "observed records: every grid point x seed x observed test is a floe run "
-                    "with the test's geometry and loading, its record made at the test's "
-                    "hydrophones, all as Dask tasks. Writes identified.json, misfit.csv and "
+                    "with the test's geometry and loading, its records made at the test's "
+                    "hydrophones, in the observation's noise and at a range of crack speeds, "
+                    "all as Dask tasks. Writes identified.json, misfit.csv and "
                     "figures/misfit.png in --out.")
     identify.add_argument("observations", type=pathlib.Path, nargs="+", metavar="OBS",
                           help="observation folder (observation.json + pressure.npz) or a "
@@ -60,9 +61,17 @@ def _parser():
                           help="output folder (the runs go in DIR/runs)")
     identify.add_argument("--vary", action="append", required=True, metavar="NAME=LO:HI:N",
                           help="grid of a parameter, N values from LO to HI: strength (Pa) "
-                               "and lmin (m), one --vary each")
+                               "and lmin (m), one --vary each (NAME=VALUE fixes one)")
     identify.add_argument("--seeds", type=int, default=3, metavar="K",
                           help="seeds per grid point (default 3; at least 2)")
+    identify.add_argument("--refine", type=int, default=0, metavar="N",
+                          help="N rounds more, each a finer grid centred on the best fit "
+                               "(and up to N more while the best fit or its interval is on "
+                               "the grid's edge); runs made before are reused")
+    identify.add_argument("--noise-level", type=float, metavar="DB",
+                          help="ambient noise of every observation, dB re 1 uPa^2/Hz (flat), "
+                               "added to the simulated records (default: observation.json's "
+                               "noise_level_db, else measured from the record)")
     identify.add_argument("--truth", metavar="strength=PA,lmin=M",
                           help="the true values, when known (a synthetic test), to draw")
     _cluster_options(identify, retries=1,
@@ -121,9 +130,10 @@ def _identify(args):
     try:
         grid = parse_vary(args.vary)
         truth = parse_truth(args.truth) if args.truth else None
-        identify(args.observations, args.out, grid, args.seeds, scheduler=args.scheduler,
-                 workers=args.workers, truth=truth, resume=args.resume,
-                 overwrite=args.overwrite, retries=args.retries)
+        identify(args.observations, args.out, grid, args.seeds, refine=args.refine,
+                 noise_db=args.noise_level, scheduler=args.scheduler, workers=args.workers,
+                 truth=truth, resume=args.resume, overwrite=args.overwrite,
+                 retries=args.retries)
     except (ValueError, RuntimeError, OSError) as error:
         raise SystemExit(f"icefrac_study identify: {error}") from None
     except KeyboardInterrupt:

@@ -56,7 +56,7 @@ FEATURES = (
     Feature("t90_s", "s", "time by which 90 % of the energy has arrived"),
     Feature("jumps", "1", "onsets picked (crack jumps, or bursts of them, heard apart)"),
     Feature("amplitude_median_pa", "Pa", "median peak pressure of the picked jumps, "
-            "normalised to 10 m"),
+            "normalised to 10 m (none picked: the record's largest)"),
     Feature("amplitude_p90_pa", "Pa", "90th percentile of those peak pressures, at 10 m"),
     Feature("centroid_hz", "Hz", "spectral centroid of the record (power-weighted mean "
             "frequency)"),
@@ -96,6 +96,10 @@ def channel_features(record, setup, picker=Picker()):
         onsets = picks.time_s[picks.channel == c]
         first = np.clip(np.round(onsets * fs).astype(int), 0, n - 1)
         peaks = np.array([np.abs(p[c, i:i + width]).max() for i in first]) * scale[c]
+        if not peaks.size:
+            # nothing picked (a crack lost in the noise): the loudest moment heard, so
+            # that the amplitudes fall continuously with the jumps' into the noise
+            peaks = np.abs(p[c]).max(initial=0.0, keepdims=True) * scale[c]
         total = energy[c, -1]
         if total > 0:
             t10, t50, t90 = np.searchsorted(energy[c], total * np.array([0.1, 0.5, 0.9])) / fs
@@ -109,8 +113,8 @@ def channel_features(record, setup, picker=Picker()):
         values["onset_s"][c] = onsets.min() if onsets.size else duration
         values["t10_s"][c], values["t50_s"][c], values["t90_s"][c] = t10, t50, t90
         values["jumps"][c] = onsets.size
-        values["amplitude_median_pa"][c] = np.median(peaks) if peaks.size else 0.0
-        values["amplitude_p90_pa"][c] = np.percentile(peaks, 90) if peaks.size else 0.0
+        values["amplitude_median_pa"][c] = np.median(peaks)
+        values["amplitude_p90_pa"][c] = np.percentile(peaks, 90)
         values["centroid_hz"][c] = centroid
         values["rms_max_pa"][c] = rms_max * scale[c]
         values["rms_active_s"][c] = active

@@ -3,11 +3,14 @@ micro-fracture energy G_f^m and the mean spacing L̄ (the paper's closing questi
 
 "Make various choices of these values and simulate for each choice the
 acoustic signals, then identify the choice for which the match is optimum":
-every grid point × seed × observed test is a floe run with the test's
+every grid point × seed × observed floe is a floe run with the test's
 geometry and loading (:mod:`.simulate`, on the study runner); each record,
-observed or simulated, is reduced to the same features (:mod:`.features`);
-the misfit weighs each by its seed-to-seed scatter and is minimised between
-grid points (:mod:`.misfit`).
+observed or simulated, is reduced to the same features (:mod:`.features`),
+the simulated ones heard in the observation's own noise and at a range of
+crack speeds; the posterior of the parameters follows from the seeds'
+scatter and the surrogate's error between the points (:mod:`.misfit`), and
+``--refine`` runs rounds of finer grids centred on the best fit
+(:mod:`.refine`).
 
 Definitions (as the model makes them, from each run's ``run.json``):
 
@@ -23,6 +26,7 @@ Definitions (as the model makes them, from each run's ``run.json``):
 from dataclasses import dataclass
 import csv
 import json
+import math
 import pathlib
 import re
 import sys
@@ -33,7 +37,9 @@ import numpy as np
 from .features import FEATURES, NAMES, channel_features, combine, untransform
 from .misfit import fit
 from .observation import read_observation
-from .simulate import plan_runs, simulate
+from .refine import at_edge, next_grid, reasons, settled_round
+from .simulate import (KEYS, PARAMETERS, UNITS, Hearing, check_points, floe_name, plan_runs,
+                       simulate)
 
 IDENTIFIED_FILE = "identified.json"
 MISFIT_FILE = "misfit.csv"
@@ -44,61 +50,83 @@ DERIVED = ("micro_fracture_energy_j_m2", "mean_spacing_m", "mean_link_length_m")
 @dataclass
 class Simulations:
     """The runs of an identification and what came of them: ``results``
-    {description: features.json's record, None for a run that failed}."""
+    {description: {hearing key: features record}, None for a run that
+    failed}; ``hearings`` {observation: its :class:`~.simulate.Hearing`};
+    ``floes`` {observation: its floe's name}."""
 
-    grid: object
-    seeds: int
     runs: list
     results: dict
+    seeds: int
+    hearings: dict
+    floes: dict
 
-    def samples(self, setup_name, channels=None):
-        """(strength, lmin, seed, feature) transformed features of a setup's
-        runs over ``channels`` (None: all); NaN for a run that failed."""
-        out = np.full(self.grid.shape + (self.seeds, len(NAMES)), np.nan)
-        for index, run in self._indexed(setup_name):
-            record = self.results.get(run.description)
-            if record is not None:
-                combined = combine(record["channels"], channels)
-                out[index] = [combined[name] for name in NAMES]
+    @property
+    def points(self):
+        """(P, 2) every (strength, lmin) run, sorted."""
+        return np.array(sorted({run.point for run in self.runs}))
+
+    def samples(self, observation, channels=None):
+        """(points, seeds, speeds, features) transformed features of an
+        observation's runs over ``channels`` (None: all); NaN for a run that
+        failed."""
+        hearing = self.hearings[observation]
+        index = {tuple(p): i for i, p in enumerate(self.points.tolist())}
+        out = np.full((len(index), self.seeds, len(hearing.speeds_m_s), len(NAMES)), np.nan)
+        for run in self.runs:
+            record = (self.results.get(run.description) or {}).get(hearing.key())
+            if run.floe != self.floes[observation] or record is None:
+                continue
+            for s, per_speed in enumerate(record["channels"]):
+                combined = combine(per_speed, channels)
+                out[index[run.point], run.seed - 1, s] = [combined[n] for n in NAMES]
         return out
 
     def derived(self):
-        """{quantity: (strength, lmin)} means over all runs at each grid point
-        of the :data:`DERIVED` quantities of the runs' ``run.json``."""
-        sums = {key: np.zeros(self.grid.shape) for key in DERIVED}
-        counts = np.zeros(self.grid.shape)
-        for index, run in self._indexed(None):
-            record = self.results.get(run.description)
-            if record is not None:
-                counts[index[:2]] += 1
+        """{quantity: (P,)} means over all runs at each point of the
+        :data:`DERIVED` quantities of the runs' ``run.json``."""
+        index = {tuple(p): i for i, p in enumerate(self.points.tolist())}
+        sums = {key: np.zeros(len(index)) for key in DERIVED}
+        counts = np.zeros(len(index))
+        for run in self.runs:
+            records = self.results.get(run.description)
+            if records:
+                record = next(iter(records.values()))
+                counts[index[run.point]] += 1
                 for key in DERIVED:
-                    sums[key][index[:2]] += record["model"][key]
+                    sums[key][index[run.point]] += record["model"][key]
         with np.errstate(invalid="ignore", divide="ignore"):
             return {key: value / counts for key, value in sums.items()}
 
-    def _indexed(self, setup_name):
-        strengths, lmins = list(self.grid.strength_pa), list(self.grid.lmin_m)
-        for run in self.runs:
-            if setup_name is None or run.setup_name == setup_name:
-                yield ((strengths.index(run.strength_pa), lmins.index(run.lmin_m),
-                        run.seed - 1), run)
+    def missing(self):
+        """The points at which some observation has no complete run."""
+        out = set()
+        for observation in self.hearings:
+            complete = np.isfinite(self.samples(observation)).all(axis=(2, 3)).any(axis=1)
+            out |= {tuple(p) for p, ok in zip(self.points.tolist(), complete) if not ok}
+        return sorted(out)
 
 
-def fit_observations(simulations, observed, channels=None):
-    """:func:`icefrac_study.misfit.fit` of ``observed`` ({setup name: its
-    record's channel features}) against the simulations, over ``channels``
-    ({setup name: channel indices}; None: all)."""
+def fit_observations(simulations, observed, grids, channels=None, covariance="full"):
+    """:func:`icefrac_study.misfit.fit` of ``observed`` ({observation: its
+    record's channel features}) against the simulations, on the ``grids`` run,
+    over ``channels`` ({observation: channel indices}; None: all)."""
     channels = channels or {}
     samples = {name: simulations.samples(name, channels.get(name)) for name in observed}
     values = {name: np.array([combine(per_channel, channels.get(name))[n] for n in NAMES])
               for name, per_channel in observed.items()}
-    return fit(simulations.grid.strength_pa, simulations.grid.lmin_m, samples, values, NAMES,
-               derived=simulations.derived())
+    speeds = next(iter(simulations.hearings.values())).speeds_m_s
+    return fit(simulations.points, grids, samples, values, NAMES, speeds,
+               derived=simulations.derived(), covariance=covariance,
+               missing=simulations.missing())
 
 
-def read_observations(folders):
+def read_observations(folders, noise_db=None):
     """The observations in ``folders``, each named after its folder (made
-    unique and fit for a file name)."""
+    unique and fit for a file name); ``noise_db`` (dB re 1 µPa²/Hz) replaces
+    every observation's own noise level when given."""
+    if noise_db is not None and not math.isfinite(noise_db):
+        raise ValueError(f"--noise-level must be a finite number (dB re 1 µPa²/Hz), got "
+                         f"{noise_db!r}")
     observations, names = [], set()
     for folder in folders:
         observation = read_observation(folder)
@@ -108,6 +136,8 @@ def read_observations(folders):
             name, n = f"{base}_{n}", n + 1
         names.add(name)
         observation.name = name
+        if noise_db is not None:
+            observation.noise_db, observation.noise_source = float(noise_db), "--noise-level"
         observations.append(observation)
     return observations
 
@@ -117,7 +147,7 @@ def parse_truth(text):
     values = {}
     for part in text.split(","):
         name, _, value = part.partition("=")
-        key = {"strength": "strength_pa", "lmin": "lmin_m"}.get(name.strip())
+        key = KEYS.get(name.strip())
         try:
             number = float(value)
         except ValueError:
@@ -131,8 +161,21 @@ def parse_truth(text):
     return values
 
 
-def identify(folders, out, grid, seeds=3, *, scheduler=None, workers=None, truth=None,
-             resume=False, overwrite=False, retries=1, stream=None):
+def check_refine(grid, refine):
+    """Refuse ``--refine`` for a grid with a parameter of a single value."""
+    if refine < 0:
+        raise ValueError(f"--refine must be 0 or more, got {refine}")
+    if refine:
+        fixed = [name for name in PARAMETERS if name not in grid.varied]
+        if fixed:
+            name = fixed[0]
+            raise ValueError(f"--refine refines every parameter, but {name} has the single "
+                             f"value {grid.axes[name][0]:.6g} {UNITS[name]}: give "
+                             f"--vary {name}=LO:HI:N with N >= 2")
+
+
+def identify(folders, out, grid, seeds=3, *, refine=0, noise_db=None, scheduler=None,
+             workers=None, truth=None, resume=False, overwrite=False, retries=1, stream=None):
     """The whole identification; writes ``identified.json``, ``misfit.csv``
     and ``figures/misfit.png`` in ``out`` and returns (its :class:`~.misfit.Fit`,
     the paths written)."""
@@ -141,58 +184,136 @@ def identify(folders, out, grid, seeds=3, *, scheduler=None, workers=None, truth
     if seeds < 2:
         raise ValueError(f"seeds must be at least 2 (the misfit weighs each feature by the "
                          f"seeds' scatter), got {seeds}")
-    observations = read_observations(folders)
+    check_refine(grid, refine)
+    observations = read_observations(folders, noise_db)
     if not observations:
         raise ValueError("no observation given")
-    out = pathlib.Path(out)
     setups = {o.name: o.setup for o in observations}
-    runs = plan_runs(setups, grid, seeds)
+    check_points(grid.points, setups)
+    out = pathlib.Path(out)
+    hearings = {o.name: Hearing(o.setup, o.noise_db) for o in observations}
+    floes = {o.name: floe_name(o.setup) for o in observations}
+    by_floe = {}
+    for name, hearing in hearings.items():
+        by_floe.setdefault(floes[name], {})[hearing.key()] = hearing
+    by_floe = {floe: list(h.values()) for floe, h in by_floe.items()}
     tests = ", ".join(f"{o.name}: {o.setup.size_m:g} m, {len(o.setup.hydrophones_xyz_m)} "
-                      "hydrophone(s)" for o in observations)
-    print(f"identify: {len(observations)} observed test(s) ({tests}); grid {grid.shape[0]} "
-          f"strengths × {grid.shape[1]} lmin × {seeds} seeds = {len(runs)} floe runs",
-          file=stream)
+                      f"hydrophone(s), noise {_noise_text(o)}" for o in observations)
+    print(f"identify: {len(observations)} observed test(s) ({tests})", file=stream)
     clock = time.perf_counter()
     observed = {o.name: channel_features(o.record, o.setup) for o in observations}
     observed_s = time.perf_counter() - clock
-    results, study = simulate(runs, setups, out, scheduler=scheduler, workers=workers,
-                              retries=retries, resume=resume, overwrite=overwrite,
-                              stream=stream)
-    simulations = Simulations(grid, seeds, runs, results)
-    fitted = fit_observations(simulations, observed)
+
+    grids, fits, rounds, runs = [grid], [], [], {}
+    while True:
+        round_number = len(grids) - 1
+        new = [r for r in plan_runs(setups, grids[-1].points, seeds) if r.description not in runs]
+        runs.update({r.description: r for r in new})
+        print(f"identify: round {round_number}: {_grid_text(grids[-1])} × {seeds} seeds; "
+              f"{len(new)} floe runs new, {len(runs) - len(new)} from earlier rounds",
+              file=stream)
+        results, study = simulate(list(runs.values()), setups, by_floe, out,
+                                  scheduler=scheduler, workers=workers, retries=retries,
+                                  resume=resume or round_number > 0,
+                                  overwrite=overwrite and round_number == 0, stream=stream)
+        simulations = Simulations(list(runs.values()), results, seeds, hearings, floes)
+        fitted = fit_observations(simulations, observed, grids)
+        fits.append(fitted)
+        wanted = reasons(grids[-1], fitted)
+        rounds.append({"round": round_number, "grid": grids[-1].as_dict(),
+                       "runs_new": len(new), "runs_total": len(runs),
+                       **_answer(fitted), "refine_because": wanted})
+        print(summary(fitted, prefix=f"  round {round_number}: "), file=stream)
+        if not (round_number < refine or (wanted and round_number < 2 * refine)):
+            break
+        following = next_grid(grids[-1], grid, fitted)
+        check_points(following.points, setups)
+        if all(r.description in runs for r in plan_runs(setups, following.points, seeds)):
+            print("identify: the next round's grid holds no new point; stopping", file=stream)
+            break
+        grids.append(following)
+
+    edge = at_edge(grids[-1], fitted)
+    warnings = [f"the best fit of {name} ({fitted.best[name]:.6g} {UNITS[name]}) lies on the "
+                f"final grid's edge ({grids[-1].axes[name][0]:.6g}-"
+                f"{grids[-1].axes[name][-1]:.6g} {UNITS[name]}): the truth may lie beyond; "
+                "widen --vary or add --refine" for name in edge]
+    missing = simulations.missing()
+    if missing:
+        warnings.append(f"{len(missing)} grid point(s) have no complete run, the fit does "
+                        "without them: " + ", ".join(f"(strength {s:.6g} Pa, lmin {m:.6g} m)"
+                                                     for s, m in missing))
+    settled = None if edge else settled_round(fits)
     costs = cost_shares(study, results, observed_s, time.perf_counter() - start)
     paths = [write_identified(out / IDENTIFIED_FILE, fitted, observations, observed,
-                              simulations, study, truth, costs),
+                              simulations, study, truth, costs, rounds, settled, edge,
+                              warnings, missing),
              write_misfit_csv(out / MISFIT_FILE, fitted, simulations, observed)]
     from .misfitplot import misfit_figure
-    paths.append(misfit_figure(out / "figures" / "misfit.png", fitted, simulations, truth))
+    paths.append(misfit_figure(out / "figures" / "misfit.png", fitted, simulations, grids,
+                               truth))
     print(summary(fitted, truth), file=stream)
+    for warning in warnings:
+        print(f"identify: warning: {warning}", file=stream)
     for path in paths:
         print(f"  wrote {path}", file=stream)
     return fitted, paths
+
+
+def _noise_text(observation):
+    if observation.noise_db is None:
+        return f"none ({observation.noise_source})"
+    return f"{observation.noise_db:.1f} dB re 1 µPa²/Hz ({observation.noise_source})"
+
+
+def _grid_text(grid):
+    parts = []
+    for name, values in grid.axes.items():
+        if values.size == 1:
+            parts.append(f"{name} {values[0]:.6g} {UNITS[name]} (fixed)")
+        else:
+            parts.append(f"{values.size} {name} {values[0]:.6g}-{values[-1]:.6g} {UNITS[name]}")
+    return " × ".join(parts)
+
+
+def _answer(fitted):
+    """The best fit and intervals of the parameters, as identified.json keys."""
+    out = {}
+    for name in PARAMETERS:
+        key = KEYS[name]
+        out.update(_with_interval(key, fitted.best[name], fitted.interval68[name],
+                                  fitted.interval95[name]))
+    return out
+
+
+def _with_interval(name, best, interval, interval95):
+    return {name: best, f"{name}_lo": interval[0], f"{name}_hi": interval[1],
+            f"{name}_lo95": interval95[0], f"{name}_hi95": interval95[1]}
 
 
 def cost_shares(study, results, observed_s, wall_s):
     """Where the time went: YADE (the floe runs, their start and figures
     included), the records' transfer functions and synthesis, and the
     features, summed over the complete runs (s, and shares of their sum).
-    A run kept from before (``--resume``) counts with the times it took then."""
+    A run kept from before (``--resume``, an earlier round) counts with the
+    times it took then."""
     parts = dict.fromkeys(("yade_s", "transfer_function_s", "synthesis_s", "features_s"), 0.0)
     reused = tasks = 0
     for row in study.rows:
-        record = results.get(row.row.description)
-        if row.status != "complete" or record is None:
+        records = results.get(row.row.description)
+        if row.status != "complete" or not records:
             continue
-        timings = record["timings_s"]
-        made = timings["transfer_function"] + timings["synthesis"] + timings["features"]
+        timings = {k: sum(r["timings_s"][k] for r in records.values())
+                   for k in ("transfer_function", "synthesis", "features")}
+        made = sum(timings.values())
         if row.result is not None:
             wall, after = row.result.wall_s, row.result.after_s
         else:
             wall, after = float(row.kept.get("wall_time_s") or made), made
-        parts["yade_s"] += wall - after
-        for key in ("transfer_function", "synthesis", "features"):
-            parts[f"{key}_s"] += timings[key]
-        reused += bool(record["transfer_function_reused"])
+        parts["yade_s"] += max(wall - after, 0.0)
+        for key, value in timings.items():
+            parts[f"{key}_s"] += value
+        reused += any(r["transfer_function_reused"] for r in records.values())
         tasks += 1
     parts["features_s"] += observed_s
     total = sum(parts.values())
@@ -201,17 +322,13 @@ def cost_shares(study, results, observed_s, wall_s):
             "wall_s": wall_s}
 
 
-def _with_interval(name, best, interval):
-    return {name: best, f"{name}_lo": interval[0], f"{name}_hi": interval[1]}
-
-
-def write_identified(path, fitted, observations, observed, simulations, study, truth, costs):
+def write_identified(path, fitted, observations, observed, simulations, study, truth, costs,
+                     rounds, settled, edge, warnings, missing):
     """``identified.json``: the best fit and intervals, how it was reached."""
-    record = {**_with_interval("strength_pa", fitted.strength_pa, fitted.strength_interval),
-              **_with_interval("lmin_m", fitted.lmin_m, fitted.lmin_interval)}
+    record = _answer(fitted)
     for key in DERIVED:
-        best, lo, hi = fitted.derived[key]
-        record.update(_with_interval(key, best, (lo, hi)))
+        best, lo, hi, lo95, hi95 = fitted.derived[key]
+        record.update(_with_interval(key, best, (lo, hi), (lo95, hi95)))
     failed = [r for r in study.rows if r.status != "complete"]
     record.update({
         "definitions": {
@@ -221,21 +338,21 @@ def write_identified(path, fitted, observations, observed, simulations, study, t
             "mean_spacing_m": "L: the paper's mean particle spacing (lmin + lmax)/2, lmax = "
                               "2 lmin",
             "mean_link_length_m": "mean length of the packing's links",
-            "interval": "16th-84th percentiles (68 %) of the best fits of bootstrap "
-                        "replicates: the model's mean at the best fit plus a seed's "
-                        "deviation, the grid means with as many (icefrac_study.misfit)"},
-        "chi2_min": fitted.chi2_min, "terms": fitted.terms,
-        "degrees_of_freedom": fitted.terms - 2, "deviations_scaled_by": fitted.scale ** 0.5,
-        "bootstrap_replicates": len(fitted.replicates),
-        "at_grid_edge": fitted.at_edge,
+            "interval": "_lo/_hi: 16th-84th percentiles (68 %), _lo95/_hi95: 2.5th-97.5th "
+                        "percentiles (95 %) of the posterior's marginal, which counts the "
+                        "seeds' scatter, the surrogate's error between the points and each "
+                        "record's unknown crack speed (icefrac_study.misfit)",
+            "pull": "(observed - model) / sqrt(scatter^2 + surrogate^2) at the best fit, "
+                    "transformed features (log)"},
+        "identified": fitted.varied,
+        "chi2_min": fitted.chi2_min, "terms": fitted.terms, "degrees_of_freedom": fitted.dof,
+        "covariance_scaled_by": fitted.scale,
+        "rounds": rounds, "settled_round": settled, "at_edge": edge, "warnings": warnings,
+        "missing_points": [{"strength_pa": s, "lmin_m": m} for s, m in missing],
         "features_left_out": fitted.left_out,
         "truth": truth,
-        "grid": {"strength_pa": simulations.grid.strength_pa.tolist(),
-                 "lmin_m": simulations.grid.lmin_m.tolist(), "seeds": simulations.seeds},
-        "observations": [{"name": o.name, "folder": str(o.folder), "source": o.source,
-                          "setup": o.setup.as_dict(),
-                          "features": {n: float(untransform(n, v)) for n, v in
-                                       combine(observed[o.name]).items()}}
+        "seeds": simulations.seeds,
+        "observations": [_observation_record(o, observed[o.name], fitted, simulations)
                          for o in observations],
         "runs": {"planned": len(study.rows), "complete": study.count("complete"),
                  "failed": [{"description": r.row.description, "status": r.status,
@@ -249,49 +366,98 @@ def write_identified(path, fitted, observations, observed, simulations, study, t
     return path
 
 
+def _observation_record(observation, observed, fitted, simulations):
+    speed = fitted.crack_speed[observation.name]
+    record = {"name": observation.name, "folder": str(observation.folder),
+              "source": observation.source, "setup": observation.setup.as_dict(),
+              "noise_level_db": observation.noise_db, "noise_source": observation.noise_source,
+              "features": {n: float(untransform(n, v)) for n, v in combine(observed).items()},
+              "pulls": fitted.pulls[observation.name],
+              "shared_packing_correlation": dict(zip(
+                  [n for n in NAMES if n not in fitted.left_out[observation.name]],
+                  fitted.shared_packing_correlation[observation.name].tolist()))}
+    if speed is not None:
+        record.update({"crack_speed_m_s": speed[0], "crack_speed_m_s_lo": speed[1],
+                       "crack_speed_m_s_hi": speed[2], "crack_speed_m_s_lo95": speed[3],
+                       "crack_speed_m_s_hi95": speed[4],
+                       "crack_speeds_heard_m_s": list(
+                           simulations.hearings[observation.name].speeds_m_s)})
+    return record
+
+
 def write_misfit_csv(path, fitted, simulations, observed):
-    """``misfit.csv``: every observation × grid point × seed, its features (in
-    their units, channels combined) and misfits: ``misfit`` of the run
-    against its observation, Σ (y − s)²/(2v) over the features used, and
-    ``point_misfit``, the grid point's χ² over all observations."""
-    columns = ["observation", "strength_pa", "lmin_m", "seed", "status",
+    """``misfit.csv``: every observation × point × seed, its features (in
+    their units, channels combined) heard at the crack speed of those made
+    nearest the observation's identified one, and misfits at that speed:
+    ``misfit`` of the run against its observation, Σ (y − s)²/(2σ²) over the
+    features used, and ``point_misfit``, Σ (y − m)²/(σ² (1 + 1/K)) of its
+    point's mean of K seeds."""
+    columns = ["observation", "strength_pa", "lmin_m", "seed", "status", "crack_speed_m_s",
                *[f.name for f in FEATURES], "misfit", "point_misfit", "folder"]
-    strengths, lmins = list(simulations.grid.strength_pa), list(simulations.grid.lmin_m)
-    observed_values = {name: combine(per_channel) for name, per_channel in observed.items()}
+    points = simulations.points.tolist()
     with open(path, "w", newline="") as stream:
         writer = csv.writer(stream)
         writer.writerow(columns)
-        for run in simulations.runs:
-            record = simulations.results.get(run.description)
-            i, j = strengths.index(run.strength_pa), lmins.index(run.lmin_m)
-            row = [run.setup_name, f"{run.strength_pa:.9g}", f"{run.lmin_m:.9g}", run.seed]
-            if record is None:
-                writer.writerow(row + ["failed"] + [""] * (len(NAMES) + 2) + [run.folder])
-                continue
-            values = combine(record["channels"])
-            variance = fitted.variance[run.setup_name]
-            used = [k for k, n in enumerate(NAMES) if n not in fitted.left_out[run.setup_name]]
-            misfit = sum((observed_values[run.setup_name][NAMES[k]] - values[NAMES[k]]) ** 2
-                         / (2.0 * variance[k]) for k in used)
-            writer.writerow(row + ["complete"]
-                            + [f"{float(untransform(n, values[n])):.6g}" for n in NAMES]
-                            + [f"{misfit:.6g}", f"{fitted.chi2[i, j]:.6g}", run.folder])
+        for name, per_channel in observed.items():
+            hearing = simulations.hearings[name]
+            speeds = np.asarray(hearing.speeds_m_s)
+            speed = fitted.crack_speed[name]
+            s = int(np.argmin(np.abs(np.log(speeds / speed[0])))) if speed else 0
+            samples = simulations.samples(name)[:, :, s]
+            used = [k for k, n in enumerate(NAMES) if n not in fitted.left_out[name]]
+            y = np.array([combine(per_channel)[n] for n in NAMES])
+            variance = np.full(len(NAMES), np.nan)
+            variance[used] = _nearest_variance(fitted.variance[name], speeds, speed)
+            counts = np.isfinite(samples).all(axis=2).sum(axis=1)
+            with np.errstate(invalid="ignore"):
+                means = np.nanmean(samples, axis=1)
+            for run in simulations.runs:
+                if run.floe != simulations.floes[name]:
+                    continue
+                p = points.index(list(run.point))
+                row = [name, f"{run.strength_pa:.9g}", f"{run.lmin_m:.9g}", run.seed]
+                values = samples[p, run.seed - 1]
+                if not np.isfinite(values).all():
+                    writer.writerow(row + ["failed", ""] + [""] * (len(NAMES) + 2)
+                                    + [run.folder])
+                    continue
+                misfit = np.sum((y[used] - values[used]) ** 2 / (2.0 * variance[used]))
+                point = np.sum((y[used] - means[p, used]) ** 2
+                               / (variance[used] * (1.0 + 1.0 / counts[p])))
+                writer.writerow(row + ["complete", f"{speeds[s]:.6g}"]
+                                + [f"{float(untransform(n, v)):.6g}" for n, v in
+                                   zip(NAMES, values)]
+                                + [f"{misfit:.6g}", f"{point:.6g}", run.folder])
     return pathlib.Path(path)
 
 
-def summary(fitted, truth=None):
+def _nearest_variance(variance, speeds, speed):
+    """The seeds' variances (features,) at the fine speed nearest ``speed``:
+    ``variance`` (fine speeds, features) spans the speeds heard."""
+    if speed is None:
+        return variance[0]
+    fine = np.geomspace(speeds[0], speeds[-1], len(variance))
+    nearest = speeds[int(np.argmin(np.abs(np.log(speeds / speed[0]))))]
+    return variance[int(np.argmin(np.abs(np.log(fine / nearest))))]
+
+
+def summary(fitted, truth=None, prefix="identified: "):
     """The result in a few lines for the terminal."""
-    lines = [f"identified: ft = {fitted.strength_pa / 1e6:.3f} MPa "
-             f"[{fitted.strength_interval[0] / 1e6:.3f}, {fitted.strength_interval[1] / 1e6:.3f}], "
-             f"lmin = {fitted.lmin_m:.3f} m [{fitted.lmin_interval[0]:.3f}, "
-             f"{fitted.lmin_interval[1]:.3f}]"]
-    g, s = fitted.derived["micro_fracture_energy_j_m2"], fitted.derived["mean_spacing_m"]
-    lines.append(f"  G_f^m = {g[0]:.2f} J/m² [{g[1]:.2f}, {g[2]:.2f}], L̄ = {s[0]:.3f} m "
-                 f"[{s[1]:.3f}, {s[2]:.3f}]; chi2_min {fitted.chi2_min:.1f} over "
-                 f"{fitted.terms} terms")
-    if fitted.at_edge:
-        lines.append(f"  the interval of {' and '.join(fitted.at_edge)} reaches the grid's "
-                     "edge: widen --vary")
+    s, m = fitted.best["strength"], fitted.best["lmin"]
+    (slo, shi), (mlo, mhi) = fitted.interval68["strength"], fitted.interval68["lmin"]
+    (slo95, shi95), (mlo95, mhi95) = fitted.interval95["strength"], fitted.interval95["lmin"]
+    lines = [f"{prefix}ft = {s / 1e6:.3f} MPa [{slo / 1e6:.3f}, {shi / 1e6:.3f}] "
+             f"(95 %: [{slo95 / 1e6:.3f}, {shi95 / 1e6:.3f}]), lmin = {m:.3f} m "
+             f"[{mlo:.3f}, {mhi:.3f}] (95 %: [{mlo95:.3f}, {mhi95:.3f}])"]
+    if fitted.derived:
+        g, sp = fitted.derived["micro_fracture_energy_j_m2"], fitted.derived["mean_spacing_m"]
+        lines.append(f"  G_f^m = {g[0]:.2f} J/m² [{g[1]:.2f}, {g[2]:.2f}], L̄ = {sp[0]:.3f} m "
+                     f"[{sp[1]:.3f}, {sp[2]:.3f}]; chi2_min {fitted.chi2_min:.1f} over "
+                     f"{fitted.terms} terms")
+    speeds = [f"{name} {v[0]:.0f} m/s [{v[1]:.0f}, {v[2]:.0f}]"
+              for name, v in fitted.crack_speed.items() if v is not None]
+    if speeds:
+        lines.append("  crack speeds: " + ", ".join(speeds))
     if truth:
         lines.append(f"  truth: ft = {truth['strength_pa'] / 1e6:.3f} MPa, "
                      f"lmin = {truth['lmin_m']:.3f} m")

@@ -1,228 +1,492 @@
-"""The misfit between observed and simulated features over the grid, its minimum and interval.
+"""What the observed features say of the parameters: their posterior, its best point and intervals.
 
-For observation o and feature f (transformed, :func:`icefrac_study.features.transform`),
-y_of is the observed value and s_of(θ, k) the simulated one at grid point
-θ = (ft, lmin) and seed k; m_of(θ) is the mean over the K(θ) seeds that ran.
-The seeds scatter: v_of, the variance of s_of about m_of pooled over all grid
-points, says how far a record of this test lies from the model's mean at
-the true parameters. An observation is one more such draw, so y − m has the
-variance v (1 + 1/K), and
+For observation o, y_o holds its features (transformed,
+:func:`icefrac_study.features.transform`) and s_o(θ, k, v) a simulated
+record's, run at parameters θ = (ft, lmin) with seed k and heard at crack
+speed v. A record of the ice at θ, of a crack at speed v, is
 
-    χ²(θ) = Σ_o Σ_f (y_of − m_of(θ))² / (v_of (1 + 1/K(θ)))
+    y_o = μ_o(θ, v) + ε,    ε ~ N(0, Σ_o(v)),
 
-weighs every feature by its scatter. Between grid points the means m_of and
-1/K are interpolated linearly in (ft, lmin) and χ² computed from them on a
-fine grid; its minimum is the best fit θ̂.
+μ the mean over seeds and Σ their scatter's covariance (pooled over the points
+run, its correlations shrunk towards none: Schäfer and Strimmer 2005, Stat.
+Appl. Genet. Mol. Biol. 4, 32). Between the points μ is guessed by a Gaussian
+process per feature (:mod:`.surrogate`), whose variance s²(θ, v) is the
+guess's error; it is taken as correlated between features as the seeds are, so
+the likelihood's covariance is C = Σ + S R S (S = diag s, R Σ's correlations).
+Runs at the same lmin and seed share their packing and their links' relative
+strengths (a floe of strength λ·ft breaks the same links λ times later), so
+their scatter is shared too: the points' means are correlated by ρ, measured
+from the runs, and the Gaussian process is told so.
 
-The interval comes from the scatter too, by a residual bootstrap: a
-replicate observation is the model's mean at θ̂ plus one seed's deviation
-from its grid point's mean, drawn from all the runs (so it scatters as the
-seeds do, with their correlations and their long tails: the crack speed
-moves every amplitude and the centroid at once); the replicate's grid means
-get K such deviations averaged (the means are K seeds' too); refitting each
-replicate gives θ*, and the 16th–84th percentiles of θ* are the 68 %
-interval. A Gaussian Δχ² = 1 rule would be too narrow here: the features
-respond nonlinearly and the grid means themselves are noisy. When the best
-fit is worse than the scatter allows (χ²_min above its F − 2 degrees of
-freedom: the model does not reach the observation) the deviations are
-scaled up by √(χ²_min/(F − 2)) (Birge's ratio), so that the interval widens
-rather than claims what the fit cannot give.
+The crack speed of a record is not known (the floe does not tell it, nor does
+one hydrophone): each observation's v is a parameter of its own, log-uniform
+over the speeds its records were made at (:data:`.simulate.SPEEDS_M_S`),
+μ, s² and Σ interpolated between them, and integrated out. The prior of θ is
+uniform over the region the runs support: the cells of every grid run whose
+corners have all their runs. The posterior
 
-A feature that does not scatter (v = 0) carries no weight and is left out,
-and so is one that no grid point ran twice for.
+    p(θ | y) ∝ Π_o ∫ N(y_o; μ_o(θ, v), C_o(θ, v)) dlog v
+
+is evaluated on a fine grid; its mode is the best fit, the 16th–84th and
+2.5th–97.5th percentiles of each parameter's marginal are the 68 % and 95 %
+intervals. When the best fit is worse than the scatter allows (χ²_min = min
+Σ rᵀC⁻¹r above the 95th percentile of χ² with its degrees of freedom: the
+model does not reach the observation), every C is scaled by χ²_min/dof
+(Birge's ratio), so that the interval widens rather than claims what the fit
+cannot give.
 """
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import sparse
-from scipy.interpolate import RegularGridInterpolator
+from scipy.interpolate import PchipInterpolator
+from scipy.special import logsumexp
+from scipy.stats import chi2 as chi2_distribution
 
-#: Points of the fine grid per parameter.
-FINE = 81
-#: Bootstrap replicates of the interval, and their seed (the interval is reproducible).
-REPLICATES = 400
-BOOTSTRAP_SEED = 20240
-#: The interval's percentiles: 68 %, one standard deviation of a normal law.
-PERCENTILES = (16.0, 84.0)
+from .simulate import key_value
+from .surrogate import GaussianProcess
+
+#: Points of the fine grid per parameter, at least and at most, and per
+#: spacing of the finest grid run.
+FINE, MAX_FINE, FINE_PER_STEP = 81, 241, 8
+#: Fine crack speeds per interval between two speeds the records were made at.
+FINE_SPEEDS_PER_STEP = 4
+#: The least scatter a feature is taken to have (log units): no feature of a
+#: record is known better than to 1 %.
+MIN_SCATTER = 0.01
+#: The intervals' percentiles: 68 % and 95 %.
+PERCENTILES_68 = (16.0, 84.0)
+PERCENTILES_95 = (2.5, 97.5)
+#: χ²_min above this quantile of its distribution widens the intervals (Birge).
+MISFIT_QUANTILE = 0.95
+PARAMETERS = ("strength", "lmin")
+
+
+class UnsupportedFit(ValueError):
+    """The posterior reaches grid points whose runs are missing."""
 
 
 @dataclass
 class Fit:
-    """What :func:`fit` found. Arrays over the grid are (strength, lmin);
-    ``chi2_fine`` is over (``strength_fine``, ``lmin_fine``); ``replicates``
-    (R, 2) the bootstrap's (strength, lmin); ``derived`` {quantity: (at the
-    best fit, lo, hi)}."""
+    """What :func:`fit` found. ``best`` {parameter: value}, ``interval68``
+    and ``interval95`` {parameter: (lo, hi)}; ``axes`` the fine grid
+    {parameter: values} and ``log_posterior`` on it (strength, lmin), −inf
+    where no run supports it; ``crack_speed`` {observation: (best, lo, hi,
+    lo95, hi95)} in m/s (None when one speed was heard); ``pulls``
+    {observation: {feature: {observed, model, scatter, surrogate, pull}}} at
+    the best fit; ``derived`` {quantity: (best, lo, hi, lo95, hi95)}."""
 
-    strength_pa: float
-    lmin_m: float
-    strength_interval: tuple
-    lmin_interval: tuple
+    best: dict
+    interval68: dict
+    interval95: dict
+    varied: list
     chi2_min: float
     terms: int
+    dof: int
     scale: float
-    chi2: np.ndarray
-    strength_fine: np.ndarray
-    lmin_fine: np.ndarray
-    chi2_fine: np.ndarray
-    replicates: np.ndarray
-    variance: dict
+    axes: dict
+    log_posterior: np.ndarray
+    crack_speed: dict
+    pulls: dict
     left_out: dict
-    at_edge: list
+    variance: dict
+    shared_packing_correlation: dict
+    surrogate_calibration: dict
     derived: dict = field(default_factory=dict)
+
+    @property
+    def strength_pa(self):
+        return self.best["strength"]
+
+    @property
+    def lmin_m(self):
+        return self.best["lmin"]
+
+    @property
+    def strength_interval(self):
+        return self.interval68["strength"]
+
+    @property
+    def lmin_interval(self):
+        return self.interval68["lmin"]
 
 
 def seed_means(samples):
-    """Mean over the seeds axis (second to last) of the runs that are there;
-    NaN where none is."""
-    counts = np.sum(np.isfinite(samples), axis=-2)
+    """Mean over the seeds axis (1) of the runs that are there; NaN where none is."""
+    counts = np.sum(np.isfinite(samples), axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.nansum(samples, axis=-2) / counts
+        return np.nansum(samples, axis=1) / counts
 
 
-def pooled_variance(samples):
-    """Variance about each grid point's mean pooled over the points, per feature:
-    ``samples`` (points…, seeds, features) with NaN for a run that is missing.
-    Returns (variance (features,), degrees of freedom (features,))."""
-    values = samples.reshape(-1, samples.shape[-2], samples.shape[-1])
-    squares = np.nansum((values - seed_means(values)[:, None, :]) ** 2, axis=1)
-    dof = np.sum(np.maximum(np.sum(np.isfinite(values), axis=1) - 1, 0), axis=0)
+def pooled_covariance(samples):
+    """The seeds' covariance about each point's mean, pooled over the points:
+    ``samples`` (points, seeds, …, features), NaN for a missing run. Returns
+    (covariance (…, features, features), degrees of freedom)."""
+    present = np.isfinite(samples).all(axis=tuple(range(2, samples.ndim)))
+    dev = np.where(present[(...,) + (None,) * (samples.ndim - 2)],
+                   samples - seed_means(samples)[:, None], 0.0)
+    dof = int(np.sum(np.maximum(present.sum(axis=1) - 1, 0)))
+    cov = np.einsum("pk...i,pk...j->...ij", dev, dev) / max(dof, 1)
+    return cov, dof, dev, present
+
+
+def shrink_correlations(cov, dev, present):
+    """``cov`` with its correlations shrunk towards zero by the amount the
+    deviations ``dev`` (points, seeds, features) support (Schäfer and
+    Strimmer 2005, target D)."""
+    sd = np.sqrt(np.diag(cov))
+    w = dev[present] / np.where(sd > 0, sd, 1.0)
+    n = len(w)
+    if n < 3:
+        return np.diag(np.diag(cov))
+    products = w[:, :, None] * w[:, None, :]
+    r = products.mean(axis=0) * n / (n - 1)
+    var_r = products.var(axis=0) * n ** 2 / (n - 1) ** 3
+    off = ~np.eye(len(sd), dtype=bool)
+    denominator = np.sum(r[off] ** 2)
+    shrink = 1.0 if denominator == 0 else float(np.clip(np.sum(var_r[off]) / denominator, 0, 1))
+    corr = np.where(off, (1.0 - shrink) * r, 1.0)
+    return corr * np.outer(sd, sd)
+
+
+def _correlations(w, present, covariance):
+    """Per speed, the correlations between features of the standardised deviations
+    ``w`` (points, seeds, speeds, features), shrunk towards none; none at all for a
+    ``"diagonal"`` covariance."""
+    features = w.shape[-1]
+    if covariance == "diagonal":
+        return np.broadcast_to(np.eye(features), (w.shape[2], features, features)).copy()
+    out = []
+    for s in range(w.shape[2]):
+        ws = w[:, :, s]
+        cov = np.einsum("pki,pkj->ij", ws * present[..., None], ws * present[..., None]) \
+            / max(int(present.sum()) - len(present), 1)
+        shrunk = shrink_correlations(cov, ws, present)
+        sd = np.sqrt(np.diag(shrunk))
+        flat = sd == 0    # a feature that never scatters correlates with none
+        sd[flat] = 1.0
+        corr = shrunk / np.outer(sd, sd)
+        corr[flat, :] = corr[:, flat] = 0.0
+        corr[flat, flat] = 1.0
+        out.append(corr)
+    return np.array(out)
+
+
+def shared_packing_correlation(dev, present, lmin):
+    """Per feature, the correlation of two runs' deviations from their points'
+    means when they share lmin and seed (and so their packing) at different
+    strengths: ``dev`` (points, seeds, …, features), ``lmin`` (points,).
+    Clipped to [0, 0.95]."""
+    numerator = denominator = 0.0
+    for value in np.unique(lmin):
+        group = np.flatnonzero(lmin == value)
+        if group.size < 2:
+            continue
+        d = dev[group] * present[group][(...,) + (None,) * (dev.ndim - 2)]
+        total = d.sum(axis=0)
+        squares = (d * d).sum(axis=0)
+        numerator = numerator + np.sum(total * total - squares, axis=tuple(range(dev.ndim - 2)))
+        denominator = denominator + (group.size - 1) * np.sum(
+            squares, axis=tuple(range(dev.ndim - 2)))
+    if np.isscalar(denominator):
+        return np.zeros(dev.shape[-1])
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.sum(squares, axis=0) / dof, dof
+        return np.clip(np.nan_to_num(numerator / denominator), 0.0, 0.95)
 
 
-def deviations(samples):
-    """Every run's deviation from its grid point's mean, (runs, features),
-    scaled by √(K/(K − 1)) to a seed's own scatter (a deviation from a mean
-    of K that includes it is smaller); runs at points with one seed carry none."""
-    values = samples.reshape(-1, samples.shape[-2], samples.shape[-1])
-    counts = np.sum(np.isfinite(values[..., 0]), axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        scale = np.sqrt(counts / (counts - 1.0))
-        out = ((values - seed_means(values)[:, None, :]) * scale[:, None, None]).reshape(
-            -1, samples.shape[-1])
-    return out[np.isfinite(out).all(axis=1)]
+def _structure(present, lmin, rho):
+    """Covariance of the points' seed means in units of one seed's variance:
+    shared seeds over K_p K_q, times ρ between points of the same lmin."""
+    counts = present.sum(axis=1).astype(float)
+    shared = present.astype(float) @ present.T.astype(float)
+    same = (lmin[:, None] == lmin[None, :]).astype(float)
+    factor = np.where(np.eye(len(lmin), dtype=bool), 1.0, rho * same)
+    return factor * shared / np.outer(counts, counts)
 
 
-class _Surface:
-    """χ² on the fine grid from grid-point means, by linear interpolation
-    written as one matrix: fine values = weights @ grid values."""
-
-    def __init__(self, strength_pa, lmin_m):
-        self.fine = (np.linspace(strength_pa[0], strength_pa[-1], FINE),
-                     np.linspace(lmin_m[0], lmin_m[-1], FINE))
-        mesh = np.stack(np.meshgrid(*self.fine, indexing="ij"), axis=-1)
-        points = strength_pa.size * lmin_m.size
-        unit = np.eye(points).reshape(strength_pa.size, lmin_m.size, points)
-        # each fine point takes at most four grid points: a sparse matrix
-        self.weights = sparse.csr_matrix(
-            RegularGridInterpolator((strength_pa, lmin_m), unit)(mesh).reshape(-1, points))
-
-    def chi2(self, observed, means, inflation, variance):
-        """χ² on the fine grid, (FINE, FINE); NaN where a grid point it is
-        interpolated from has no runs."""
-        total = 0.0
-        for name, y in observed.items():
-            grid = means[name].reshape(self.weights.shape[1], -1)
-            missing = ~np.isfinite(grid).all(axis=1)
-            at = self.weights @ np.where(missing[:, None], 0.0, grid)
-            spread = self.weights @ np.where(missing, 0.0, inflation[name].ravel())
-            with np.errstate(invalid="ignore", divide="ignore"):
-                term = np.sum((y - at) ** 2 / variance[name], axis=1) / spread
-            uses_missing = np.asarray(self.weights[:, missing].sum(axis=1)).ravel() > 0
-            total = total + np.where(uses_missing, np.nan, term)
-        return np.reshape(total, (FINE, FINE))
-
-    def at(self, index, grid_values):
-        """Grid values (points…, features) interpolated at a fine-grid index."""
-        row = self.weights[np.ravel_multi_index(index, (FINE, FINE))].toarray().ravel()
-        values = grid_values.reshape(self.weights.shape[1], -1)
-        return row @ np.where(row[:, None] > 0, values, 0.0)   # points it does not use may be NaN
+def fine_axes(points, grids, varied):
+    """The fine grid: per parameter, evenly spaced over all points run, finer
+    than the finest grid's spacing (FINE_PER_STEP per step)."""
+    axes = {}
+    for k, name in enumerate(PARAMETERS):
+        values = np.unique(points[:, k])
+        if name not in varied:
+            axes[name] = values[:1]
+            continue
+        steps = [g.step(name) for g in grids if g.step(name) > 0]
+        width = values[-1] - values[0]
+        n = int(np.clip(np.ceil(width / (min(steps) / FINE_PER_STEP)) + 1, FINE, MAX_FINE))
+        axes[name] = np.linspace(values[0], values[-1], n)
+    return axes
 
 
-def fit(strength_pa, lmin_m, simulated, observed, names, derived=None):
-    """The best (strength, lmin) and its interval.
+def support(axes, grids, complete_points):
+    """(supported, inside): on the fine grid, the points inside a cell of some
+    grid whose corners all have their runs, and those inside some grid's box."""
+    mesh = np.meshgrid(axes["strength"], axes["lmin"], indexing="ij")
+    supported = np.zeros(mesh[0].shape, bool)
+    inside = np.zeros(mesh[0].shape, bool)
+    tol = 1e-9
+    for grid in grids:
+        values = grid.axes
+        box = np.ones(mesh[0].shape, bool)
+        for k, name in enumerate(PARAMETERS):
+            v = values[name]
+            box &= (mesh[k] >= v[0] * (1 - tol)) & (mesh[k] <= v[-1] * (1 + tol))
+        inside |= box
+        cells = [range(max(values[name].size - 1, 1)) for name in PARAMETERS]
+        for i in cells[0]:
+            for j in cells[1]:
+                s = values["strength"][i:i + 2] if values["strength"].size > 1 else \
+                    values["strength"]
+                lm = values["lmin"][j:j + 2] if values["lmin"].size > 1 else values["lmin"]
+                if not all((key_value(a), key_value(b)) in complete_points
+                           for a in s for b in lm):
+                    continue
+                supported |= ((mesh[0] >= s[0] * (1 - tol)) & (mesh[0] <= s[-1] * (1 + tol))
+                              & (mesh[1] >= lm[0] * (1 - tol)) & (mesh[1] <= lm[-1] * (1 + tol)))
+    return supported, inside
 
-    ``strength_pa`` (S,), ``lmin_m`` (L,): the grid; ``simulated`` {observation:
-    (S, L, seeds, features) transformed features, NaN where a run is
-    missing}; ``observed`` {observation: (features,)}; ``names`` the
-    features' names; ``derived`` {quantity: (S, L) grid-point values} of
-    quantities that follow from the parameters (the micro-fracture energy,
-    the mean spacing), given at the best fit and over the replicates.
+
+def _scaled(points, axes, varied):
+    """Inputs of the Gaussian processes: log parameters over their range."""
+    columns = []
+    for k, name in enumerate(PARAMETERS):
+        if name in varied:
+            lo, hi = np.log(axes[name][0]), np.log(axes[name][-1])
+            columns.append((np.log(points[:, k]) - lo) / (hi - lo))
+    return np.column_stack(columns)
+
+
+def _quantiles(values, weights, percentiles):
+    """Percentiles of a distribution of masses ``weights`` at ``values``
+    (increasing), each mass spread evenly over its cell."""
+    cdf = np.concatenate([[0.0], np.cumsum(weights)])
+    cdf /= cdf[-1]
+    edges = np.concatenate([[values[0]], 0.5 * (values[1:] + values[:-1]), [values[-1]]]) \
+        if values.size > 1 else np.array([values[0], values[0]])
+    return [float(np.interp(p / 100.0, cdf, edges)) for p in percentiles]
+
+
+def _batched_quadratic(r, sigma, corr, s2):
+    """rᵀC⁻¹r and log det C for C = Σ + S R S, batched: ``r`` (n, F), ``sigma``
+    (n, F, F), ``corr`` (n, F, F), ``s2`` (n, F)."""
+    s = np.sqrt(s2)
+    c = sigma + corr * s[:, :, None] * s[:, None, :]
+    lower = np.linalg.cholesky(c)
+    z = np.empty_like(r)
+    for i in range(r.shape[1]):   # forward substitution, vectorised over the batch
+        z[:, i] = (r[:, i] - np.einsum("nj,nj->n", lower[:, i, :i], z[:, :i])) / lower[:, i, i]
+    quad = np.sum(z * z, axis=1)
+    logdet = 2.0 * np.sum(np.log(np.diagonal(lower, axis1=1, axis2=2)), axis=1)
+    return quad, logdet
+
+
+def fit(points, grids, simulated, observed, names, speeds_m_s=(430.0,), derived=None,
+        covariance="full", missing=()):
+    """The posterior of (strength, lmin) and what follows from it.
+
+    ``points`` (P, 2): the (strength, lmin) of every point run; ``grids``: the
+    :class:`~icefrac_study.simulate.Grid` of each round (their cells are the
+    support); ``simulated`` {observation: (P, seeds, speeds, features)}
+    transformed features, NaN where a run is missing; ``observed``
+    {observation: (features,)}; ``names`` the features' names;
+    ``speeds_m_s`` the crack speeds of the speeds axis; ``derived``
+    {quantity: (P,) values at the points} given at the best fit and with
+    intervals; ``covariance`` "full" or "diagonal" (the seeds' correlations
+    between features kept or not); ``missing`` the points whose runs are
+    missing, named when the posterior needs them (:class:`UnsupportedFit`).
     """
-    strength_pa, lmin_m = np.asarray(strength_pa, float), np.asarray(lmin_m, float)
-    surface = _Surface(strength_pa, lmin_m)
-    means, counts, inflation, variance, pools, observed_used, left_out = ({} for _ in range(7))
+    points = np.asarray(points, float)
+    varied = [name for k, name in enumerate(PARAMETERS) if np.unique(points[:, k]).size > 1]
+    if not varied:
+        raise ValueError("every point run has the same strength and lmin: nothing to fit")
+    axes = fine_axes(points, grids, varied)
+    complete = np.ones(len(points), bool)
+    for samples in simulated.values():
+        complete &= np.isfinite(samples).all(axis=(2, 3)).any(axis=1)
+    supported, inside = support(axes, grids, {(key_value(a), key_value(b))
+                                              for a, b in points[complete]})
+    if not supported.any():
+        raise UnsupportedFit("no grid cell has all its runs: nothing to fit"
+                             + _naming(missing))
+    mesh = np.stack(np.meshgrid(axes["strength"], axes["lmin"], indexing="ij"), -1)
+    fine_points = mesh[supported]
+    x_fine = _scaled(fine_points, axes, varied)
+    log_speeds = np.log(np.asarray(speeds_m_s, float))
+    fine_log_speeds = (np.linspace(log_speeds[0], log_speeds[-1],
+                                   FINE_SPEEDS_PER_STEP * (log_speeds.size - 1) + 1)
+                       if log_speeds.size > 1 else log_speeds)
+
+    quads, logdets, features_used = {}, {}, {}
+    left_out, variances, rhos, calibrations, model = {}, {}, {}, {}, {}
     for name, samples in simulated.items():
-        var, dof = pooled_variance(samples)
-        use = np.isfinite(var) & (var > 0) & (dof > 0)
+        samples = np.asarray(samples, float)
+        cov, dof, dev, present = pooled_covariance(samples)      # cov (S, F, F)
+        pooled = np.diagonal(cov, axis1=-2, axis2=-1)
+        use = np.isfinite(pooled).all(axis=0) & (dof > 0)
         left_out[name] = [n for n, ok in zip(names, use) if not ok]
-        counts[name] = np.sum(np.isfinite(samples[..., 0]), axis=-1)
-        means[name] = seed_means(samples)[..., use]
-        inflation[name] = np.where(counts[name] > 0, 1.0 + 1.0 / np.maximum(counts[name], 1),
-                                   np.nan)
-        variance[name] = var[use]
-        pools[name] = deviations(samples[..., use])
-        observed_used[name] = np.asarray(observed[name], float)[use]
-    terms = sum(v.size for v in variance.values())
-    chi2_fine = surface.chi2(observed_used, means, inflation, variance)
-    if not np.isfinite(chi2_fine).any():
-        raise ValueError("no grid point has runs for every observation: nothing to fit")
-    best = np.unravel_index(np.nanargmin(chi2_fine), chi2_fine.shape)
-    chi2_min = float(chi2_fine[best])
-    scale = max(1.0, chi2_min / (terms - 2)) if terms > 2 else 1.0
-    replicates = _bootstrap(surface, best, means, counts, inflation, variance, pools,
-                            np.sqrt(scale))
-    lo = np.minimum(np.percentile(replicates, PERCENTILES[0], axis=0),
-                    [surface.fine[0][best[0]], surface.fine[1][best[1]]])
-    hi = np.maximum(np.percentile(replicates, PERCENTILES[1], axis=0),
-                    [surface.fine[0][best[0]], surface.fine[1][best[1]]])
-    at_edge = [name for name, k, axis in (("strength", 0, strength_pa), ("lmin", 1, lmin_m))
-               if lo[k] <= axis[0] or hi[k] >= axis[-1]]
-    chi2 = np.full((strength_pa.size, lmin_m.size), 0.0)
-    for name, y in observed_used.items():
-        chi2 = chi2 + np.sum((y - means[name]) ** 2 / variance[name], axis=-1) / inflation[name]
-    result = Fit(strength_pa=float(surface.fine[0][best[0]]),
-                 lmin_m=float(surface.fine[1][best[1]]),
-                 strength_interval=(float(lo[0]), float(hi[0])),
-                 lmin_interval=(float(lo[1]), float(hi[1])), chi2_min=chi2_min, terms=terms,
-                 scale=scale, chi2=chi2, strength_fine=surface.fine[0],
-                 lmin_fine=surface.fine[1], chi2_fine=chi2_fine, replicates=replicates,
-                 variance=variance, left_out=left_out, at_edge=at_edge)
+        if not use.any():
+            raise ValueError(f"{name}: no point ran two seeds, the scatter is unknown")
+        dev = dev[..., use]
+        usable = present.any(axis=1)
+        x = _scaled(points[usable], axes, varied)
+        pooled = pooled[:, use] + MIN_SCATTER ** 2                # (S, F')
+        corr = _correlations(dev[usable] / np.sqrt(pooled), present[usable], covariance)
+        rho = shared_packing_correlation(dev, present, points[:, 1])
+        means = seed_means(samples[usable])[..., use]             # (P', S, F')
+        mu = np.empty((fine_points.shape[0], log_speeds.size, use.sum()))
+        s2 = np.empty_like(mu)
+        calibration = []
+        for f in range(use.sum()):
+            gp = GaussianProcess(x, means[:, :, f], pooled[:, f],
+                                 _structure(present[usable], points[usable, 1], rho[f]))
+            mu[:, :, f], s2[:, :, f] = gp.predict(x_fine)
+            calibration.append(gp.calibration)
+        if log_speeds.size > 1:
+            mu = PchipInterpolator(log_speeds, mu, axis=1)(fine_log_speeds)
+            s2 = _linear(log_speeds, s2, fine_log_speeds, axis=1)
+            corr = _linear(log_speeds, corr, fine_log_speeds, axis=0)
+            pooled = _linear(log_speeds, pooled, fine_log_speeds, axis=0)
+        y = np.asarray(observed[name], float)[use]
+        quad = np.empty((fine_points.shape[0], fine_log_speeds.size))
+        logdet = np.empty_like(quad)
+        n = fine_points.shape[0]
+        for j in range(fine_log_speeds.size):
+            sd = np.sqrt(pooled[j])
+            c = np.broadcast_to(corr[j], (n,) + corr[j].shape)
+            quad[:, j], logdet[:, j] = _batched_quadratic(
+                y - mu[:, j], c * np.outer(sd, sd), c, s2[:, j])
+        quads[name], logdets[name], features_used[name] = quad, logdet, use
+        variances[name], rhos[name] = pooled, rho
+        calibrations[name] = calibration
+        model[name] = (y, mu, s2, np.sqrt(pooled))
+
+    terms = sum(int(u.sum()) for u in features_used.values())
+    speed_parameters = len(simulated) if log_speeds.size > 1 else 0
+    dof = terms - len(varied) - speed_parameters
+    chi2_fine = sum(q.min(axis=1) for q in quads.values())
+    chi2_min = float(chi2_fine.min())
+    scale = (max(1.0, chi2_min / dof)
+             if dof > 0 and chi2_min > chi2_distribution.ppf(MISFIT_QUANTILE, dof) else 1.0)
+    loglike = {name: -0.5 * (quads[name] / scale + logdets[name]
+                             + features_used[name].sum() * np.log(scale))
+               for name in simulated}
+    marginal = {name: logsumexp(ll, axis=1) - np.log(ll.shape[1]) for name, ll in loglike.items()}
+    log_post_points = sum(marginal.values())
+    log_posterior = np.full(supported.shape, -np.inf)
+    log_posterior[supported] = log_post_points
+    weights = np.exp(log_posterior - log_post_points.max())
+    best_index = np.unravel_index(np.argmax(log_posterior), log_posterior.shape)
+    best = {"strength": float(axes["strength"][best_index[0]]),
+            "lmin": float(axes["lmin"][best_index[1]])}
+    interval68, interval95 = {}, {}
+    for k, name in enumerate(PARAMETERS):
+        if name not in varied:
+            interval68[name] = interval95[name] = (best[name], best[name])
+            continue
+        mass = weights.sum(axis=1 - k)
+        lo, hi = _quantiles(axes[name], mass, PERCENTILES_68)
+        lo95, hi95 = _quantiles(axes[name], mass, PERCENTILES_95)
+        interval68[name] = (min(lo, best[name]), max(hi, best[name]))
+        interval95[name] = (min(lo95, best[name]), max(hi95, best[name]))
+    steps = np.array([max([g.step(name) for g in grids] + [0.0]) for name in PARAMETERS])
+    _check_support(weights, supported, inside, mesh, missing, steps)
+
+    best_flat = int(np.flatnonzero(supported.ravel() == 1).tolist().index(
+        np.ravel_multi_index(best_index, supported.shape)))
+    speeds, pulls = {}, {}
+    for name in simulated:
+        others = log_post_points - marginal[name]
+        joint = loglike[name] + others[:, None]
+        at_speed = np.exp(logsumexp(joint, axis=0) - logsumexp(joint))
+        j_best = int(np.argmax(loglike[name][best_flat]))
+        if log_speeds.size > 1:
+            v = np.exp(fine_log_speeds)
+            lo, hi = _quantiles(fine_log_speeds, at_speed, PERCENTILES_68)
+            lo95, hi95 = _quantiles(fine_log_speeds, at_speed, PERCENTILES_95)
+            speeds[name] = (float(v[j_best]), *(float(np.exp(q)) for q in (lo, hi, lo95, hi95)))
+        else:
+            speeds[name] = None
+        y, mu, s2, sd = model[name]
+        used = [n for n, ok in zip(names, features_used[name]) if ok]
+        pulls[name] = {
+            feature: {"observed": float(y[f]), "model": float(mu[best_flat, j_best, f]),
+                      "scatter": float(sd[j_best, f]),
+                      "surrogate": float(np.sqrt(s2[best_flat, j_best, f])),
+                      "pull": float((y[f] - mu[best_flat, j_best, f])
+                                    / np.sqrt(sd[j_best, f] ** 2 + s2[best_flat, j_best, f]))}
+            for f, feature in enumerate(used)}
+    result = Fit(best=best, interval68=interval68, interval95=interval95, varied=varied,
+                 chi2_min=chi2_min, terms=terms, dof=dof, scale=scale, axes=axes,
+                 log_posterior=log_posterior, crack_speed=speeds, pulls=pulls,
+                 left_out=left_out, variance=variances, shared_packing_correlation=rhos,
+                 surrogate_calibration=calibrations)
     for quantity, values in (derived or {}).items():
-        on_fine = np.reshape(surface.weights @ np.asarray(values, float).ravel(), (FINE, FINE))
-        at = on_fine[_indices(surface, replicates)]
-        result.derived[quantity] = (float(on_fine[best]),
-                                    float(min(np.nanpercentile(at, PERCENTILES[0]),
-                                              on_fine[best])),
-                                    float(max(np.nanpercentile(at, PERCENTILES[1]),
-                                              on_fine[best])))
+        result.derived[quantity] = _derived(points, values, varied, axes, mesh, weights,
+                                            best_index)
     return result
 
 
-def _bootstrap(surface, best, means, counts, inflation, variance, pools, stretch):
-    """(REPLICATES, 2) best fits of replicate observations (module docstring)."""
-    rng = np.random.default_rng(BOOTSTRAP_SEED)
-    truth = {name: surface.at(best, grid) for name, grid in means.items()}
-    for name, pool in pools.items():
-        if not len(pool):
-            raise ValueError(f"{name}: no grid point ran two seeds, the scatter is unknown")
-    found = np.empty((REPLICATES, 2))
-    for r in range(REPLICATES):
-        observed, replicate_means = {}, {}
-        for name, pool in pools.items():
-            k = counts[name]
-            draws = pool[rng.integers(len(pool), size=k.shape + (k.max(),))]
-            taken = np.arange(k.max()) < k[..., None]   # a point's own number of seeds
-            noise = np.sum(draws * taken[..., None], axis=-2) / np.maximum(k, 1)[..., None]
-            replicate_means[name] = means[name] + stretch * noise
-            observed[name] = truth[name] + stretch * pool[rng.integers(len(pool))]
-        chi2 = surface.chi2(observed, replicate_means, inflation, variance)
-        index = np.unravel_index(np.nanargmin(chi2), chi2.shape)
-        found[r] = surface.fine[0][index[0]], surface.fine[1][index[1]]
-    return found
+def _linear(x, values, x_new, axis):
+    """Linear interpolation of ``values`` along ``axis`` from ``x`` to ``x_new``."""
+    values = np.moveaxis(values, axis, 0)
+    index = np.clip(np.searchsorted(x, x_new, side="right") - 1, 0, x.size - 2)
+    t = ((x_new - x[index]) / (x[index + 1] - x[index])).reshape((-1,) + (1,) * (values.ndim - 1))
+    out = (1 - t) * values[index] + t * values[index + 1]
+    return np.moveaxis(out, 0, axis)
 
 
-def _indices(surface, points):
-    """Fine-grid indices of (strength, lmin) points that lie on it."""
-    return (np.searchsorted(surface.fine[0], points[:, 0]),
-            np.searchsorted(surface.fine[1], points[:, 1]))
+def _derived(points, values, varied, axes, mesh, weights, best_index):
+    """(best, lo, hi, lo95, hi95) of a quantity known at the points: a quadratic
+    in the log parameters fitted to them, weighed by the posterior."""
+    values = np.asarray(values, float)
+    ok = np.isfinite(values)
+    logs = [np.log(points[ok, k]) for k, n in enumerate(PARAMETERS) if n in varied]
+    fine_logs = [np.log(mesh[..., k]) for k, n in enumerate(PARAMETERS) if n in varied]
+
+    def basis(columns):
+        terms = [np.ones_like(columns[0])] + list(columns)
+        terms += [a * b for i, a in enumerate(columns) for b in columns[i:]]
+        return np.stack(terms, -1)
+
+    design = basis(logs)
+    terms = design.shape[1] if ok.sum() > design.shape[1] else 1 + len(logs)
+    coef = np.linalg.lstsq(design[:, :terms], np.log(values[ok]), rcond=None)[0]
+    on_fine = np.exp(basis(fine_logs)[..., :terms] @ coef)
+    w = weights.ravel()
+    order = np.argsort(on_fine.ravel())
+    q = _quantiles(on_fine.ravel()[order], w[order], PERCENTILES_68 + PERCENTILES_95)
+    at_best = float(on_fine[best_index])
+    return (at_best, min(q[0], at_best), max(q[1], at_best), min(q[2], at_best),
+            max(q[3], at_best))
+
+
+def _check_support(weights, supported, inside, mesh, missing, steps):
+    """Refuse when the 95 % region touches a hole that missing runs left inside
+    a grid, naming the missing points within a grid step of it."""
+    holes = inside & ~supported
+    if not holes.any():
+        return
+    order = np.argsort(weights.ravel())[::-1]
+    cumulative = np.cumsum(weights.ravel()[order]) / weights.sum()
+    region = np.zeros(weights.size, bool)
+    region[order[:np.searchsorted(cumulative, 0.95) + 1]] = True
+    region = region.reshape(weights.shape)
+    grown = region.copy()
+    grown[1:] |= region[:-1]
+    grown[:-1] |= region[1:]
+    grown[:, 1:] |= region[:, :-1]
+    grown[:, :-1] |= region[:, 1:]
+    touched = mesh[grown & holes]
+    if touched.size:
+        near = [p for p in missing
+                if np.any(np.all(np.abs(touched - np.asarray(p)) <= steps * (1 + 1e-9), axis=1))]
+        raise UnsupportedFit("the posterior's 95 % region reaches grid cells whose runs are "
+                             "missing" + _naming(near or list(missing)))
+
+
+def _naming(points):
+    if not points:
+        return ""
+    listed = ", ".join(f"(strength {s:.6g} Pa, lmin {m:.6g} m)" for s, m in points)
+    return f": the grid points {listed} have no complete run; run again with --resume"

@@ -15,7 +15,8 @@ A floe run's own folder (``run.json`` and ``pressure.npz``) is an observation
 too: its geometry, loading and duration are in ``run.json``.
 
 :func:`read_observation` refuses, naming the problem: missing keys, values that
-are not positive numbers, a hydrophone outside the water, a record that does
+are not positive numbers, a noise level that is not a finite number, a
+hydrophone outside the water, a record that does
 not cover ``0 ≤ t < duration_s``, a sampling rate that does not match ``t_s``,
 channels that do not match the hydrophones.
 """
@@ -32,6 +33,8 @@ from icefrac_acoustics import Medium, Record
 from icefrac_acoustics.hydrophones import check_in_water, hydrophone_array
 from icefrac_acoustics.medium import medium_for_run
 from icefrac_acoustics.output import read_record
+
+from .noiselevel import noise_level_db
 
 OBSERVATION_FILE = "observation.json"
 RECORD_FILE = "pressure.npz"
@@ -70,13 +73,13 @@ class Setup:
             run["ice_density_kg_m3"] = self.ice_density_kg_m3
         return medium_for_run(run)
 
-    def key(self):
-        """A short name of these facts: runs made for one setup serve another
-        only if their keys are equal."""
-        text = json.dumps([self.size_m, self.notch_m, self.thickness_m,
-                           [list(h) for h in self.hydrophones_xyz_m], self.cod_rate_m_s,
-                           self.duration_s, self.fs_hz, self.ice_density_kg_m3])
-        return hashlib.sha1(text.encode()).hexdigest()[:8]
+    def floe_key(self):
+        """A short name of what a floe run of this test depends on (its
+        geometry, loading and duration; not the hydrophones, the sampling or
+        the noise, which only its record does): runs made for one test serve
+        another only if their keys are equal."""
+        return hashlib.sha1(json.dumps(list(self.floe_options().values())).encode()
+                            ).hexdigest()[:8]
 
     def floe_options(self):
         """The FloeSpec fields the test fixes, its geometry and loading."""
@@ -97,7 +100,9 @@ class Observation:
     samples) over ``0 ≤ t < duration_s`` (``p_pa``, Pa), and its ``folder``.
     ``source`` says which kind of folder it came from; ``parameters`` holds a
     floe run's own inputs when it came from one (the truth of a synthetic
-    observation)."""
+    observation); ``noise_db`` the ambient noise's spectrum level (dB re
+    1 µPa²/Hz, None: a noise-free record) and ``noise_source`` where it came
+    from."""
 
     name: str
     setup: Setup
@@ -105,6 +110,8 @@ class Observation:
     folder: pathlib.Path = None
     source: str = "observation.json"
     parameters: dict = field(default_factory=dict)
+    noise_db: float = None
+    noise_source: str = "measured from the record"
 
     @property
     def record(self):
@@ -122,10 +129,12 @@ def read_observation(folder):
         raise ValueError(f"{folder}: no such folder")
     if (folder / OBSERVATION_FILE).is_file():
         facts, density, parameters = _observation_json(folder), None, {}
+        noise = _noise_level(facts, folder / OBSERVATION_FILE)
         where = source = OBSERVATION_FILE
     elif (folder / "run.json").is_file():
         facts, density, parameters = _run_json(folder)
         where, source = "run.json", "floe run"
+        noise = None
     else:
         raise ValueError(f"{folder}: neither {OBSERVATION_FILE} nor a floe run's run.json")
     medium = Medium.default(ice_thickness_m=facts["thickness_m"])
@@ -140,17 +149,24 @@ def read_observation(folder):
                   hydrophones_xyz_m=tuple(tuple(map(float, h)) for h in hydrophones),
                   cod_rate_m_s=facts["cod_rate_m_s"], duration_s=facts["duration_s"],
                   fs_hz=fs, ice_density_kg_m3=density)
-    return Observation(folder.resolve().name, setup, p, folder, source, parameters)
+    if noise is None:
+        try:
+            noise = (noise_level_db(p, fs), "measured from the record")
+        except ValueError as error:
+            raise ValueError(f"{folder / RECORD_FILE}: {error}; give noise_level_db in "
+                             f"{OBSERVATION_FILE}") from None
+    return Observation(folder.resolve().name, setup, p, folder, source, parameters, *noise)
 
 
-def write_observation(folder, setup, p_pa):
+def write_observation(folder, setup, p_pa, **extra):
     """Write an observation folder (``observation.json`` and ``pressure.npz``)
     from a ``setup`` and its record ``p_pa`` (channels, samples), Pa, sampled
-    at ``setup.fs_hz`` from t = 0: what a field team would hand over."""
+    at ``setup.fs_hz`` from t = 0: what a field team would hand over;
+    ``extra`` keys (``noise_level_db``) go into ``observation.json``."""
     folder = pathlib.Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     p = np.atleast_2d(np.asarray(p_pa, dtype=float))
-    facts = {k: v for k, v in setup.as_dict().items() if k in KEYS}
+    facts = {**{k: v for k, v in setup.as_dict().items() if k in KEYS}, **extra}
     (folder / OBSERVATION_FILE).write_text(json.dumps(facts, indent=2) + "\n")
     np.savez_compressed(folder / RECORD_FILE, t_s=np.arange(p.shape[1]) / setup.fs_hz,
                         p_pa=p[0] if p.shape[0] == 1 else p, fs_hz=np.float64(setup.fs_hz),
@@ -172,6 +188,20 @@ def _observation_json(folder):
                          f"needs {', '.join(KEYS)})")
     _check_numbers(facts, path)
     return facts
+
+
+def _noise_level(facts, path):
+    """(level, its source) when ``observation.json`` gives the noise level, else None."""
+    if "noise_level_db" not in facts:
+        return None
+    value = facts["noise_level_db"]
+    if value is None:
+        return None, f"{OBSERVATION_FILE} (noise-free)"
+    if (isinstance(value, bool) or not isinstance(value, numbers.Real)
+            or not math.isfinite(value)):
+        raise ValueError(f"{path}: noise_level_db must be a finite number (dB re 1 µPa²/Hz) "
+                         f"or null, got {value!r}")
+    return float(value), OBSERVATION_FILE
 
 
 def _run_json(folder):

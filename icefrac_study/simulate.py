@@ -1,19 +1,27 @@
-"""The simulations of an identification: every grid point × seed × observed test as
-one floe run on the study runner, its record and features made on the worker.
+"""The simulations of an identification: every parameter point × seed × observed floe as
+one floe run on the study runner, its records and features made on the worker.
 
-A grid point is a link strength ft (``strength``, Pa) and a minimum particle
-distance (``lmin``, m); everything else is FloeSpec's default, so
+A parameter point is a link strength ft (``strength``, Pa) and a minimum
+particle distance (``lmin``, m); everything else is FloeSpec's default, so
 ``lmax = 2 lmin`` and the particle count follows the spacing. Each run takes
-the observed test's geometry and loading (side, notch, thickness, COD rate,
-duration) and is written without its own acoustics; on the worker,
-:class:`RecordAndFeatures` then synthesises its record at the observation's
-hydrophones and sampling rate (:mod:`.recording`, the field made once per
-worker and reused) and writes the record's features into ``features.json``.
+an observed test's geometry and loading (side, notch, thickness, COD rate,
+duration) and is written without its own acoustics. A run is keyed by what
+it depends on — those facts, the point and the seed — so that tests with the
+same floe share their runs, and a resumed or refined identification finds
+every run made before and never repeats one.
 
-Every record of an identification, simulated or synthetic, radiates from one
-crack source, :data:`SOURCE`.
+On the worker, :class:`RecordAndFeatures` then makes the run's records as
+each observation hears them (:class:`Hearing`: its hydrophones, sampling
+rate, ambient noise): one record per crack speed of :data:`SPEEDS_M_S`,
+with the noise of the observation's level drawn from a seed of the run's
+own, and writes their features into ``features_<key>.json``. The crack
+speed is not the floe's: a hydrophone record does not say how fast its
+crack ran, nor does a floe of a few dozen particle spacings measure it
+(its estimate scatters threefold between seeds), so every identification
+finds the speed of each record beside the ice's parameters (:mod:`.misfit`).
 """
 from dataclasses import dataclass
+import hashlib
 import itertools
 import json
 import os
@@ -23,38 +31,46 @@ import time
 
 import numpy as np
 
-from icefrac_acoustics import CrackSource, read_breaks
+from icefrac_acoustics import AmbientNoise, CrackSource, add_noise, read_breaks
 
-from .features import channel_features
+from .features import NAMES, channel_features
 from .observation import Setup
 from .recording import Listening, farthest_range_m, recorder
 from .runfolder import completion
 
-FEATURES_FILE = "features.json"
-#: What :class:`RecordAndFeatures` writes; a features.json of another version is made again.
-FEATURES_VERSION = 2
-#: The crack source of every record of an identification: the field records'
-#: 430 m/s (Xie 1994), one speed for all.  The speed a floe run measures
-#: (run.json, what ``synth`` uses) comes, in the small floes an identification
-#: runs, from a few dozen pairs of breaks and scatters threefold between seeds
-#: (130–650 m/s among the 8 m floes of tests/study/test_identify.py); it enters
-#: a jump's pressure squared and its spectrum's corner, and the misfit would
-#: read that scatter as a difference in the ice (there, chi² 27 over 10
-#: terms and ft 29 % off with each run's own speed, 2.9 and 14 % with this).
-SOURCE = CrackSource()
-#: The parameters identified: the links' mean strength ft (Pa) and lmin (m).
+#: What :class:`RecordAndFeatures` writes; features of another version are made again.
+FEATURES_VERSION = 3
+#: The crack speeds every simulated record is made at, m/s: from a crack seven
+#: times slower than the field records' 430 m/s (Xie 1994; the model's 8 m
+#: floes measure 130 m/s and less) to one near the ice's Rayleigh-wave speed.
+SPEEDS_M_S = tuple(float(f"{v:.4g}") for v in np.geomspace(60.0, 1600.0, 10))
+#: The parameters identified, their keys and units.
 PARAMETERS = ("strength", "lmin")
-#: What the runs' ``run.json`` ``model`` says of the particle system, kept in features.json.
+KEYS = {"strength": "strength_pa", "lmin": "lmin_m"}
+UNITS = {"strength": "Pa", "lmin": "m"}
+#: What the runs' ``run.json`` ``model`` says of the particle system, kept with the features.
 MODEL_KEYS = ("micro_fracture_energy_j_m2", "mean_spacing_m", "mean_link_length_m",
               "link_ductility", "particles", "links")
 
 
+def key_value(value):
+    """A parameter value as runs are keyed by it: six significant digits, so
+    that a value reached by two routes (a grid, a refined grid) is one run."""
+    return float(f"{float(value):.6g}")
+
+
 @dataclass(frozen=True)
 class Grid:
-    """The parameters tried: ``strength_pa`` and ``lmin_m``, increasing arrays."""
+    """The parameters tried: ``strength_pa`` and ``lmin_m``, increasing arrays
+    (one value: the parameter is fixed, not identified)."""
 
     strength_pa: np.ndarray
     lmin_m: np.ndarray
+
+    @property
+    def axes(self):
+        """{parameter: values}, in :data:`PARAMETERS` order."""
+        return {"strength": self.strength_pa, "lmin": self.lmin_m}
 
     @property
     def points(self):
@@ -65,15 +81,36 @@ class Grid:
     def shape(self):
         return (self.strength_pa.size, self.lmin_m.size)
 
+    @property
+    def varied(self):
+        """The parameters with more than one value: the ones identified."""
+        return [name for name, values in self.axes.items() if values.size > 1]
+
+    def step(self, name):
+        """The spacing of a parameter's values (0 for a fixed one)."""
+        values = self.axes[name]
+        return float(values[1] - values[0]) if values.size > 1 else 0.0
+
+    def as_dict(self):
+        return {KEYS[name]: values.tolist() for name, values in self.axes.items()}
+
+
+def make_grid(strength_pa, lmin_m):
+    """A :class:`Grid` of these values, each as runs are keyed (:func:`key_value`)."""
+    return Grid(np.array([key_value(v) for v in np.atleast_1d(strength_pa)]),
+                np.array([key_value(v) for v in np.atleast_1d(lmin_m)]))
+
 
 def parse_vary(texts):
-    """A :class:`Grid` from ``NAME=LO:HI:N`` texts, one for ``strength`` (Pa)
-    and one for ``lmin`` (m): N values from LO to HI, evenly spaced."""
+    """A :class:`Grid` from ``NAME=LO:HI:N`` texts (N values from LO to HI,
+    evenly spaced, N ≥ 2) or ``NAME=VALUE`` (the parameter fixed), one for
+    ``strength`` (Pa) and one for ``lmin`` (m)."""
     axes = {}
     for text in texts:
-        match = re.fullmatch(r"\s*(\w+)\s*=\s*([^:]+):([^:]+):([^:]+)\s*", text)
+        match = re.fullmatch(r"\s*(\w+)\s*=\s*([^:]+?)\s*(?::([^:]+):([^:]+))?\s*", text)
         if not match:
-            raise ValueError(f"--vary {text!r}: expected NAME=LO:HI:N, e.g. strength=3e5:5e5:4")
+            raise ValueError(f"--vary {text!r}: expected NAME=LO:HI:N, e.g. strength=3e5:5e5:4, "
+                             "or NAME=VALUE")
         name, lo, hi, n = match.groups()
         if name not in PARAMETERS:
             raise ValueError(f"--vary {text!r}: {name!r} is not identified here; vary "
@@ -81,55 +118,131 @@ def parse_vary(texts):
         if name in axes:
             raise ValueError(f"--vary {name} given twice")
         try:
-            lo, hi, n = float(lo), float(hi), int(n)
+            lo = float(lo)
+            hi, n = (lo, 1) if hi is None else (float(hi), int(n))
         except ValueError:
             raise ValueError(f"--vary {text!r}: LO and HI must be numbers and N a whole "
                              "number") from None
+        if n == 1 and hi == lo:
+            if not (np.isfinite(lo) and lo > 0):
+                raise ValueError(f"--vary {text!r}: the value must be a positive number")
+            axes[name] = np.array([lo])
+            continue
         if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
             raise ValueError(f"--vary {text!r}: need 0 < LO < HI")
         if n < 2:
             raise ValueError(f"--vary {text!r}: N must be at least 2 to interpolate between "
-                             "grid points")
+                             f"grid points (or give {name}=VALUE to fix it)")
         axes[name] = np.linspace(lo, hi, n)
     missing = [name for name in PARAMETERS if name not in axes]
     if missing:
         raise ValueError(f"--vary {' and '.join(missing)}=LO:HI:N missing: both "
-                         f"{' and '.join(PARAMETERS)} are identified")
-    return Grid(axes["strength"], axes["lmin"])
+                         f"{' and '.join(PARAMETERS)} are needed (NAME=VALUE fixes one)")
+    if not any(values.size > 1 for values in axes.values()):
+        raise ValueError("--vary: every parameter has a single value; nothing to identify")
+    return make_grid(axes["strength"], axes["lmin"])
+
+
+def floe_spec(setup, strength_pa, lmin_m, seed=1):
+    """The FloeSpec of a run of ``setup`` at a parameter point (unchecked)."""
+    from icefloe.spec import FloeSpec
+    return FloeSpec(**setup.floe_options(), strength=strength_pa, lmin=lmin_m, seed=seed,
+                    acoustics=False, out="out")
+
+
+def allowed_range(name):
+    """(lowest, highest) value of a parameter that the floe model runs, both
+    excluded, and why: the strength any positive number; lmin below the
+    spacing at which the crack band's εb/εp = ductility · ductility_spacing /
+    L̄ (L̄ = 1.5 lmin) falls to 1 (docs/floe.md)."""
+    from icefloe.spec import FloeSpec
+    spec = FloeSpec()
+    if name == "lmin" and spec.softening == "crack-band":
+        highest = spec.ductility * spec.ductility_spacing / 1.5
+        return 0.0, highest, (f"lmin < {highest:.4g} m: the crack band's εb/εp = "
+                              f"{spec.ductility:g} · {spec.ductility_spacing:g} m / (1.5 lmin) "
+                              "must exceed 1")
+    return 0.0, np.inf, f"{name} > 0"
+
+
+def check_points(points, setups):
+    """Refuse, before any run, a point that the floe model would refuse for any
+    of ``setups`` ({name: :class:`Setup`}), naming the parameter, the point
+    and the range the model allows."""
+    default = floe_spec(next(iter(setups.values())), 4e5, None)
+    for (strength, lmin), (name, setup) in itertools.product(points, setups.items()):
+        try:
+            floe_spec(setup, strength, lmin).check()
+        except ValueError as error:
+            blamed = []
+            for parameter, value in (("strength", strength), ("lmin", lmin)):
+                trial = {"strength_pa": default.strength, "lmin_m": default.lmin,
+                         KEYS[parameter]: value}
+                try:
+                    floe_spec(setup, **trial).check()
+                except ValueError:
+                    blamed.append(parameter)
+            parameter = blamed[0] if blamed else "lmin"
+            value = strength if parameter == "strength" else lmin
+            raise ValueError(
+                f"--vary {parameter}: the floe model refuses the grid point strength = "
+                f"{strength:.6g} Pa, lmin = {lmin:.6g} m for {name} ({error}); it allows "
+                f"{allowed_range(parameter)[2]}, and {parameter} = {value:.6g} "
+                f"{UNITS[parameter]} is outside") from None
 
 
 @dataclass(frozen=True)
 class Run:
-    """One simulation: a setup's ``name``, the grid point, the seed, its row
-    ``description`` and ``folder`` (relative to the identification's folder)."""
+    """One floe run: its floe (``floe``: a name of the test's floe facts), the
+    point, the seed; named and placed by them alone."""
 
-    setup_name: str
+    floe: str
     strength_pa: float
     lmin_m: float
     seed: int
-    description: str
-    folder: str
+
+    @property
+    def description(self):
+        return f"{self.floe}_ft{self.strength_pa:.6g}_lmin{self.lmin_m:.6g}_seed{self.seed}"
+
+    @property
+    def folder(self):
+        """The run's folder, relative to the identification's."""
+        return f"runs/{self.description}"
+
+    @property
+    def point(self):
+        return (self.strength_pa, self.lmin_m)
+
+    def noise_seed(self):
+        """The seed of the ambient noise added to this run's records: its own,
+        from its name, so that a study is reproducible run by run."""
+        return int(hashlib.sha1(self.description.encode()).hexdigest()[:8], 16)
 
 
-def plan_runs(setups, grid, seeds):
-    """Every run for ``setups`` ({name: :class:`Setup`}) × grid × seeds 1 … ``seeds``."""
-    runs = []
-    for name, setup in setups.items():
-        for (strength, lmin), seed in itertools.product(grid.points, range(1, seeds + 1)):
-            description = f"{name}-{setup.key()}_ft{strength:.6g}_lmin{lmin:.6g}_seed{seed}"
-            runs.append(Run(name, strength, lmin, seed, description, f"runs/{description}"))
-    return runs
+def floe_name(setup):
+    """The name runs of ``setup``'s floe go by: its side and :meth:`Setup.floe_key`."""
+    return f"{setup.size_m:g}m-{setup.floe_key()}"
+
+
+def plan_runs(setups, points, seeds):
+    """Every run of ``setups`` ({name: :class:`Setup`}; tests of the same floe
+    share their runs) × ``points`` × seeds 1 … ``seeds``, each once."""
+    floes = dict.fromkeys(floe_name(setup) for setup in setups.values())
+    return [Run(floe, key_value(strength), key_value(lmin), seed)
+            for floe in floes for (strength, lmin) in points for seed in range(1, seeds + 1)]
 
 
 def write_table(path, runs, setups):
     """The runs as a ``yade-batch`` table (columns named like FloeSpec fields)."""
-    fixed = list(next(iter(setups.values())).floe_options())
+    by_floe = {floe_name(setup): setup for setup in setups.values()}
+    fixed = list(next(iter(by_floe.values())).floe_options())
     columns = ("description", *fixed, "strength", "lmin", "seed", "acoustics", "out")
-    lines = ["# identification runs: each observed test's geometry and loading at every",
-             "# grid point (strength, lmin) and seed; records are made after each run",
+    lines = ["# identification runs: each observed floe's geometry and loading at every",
+             "# parameter point (strength, lmin) and seed; records are made after each run",
              " ".join(columns)]
     for run in runs:
-        options = setups[run.setup_name].floe_options()
+        options = by_floe[run.floe].floe_options()
         lines.append(" ".join([run.description, *(repr(options[name]) for name in fixed),
                                repr(run.strength_pa), repr(run.lmin_m), str(run.seed), "False",
                                f"'{run.folder}'"]))
@@ -140,96 +253,149 @@ def write_table(path, runs, setups):
 
 
 @dataclass(frozen=True)
-class RecordAndFeatures:
-    """What a worker does with a finished run (:attr:`icefrac_study.task.RowJob.after`):
-    its record at ``setup``'s hydrophones and that record's features, in
-    ``features.json``."""
+class Hearing:
+    """How an observation hears a floe run: its ``setup`` (hydrophones,
+    sampling rate, duration, ice), the ambient noise's spectrum level
+    ``noise_db`` (dB re 1 µPa²/Hz, flat; None: none) and the crack
+    ``speeds_m_s`` its records are made at."""
 
     setup: Setup
+    noise_db: float = None
+    speeds_m_s: tuple = SPEEDS_M_S
+
+    def as_dict(self):
+        return {"setup": self.setup.as_dict(), "noise_db_re_1upa2_per_hz": self.noise_db,
+                "crack_speeds_m_s": list(self.speeds_m_s), "features": list(NAMES),
+                "version": FEATURES_VERSION}
+
+    def key(self):
+        """A short name of the hearing: its features file is ``features_<key>.json``."""
+        return hashlib.sha1(json.dumps(self.as_dict()).encode()).hexdigest()[:10]
+
+    def listening(self):
+        """The :class:`~.recording.Listening` of the setup, its field made for
+        the farthest point of the floe."""
+        setup = self.setup
+        return Listening(setup.medium(), setup.hydrophones_xyz_m, setup.fs_hz,
+                         setup.duration_s, farthest_range_m(setup.size_m,
+                                                            setup.hydrophones_xyz_m))
+
+
+def features_path(folder, hearing):
+    return pathlib.Path(folder) / f"features_{hearing.key()}.json"
+
+
+@dataclass(frozen=True)
+class RecordAndFeatures:
+    """What a worker does with a finished run (:attr:`icefrac_study.task.RowJob.after`):
+    its records as each of ``hearings`` hears them and their features, in
+    ``features_<key>.json``."""
+
+    hearings: tuple
+    noise_seed: int
 
     def __call__(self, folder):
-        folder = pathlib.Path(folder)
-        write_features(folder, *record_features(folder, self.setup))
+        for hearing in self.hearings:
+            write_features(folder, hearing, *record_features(folder, hearing, self.noise_seed))
 
 
-def listening(setup):
-    """The :class:`Listening` of a setup: its medium, hydrophones, sampling
-    rate and duration, the field made for the farthest point of its floe."""
-    return Listening(setup.medium(), setup.hydrophones_xyz_m, setup.fs_hz, setup.duration_s,
-                     farthest_range_m(setup.size_m, setup.hydrophones_xyz_m))
-
-
-def run_record(folder, setup):
-    """The record at ``setup`` of the floe run in ``folder``, radiated from
-    :data:`SOURCE`; returns (record, the run's ``run.json``, the number of
-    its jumps inside the record, the number after its end, left out)."""
+def run_events(folder, setup):
+    """The crack jumps of the run in ``folder`` inside ``setup``'s record, its
+    ``run.json``, and how many jumps came after the record's end (left out)."""
     run = json.loads((pathlib.Path(folder) / "run.json").read_text())
     events = read_breaks(pathlib.Path(folder) / "breaks.csv")
     # the floe's loop can end a step past the duration; the record cannot hold that
     inside = events["t_s"] < setup.samples / setup.fs_hz
-    record = recorder(listening(setup)).record(
-        {name: column[inside] for name, column in events.items()}, SOURCE)
-    return record, run, int(inside.sum()), int((~inside).sum())
+    return {name: column[inside] for name, column in events.items()}, run, int((~inside).sum())
 
 
-def record_features(folder, setup):
-    """The record of the run in ``folder`` at ``setup`` and its channels'
-    features; returns (features, what else ``features.json`` says)."""
+def run_record(folder, setup, source, noise=None):
+    """The record at ``setup`` of the floe run in ``folder``, radiated from
+    ``source`` (:class:`icefrac_acoustics.CrackSource`), with ``noise``
+    (:class:`icefrac_acoustics.AmbientNoise`, or None) added."""
+    events, _, _ = run_events(folder, setup)
+    record = recorder(Hearing(setup).listening()).record(events, source)
+    return record if noise is None else add_noise(record, noise)
+
+
+def record_features(folder, hearing, noise_seed):
+    """The features of the run in ``folder`` as ``hearing`` hears it, one set
+    per crack speed; returns (their channel features, what else the file says)."""
     clock = time.perf_counter()
-    record, run, jumps, late = run_record(folder, setup)
-    synthesis_s = time.perf_counter() - clock
-    clock = time.perf_counter()
-    features = channel_features(record, setup)
-    timings = dict(record.meta["timings_s"], features=time.perf_counter() - clock)
-    timings["synthesis"] = synthesis_s - timings["transfer_function"]
+    events, run, late = run_events(folder, hearing.setup)
+    rec = recorder(hearing.listening())
+    noise = None if hearing.noise_db is None else AmbientNoise(hearing.noise_db, seed=noise_seed)
+    per_speed, timings = [], dict.fromkeys(("transfer_function", "synthesis", "features"), 0.0)
+    for speed in hearing.speeds_m_s:
+        start = time.perf_counter()
+        record = rec.record(events, CrackSource(crack_speed_m_s=speed))
+        timings["transfer_function"] += record.meta["timings_s"]["transfer_function"]
+        if noise is not None:
+            record = add_noise(record, noise)
+        timings["synthesis"] += time.perf_counter() - start
+        start = time.perf_counter()
+        per_speed.append(channel_features(record, hearing.setup))
+        timings["features"] += time.perf_counter() - start
+    timings["synthesis"] -= timings["transfer_function"]
+    timings["total"] = time.perf_counter() - clock
     model = {key: run["model"][key] for key in MODEL_KEYS}
-    return features, {"setup": setup.as_dict(), "model": model,
-                      "breaks": run["results"]["breaks"],
-                      "peak_load_n": run["results"]["peak_load_n"],
-                      "yade_stages_s": run["stages_s"],
-                      "crack_speed_m_s": SOURCE.crack_speed_m_s,
-                      "floe_crack_speed_m_s": run["crack_path"]["whole_record"]["speed_m_s"],
-                      "jumps": jumps, "jumps_after_record": late,
-                      "transfer_function_reused": record.meta["transfer_function_reused"],
-                      "timings_s": timings}
+    return per_speed, {"model": model, "breaks": run["results"]["breaks"],
+                       "peak_load_n": run["results"]["peak_load_n"],
+                       "yade_stages_s": run["stages_s"],
+                       "floe_crack_speed_m_s": run["crack_path"]["whole_record"]["speed_m_s"],
+                       "jumps": int(events["t_s"].size), "jumps_after_record": late,
+                       "noise_seed": noise_seed if noise is not None else None,
+                       "transfer_function_reused": bool(rec.fields), "timings_s": timings}
 
 
-def write_features(folder, features, extra):
-    """Write ``features.json`` in ``folder`` (atomically)."""
-    path = pathlib.Path(folder) / FEATURES_FILE
-    record = {"version": FEATURES_VERSION, **extra,
-              "channels": {name: np.asarray(v).tolist() for name, v in features.items()}}
+def write_features(folder, hearing, per_speed, extra):
+    """Write ``features_<key>.json`` in ``folder`` (atomically)."""
+    path = features_path(folder, hearing)
+    record = {"hearing": hearing.as_dict(), **extra,
+              "channels": [{name: np.asarray(v).tolist() for name, v in features.items()}
+                           for features in per_speed]}
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(record, indent=2) + "\n")
     os.replace(tmp, path)
 
 
-def read_features(folder, setup):
-    """``features.json`` of a complete run made for ``setup``, or None when it
-    is missing, of another version or made for another setup."""
-    path = pathlib.Path(folder) / FEATURES_FILE
+def read_features(folder, hearing):
+    """The features file of a run as ``hearing`` hears it, or None when it is
+    missing or unreadable."""
     try:
-        record = json.loads(path.read_text())
+        record = json.loads(features_path(folder, hearing).read_text())
     except (OSError, json.JSONDecodeError):
         return None
-    if record.get("version") != FEATURES_VERSION or record.get("setup") != setup.as_dict():
-        return None
-    return record
+    return record if record.get("hearing") == hearing.as_dict() else None
 
 
-def simulate(runs, setups, out, *, scheduler=None, workers=None, retries=1, resume=False,
-             overwrite=False, stream=None):
-    """Run ``runs`` (:func:`plan_runs`) on the study runner, their records and
-    features made on the workers; return ({description: features.json's record
-    or None}, the :class:`icefrac_study.runner.Study`). A complete run whose
-    features are missing or stale gets them here."""
+def features_of(folder, hearings, noise_seed):
+    """{hearing key: features record} of a complete run, made here where missing."""
+    out = {}
+    for hearing in hearings:
+        record = read_features(folder, hearing)
+        if record is None:
+            write_features(folder, hearing, *record_features(folder, hearing, noise_seed))
+            record = read_features(folder, hearing)
+        out[hearing.key()] = record
+    return out
+
+
+def simulate(runs, setups, hearings, out, *, scheduler=None, workers=None, retries=1,
+             resume=False, overwrite=False, stream=None):
+    """Run ``runs`` (:func:`plan_runs`) on the study runner, their features made
+    on the workers as ``hearings`` ({floe name: [:class:`Hearing`]}) hear them;
+    return ({description: {hearing key: features record} or None for a run
+    that failed}, the :class:`icefrac_study.runner.Study`). A complete run
+    whose features are missing gets them here."""
     from .runner import run_study
     out = pathlib.Path(out)
     table = write_table(out / "identify.table", runs, setups)
     by_description = {run.description: run for run in runs}
 
     def after(row):
-        return RecordAndFeatures(setups[by_description[row.description].setup_name])
+        run = by_description[row.description]
+        return RecordAndFeatures(tuple(hearings[run.floe]), run.noise_seed())
 
     study = run_study(table, out, scheduler=scheduler, workers=workers, retries=retries,
                       resume=resume, overwrite=overwrite, report=False, stream=stream,
@@ -237,12 +403,8 @@ def simulate(runs, setups, out, *, scheduler=None, workers=None, retries=1, resu
     results = {}
     for row_run in study.rows:
         run = by_description[row_run.row.description]
-        setup = setups[run.setup_name]
         record = None
-        if row_run.status == "complete":
-            record = read_features(row_run.folder, setup)
-            if record is None and completion(row_run.folder)[0] is not None:
-                write_features(row_run.folder, *record_features(row_run.folder, setup))
-                record = read_features(row_run.folder, setup)
+        if row_run.status == "complete" and completion(row_run.folder)[0] is not None:
+            record = features_of(row_run.folder, hearings[run.floe], run.noise_seed())
         results[run.description] = record
     return results, study

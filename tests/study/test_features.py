@@ -6,7 +6,7 @@ from icefrac_acoustics import CrackSource
 from icefrac_study.features import NAMES, channel_features, combine, transform, untransform
 from icefrac_study.observation import Setup
 from icefrac_study.recording import recorder
-from icefrac_study.simulate import listening
+from icefrac_study.simulate import Hearing
 
 FS = 10000.0
 SETUP = Setup(size_m=12.0, notch_m=4.0, thickness_m=1.75,
@@ -28,7 +28,7 @@ def jumps(times=TIMES, length_m=0.4, opening_m=1e-4):
 
 
 def features(events, crack_speed_m_s=500.0):
-    record = recorder(listening(SETUP)).record(events, CrackSource(crack_speed_m_s))
+    record = recorder(Hearing(SETUP).listening()).record(events, CrackSource(crack_speed_m_s))
     return channel_features(record, SETUP)
 
 

@@ -2,25 +2,25 @@
 records of a small grid run on two local Dask workers; bad input refused before any run.
 
 The case: an 8 m floe (notch 8/3 m), a COD ramp of 10 mm/s, half a second of record at
-10 kHz on two hydrophones, made at ft = 0.42 MPa and lmin = 0.32 m with a seed of its own
-(7); the grid: ft 0.3, 0.4, 0.5 MPa × lmin 0.25, 0.4 m × 3 seeds (18 floe runs). The
-strength sets when the floe breaks (every time scales with ft), so it is asked to come out
-within 15 % of the truth; one small floe, three seeds and two spacings pin the spacing
-only loosely (benchmarks/bench_identify.py: errors of 10-25 % on such cases), so of lmin
-and of what follows from it only the 68 % intervals are asked to hold the truth.
+10 kHz on two hydrophones in ambient noise of 70 dB re 1 µPa²/Hz, made at ft = 0.42 MPa
+and lmin = 0.32 m with a seed of its own (7), radiating at its own crack speed; the grid:
+ft 0.3, 0.4, 0.5 MPa × lmin 0.25, 0.4 m × 3 seeds (18 floe runs). The strength sets when
+the floe breaks (every time scales with ft), so it is asked to come out within 20 % of the
+truth; one small floe, three seeds and two spacings pin the spacing only loosely, so of
+lmin and of what follows from it the 95 % intervals are asked to hold the truth.
 """
-import contextlib
 import csv
-import io
 import json
 import shutil
 
 import numpy as np
 import pytest
 
-from icefrac_study.cli import main
 from icefrac_study.features import NAMES, transform
+from icefrac_study.identify import Simulations
+from icefrac_study.misfit import MIN_SCATTER
 from icefrac_study.observation import Setup
+from icefrac_study.simulate import Hearing, Run
 from icefrac_study.synthetic import TRUTH_FILE, make_observation
 
 SETUP = Setup(size_m=8.0, notch_m=8.0 / 3, thickness_m=1.75,
@@ -30,26 +30,15 @@ TRUTH = {"strength_pa": 4.2e5, "lmin_m": 0.32}
 GRID = ["--vary", "strength=3e5:5e5:3", "--vary", "lmin=0.25:0.4:2", "--seeds", "3"]
 
 
-def identify(*argv):
-    """Run the command line; return (exit status or SystemExit's message, what it printed)."""
-    stream = io.StringIO()
-    with contextlib.redirect_stderr(stream):
-        try:
-            status = main(["identify", *map(str, argv)])
-        except SystemExit as stop:
-            status = stop.code
-    return status, stream.getvalue()
-
-
 @pytest.fixture(scope="module")
-def identified(tmp_path_factory):
+def identified(tmp_path_factory, identify_cli):
     if shutil.which("yade") is None:
         pytest.fail("yade is not installed: run ./install.sh")
     tmp = tmp_path_factory.mktemp("identify")
     observation = make_observation(tmp / "floe8m", SETUP, TRUTH["strength_pa"],
-                                   TRUTH["lmin_m"], seed=7)
+                                   TRUTH["lmin_m"], seed=7, noise_db=70.0)
     out = tmp / "out"
-    status, printed = identify(observation, "--out", out, *GRID, "--workers", "2",
+    status, printed = identify_cli(observation, "--out", out, *GRID, "--workers", "2",
                                "--truth", "strength=4.2e5,lmin=0.32")
     assert status == 0, printed[-3000:]
     result = json.loads((out / "identified.json").read_text())
@@ -61,11 +50,20 @@ def test_the_truth_is_recovered_within_the_stated_bounds(identified):
     _, _, _, result, truth, _ = identified
     for key in ("strength_pa", "lmin_m", "micro_fracture_energy_j_m2", "mean_spacing_m",
                 "mean_link_length_m"):
-        assert {key, f"{key}_lo", f"{key}_hi"} <= set(result), key
-    assert abs(result["strength_pa"] / truth["strength_pa"] - 1) < 0.15
+        assert {key, f"{key}_lo", f"{key}_hi", f"{key}_lo95", f"{key}_hi95"} <= set(result), key
+        assert result[f"{key}_lo95"] <= result[f"{key}_lo"] <= result[key] <= result[f"{key}_hi"] \
+            <= result[f"{key}_hi95"], key
+    assert abs(result["strength_pa"] / truth["strength_pa"] - 1) < 0.2
     for key in ("strength_pa", "lmin_m", "micro_fracture_energy_j_m2", "mean_spacing_m"):
-        assert result[f"{key}_lo"] <= truth[key] <= result[f"{key}_hi"], key
+        assert result[f"{key}_lo95"] <= truth[key] <= result[f"{key}_hi95"], key
     assert result["truth"] == TRUTH
+    # the record's own crack speed, which no simulation was told, is found
+    seen = result["observations"][0]
+    assert seen["crack_speed_m_s_lo95"] <= truth["crack_speed_m_s"] <= seen["crack_speed_m_s_hi95"]
+    # the noise, measured from the record, went into every simulated record
+    assert seen["noise_level_db"] == pytest.approx(70.0, abs=2.0)
+    assert result["rounds"][0]["grid"] == {"strength_pa": [3e5, 4e5, 5e5], "lmin_m": [0.25, 0.4]}
+    assert result["at_edge"] == [n for n in ("strength", "lmin") if n in result["at_edge"]]
 
 
 def test_misfit_csv_holds_every_run_with_its_features_and_misfits(identified):
@@ -73,6 +71,7 @@ def test_misfit_csv_holds_every_run_with_its_features_and_misfits(identified):
     with open(out / "misfit.csv", newline="") as stream:
         rows = list(csv.DictReader(stream))
     assert len(rows) == 3 * 2 * 3 and {r["status"] for r in rows} == {"complete"}
+    assert len({r["crack_speed_m_s"] for r in rows}) == 1
     points = {}
     for row in rows:
         points.setdefault((row["strength_pa"], row["lmin_m"]), []).append(row)
@@ -88,7 +87,7 @@ def test_misfit_csv_holds_every_run_with_its_features_and_misfits(identified):
     keys = [(r["strength_pa"], r["lmin_m"]) for r in rows]
     means = {k: values[[i for i, q in enumerate(keys) if q == k]].mean(axis=0) for k in points}
     deviation = values - np.array([means[k] for k in keys])
-    variance = np.sum(deviation ** 2, axis=0) / (len(rows) - len(points))
+    variance = np.sum(deviation ** 2, axis=0) / (len(rows) - len(points)) + MIN_SCATTER ** 2
     y = np.array([observed[n] for n in NAMES])
     for i, row in enumerate(rows):
         point = np.sum((y - means[keys[i]]) ** 2 / variance) / (1 + 1 / 3)
@@ -108,16 +107,28 @@ def test_the_figure_progress_and_cost_are_written(identified):
     assert sum(cost[k] for k in cost if k.endswith("_share")) == pytest.approx(1.0)
 
 
-def test_resume_keeps_every_run_and_gives_the_same_result(identified):
+def test_resume_keeps_every_run_and_gives_the_same_result(identified, identify_cli):
     _, observation, out, result, _, _ = identified
-    status, printed = identify(observation, "--out", out, *GRID)
+    status, printed = identify_cli(observation, "--out", out, *GRID)
     assert status != 0 and "pass --resume to keep them" in printed + str(status)
-    status, printed = identify(observation, "--out", out, *GRID, "--resume")
+    status, printed = identify_cli(observation, "--out", out, *GRID, "--resume")
     assert status == 0, printed[-2000:]
     assert "18 complete already, 0 to run" in printed
     again = json.loads((out / "identified.json").read_text())
-    for key in ("strength_pa", "strength_pa_lo", "lmin_m", "lmin_m_hi"):
-        assert again[key] == result[key]
+    for key in ("strength_pa", "strength_pa_lo", "lmin_m", "lmin_m_hi95"):
+        # the same runs and features; multithreaded BLAS may sum in another order
+        assert again[key] == pytest.approx(result[key], rel=1e-9)
+
+
+def test_missing_points_are_those_without_a_complete_run():
+    hearing = Hearing(SETUP, speeds_m_s=(430.0,))
+    runs = [Run("4m-x", s, m, k) for s in (3e5, 5e5) for m in (0.2, 0.25) for k in (1, 2)]
+    record = {hearing.key(): {"channels": [{n: [1.0] for n in NAMES}], "model": {}}}
+    results = {r.description: record for r in runs}
+    results[runs[0].description] = None          # one seed of (3e5, 0.2) failed: still run
+    results[runs[6].description] = results[runs[7].description] = None   # (5e5, 0.25): none
+    simulations = Simulations(runs, results, 2, {"obs": hearing}, {"obs": "4m-x"})
+    assert simulations.missing() == [(5e5, 0.25)]
 
 
 @pytest.mark.parametrize("argv, message", [
@@ -125,23 +136,37 @@ def test_resume_keeps_every_run_and_gives_the_same_result(identified):
     (["--vary", "strength=3e5:5e5:1", "--vary", "lmin=0.2:0.3:2"], "N must be at least 2"),
     (["--vary", "strength=5e5:3e5:3", "--vary", "lmin=0.2:0.3:2"], "need 0 < LO < HI"),
     (["--vary", "young=1e9:5e9:3", "--vary", "lmin=0.2:0.3:2"], "'young' is not identified"),
+    (["--vary", "strength=4e5", "--vary", "lmin=0.3"], "nothing to identify"),
     (GRID[:4] + ["--seeds", "1"], "seeds must be at least 2"),
     (GRID + ["--truth", "strength=4e5"], "give both strength and lmin"),
+    (["--vary", "strength=3e5:5e5:3", "--vary", "lmin=0.3", "--refine", "1"],
+     "lmin has the single value 0.3 m"),
+    (GRID + ["--noise-level", "nan"], "--noise-level must be a finite number"),
+    (["--vary", "strength=3e5:5e5:3", "--vary", "lmin=0.6:1.0:3"],
+     "--vary lmin: the floe model refuses the grid point strength = 300000 Pa, lmin = 1 m"),
 ])
-def test_bad_arguments_are_refused_before_any_run(tmp_path, argv, message):
+def test_bad_arguments_are_refused_before_any_run(tmp_path, identify_cli, argv, message):
     folder = tmp_path / "obs"
     folder.mkdir()
-    status, printed = identify(folder, "--out", tmp_path / "out", *argv)
+    (folder / "observation.json").write_text(json.dumps({k: v for k, v in SETUP.as_dict().items()
+                                                         if k != "fs_hz"
+                                                         and k != "ice_density_kg_m3"}))
+    np.savez(folder / "pressure.npz", t_s=np.arange(5000) / 1e4,
+             p_pa=np.random.default_rng(1).normal(0, 1, (2, 5000)), fs_hz=np.float64(1e4),
+             hydrophones_xyz_m=np.array(SETUP.hydrophones_xyz_m))
+    status, printed = identify_cli(folder, "--out", tmp_path / "out", *argv)
     assert message in str(status)
+    if "refuses the grid point" in message:
+        assert "it allows lmin < 0.9 m" in str(status)
     assert not (tmp_path / "out").exists()
 
 
-def test_a_bad_observation_is_refused_by_name_before_any_run(tmp_path):
+def test_a_bad_observation_is_refused_by_name_before_any_run(tmp_path, identify_cli):
     folder = tmp_path / "obs"
     folder.mkdir()
     (folder / "observation.json").write_text(json.dumps({"size_m": 8.0}))
     np.savez(folder / "pressure.npz", t_s=np.arange(10) / 1e4, p_pa=np.zeros(10),
              fs_hz=np.float64(1e4))
-    status, _ = identify(folder, "--out", tmp_path / "out", *GRID)
+    status, _ = identify_cli(folder, "--out", tmp_path / "out", *GRID)
     assert "observation.json: missing key(s) notch_m, thickness_m" in str(status)
     assert not (tmp_path / "out").exists()

@@ -1,76 +1,122 @@
-"""The misfit's minimum and its bootstrap interval, on features whose law is known."""
+"""The posterior's best fit and intervals, on features whose law is known."""
 import numpy as np
 import pytest
 
-from icefrac_study.misfit import FINE, deviations, fit, pooled_variance
+from icefrac_study.misfit import (UnsupportedFit, fit, pooled_covariance,
+                                  shared_packing_correlation, shrink_correlations)
+from icefrac_study.simulate import make_grid
 
-STRENGTH = np.linspace(3e5, 5e5, 4)
-LMIN = np.linspace(0.2, 0.3, 4)
-NAMES = ("time", "pitch", "loudness")
-SCATTER = np.array([0.05, 0.08, 0.3])   # seed-to-seed scatter of each feature (log units)
-
-
-def law(strength, lmin):
-    """Features linear in the parameters (so that the interpolation between grid points is
-    exact), as a time ∝ ft, a pitch ∝ 1/lmin and a loudness ∝ ft/lmin move near 0.4 MPa and
-    0.25 m."""
-    s, l = strength / 4e5 - 1.0, lmin / 0.25 - 1.0
-    return np.stack([s + 0.1 * l, -l, s - l], axis=-1)
+GRID = make_grid(np.linspace(3e5, 5e5, 4), np.linspace(0.2, 0.3, 4))
+POINTS = np.array(GRID.points)
+SPEEDS = np.array([150.0, 430.0, 1200.0])
+NAMES = ("time", "pitch", "loudness", "energy_time")
+SCATTER = np.array([0.08, 0.05, 0.15, 0.2])     # seed-to-seed scatter (log units)
+CORRELATION = np.array([[1.0, 0.3, 0.5, 0.2], [0.3, 1.0, 0.6, 0.0],
+                        [0.5, 0.6, 1.0, 0.1], [0.2, 0.0, 0.1, 1.0]])
 
 
-def simulated(rng, seeds=3, scatter=SCATTER):
-    mean = law(*np.meshgrid(STRENGTH, LMIN, indexing="ij"))
-    return mean[:, :, None, :] + rng.normal(0.0, 1.0, (4, 4, seeds, 3)) * scatter
+def law(strength, lmin, speed):
+    """Features of a known law, curved enough that interpolating between grid points
+    errs by about the seeds' scatter: a time that goes with ft, a pitch with the crack
+    speed over lmin, a loudness with ft v^2.5 / lmin, an energy time with the size effect."""
+    s, m, v = np.broadcast_arrays(np.log(strength / 4e5), np.log(lmin / 0.25),
+                                  np.log(np.atleast_1d(speed) / 430.0))
+    return np.stack([0.9 * s + 0.3 * m + 0.5 * s ** 2, v - 0.8 * m + 2.0 * s * m,
+                     2.5 * v + s - 1.1 * m + 3.0 * m ** 2, 0.6 * s + 1.5 * m + 6.0 * m ** 2],
+                    axis=-1)
+
+
+def draws(rng, n):
+    return rng.multivariate_normal(np.zeros(4), CORRELATION * np.outer(SCATTER, SCATTER), n)
+
+
+def simulated(rng, seeds=3, shared=0.8, speeds=SPEEDS):
+    """Runs at every grid point: runs at the same lmin and seed share a part ``shared``
+    of their scatter's variance (their packing), as the floe's do."""
+    common = {(lmin, k): draws(rng, 1)[0] for lmin in GRID.lmin_m for k in range(seeds)}
+    out = np.empty((len(POINTS), seeds, len(speeds), 4))
+    for p, (strength, lmin) in enumerate(POINTS):
+        for k in range(seeds):
+            deviation = np.sqrt(shared) * common[(lmin, k)] + np.sqrt(1 - shared) * draws(rng, 1)[0]
+            out[p, k] = law(strength, lmin, speeds) + deviation
+    return out
 
 
 def test_noise_free_linear_features_give_the_truth_between_grid_points():
+    def linear(strength, lmin):
+        s, m = strength / 4e5 - 1.0, lmin / 0.25 - 1.0
+        return np.stack([s + 0.1 * m, -m, s - m], axis=-1)
     rng = np.random.default_rng(1)
-    runs = simulated(rng, scatter=SCATTER)
-    exact = law(*np.meshgrid(STRENGTH, LMIN, indexing="ij"))
-    runs += exact[:, :, None, :] - runs.mean(axis=2, keepdims=True)  # means on the law
-    found = fit(STRENGTH, LMIN, {"floe": runs}, {"floe": law(4.1e5, 0.265)}, NAMES)
-    assert found.strength_pa == pytest.approx(4.1e5, abs=(STRENGTH[-1] - STRENGTH[0]) / (FINE - 1))
-    assert found.lmin_m == pytest.approx(0.265, abs=(LMIN[-1] - LMIN[0]) / (FINE - 1))
-    assert found.chi2_min < 1e-3 and found.terms == 3 and found.left_out == {"floe": []}
+    runs = linear(POINTS[:, 0], POINTS[:, 1])[:, None, None, :] \
+        + rng.normal(0.0, 0.05, (len(POINTS), 3, 1, 3))
+    runs -= runs.mean(axis=1, keepdims=True) - linear(POINTS[:, 0], POINTS[:, 1])[:, None, None]
+    found = fit(POINTS, [GRID], {"floe": runs}, {"floe": linear(4.1e5, 0.265)},
+                NAMES[:3])
+    assert found.strength_pa == pytest.approx(4.1e5, rel=0.01)
+    assert found.lmin_m == pytest.approx(0.265, rel=0.01)
+    assert found.interval95["strength"][0] < 4.1e5 < found.interval95["strength"][1]
+    assert found.chi2_min < 0.1 and found.terms == 3 and found.crack_speed == {"floe": None}
 
 
-def test_the_68_percent_interval_holds_the_truth_about_as_often():
+def test_intervals_hold_the_truth_as_often_as_they_claim():
+    """30 truths off the grid points, each its own record at its own crack speed: the
+    68 % intervals should hold about 20 of them, the 95 % about 28.5."""
     rng = np.random.default_rng(2)
-    inside, widths, n = np.zeros(2), [], 30
+    n = 30
+    inside68, inside95, widths = np.zeros(3), np.zeros(3), []
     for _ in range(n):
-        truth = rng.uniform([3.4e5, 0.22], [4.6e5, 0.28])
-        observed = law(*truth) + rng.normal(0.0, 1.0, 3) * SCATTER
-        found = fit(STRENGTH, LMIN, {"floe": simulated(rng)}, {"floe": observed}, NAMES)
-        inside += [found.strength_interval[0] <= truth[0] <= found.strength_interval[1],
-                   found.lmin_interval[0] <= truth[1] <= found.lmin_interval[1]]
-        widths.append(found.strength_interval[1] - found.strength_interval[0])
-    # 68 % of 30: 20.4, binomial standard deviation 2.6; within 2.5 of them
-    assert np.all((inside >= 14) & (inside <= 27)), inside
-    # the time pins ft to about 5 % (its scatter, less what the other two add): a 68 %
-    # interval some 0.04 MPa wide, not the whole grid
-    assert 0.02e6 < np.median(widths) < 0.08e6
+        truth = rng.uniform([3.1e5, 0.205], [4.9e5, 0.295])
+        speed = np.exp(rng.uniform(np.log(170.0), np.log(1050.0)))
+        observed = law(*truth, speed)[0] + draws(rng, 1)[0]
+        found = fit(POINTS, [GRID], {"floe": simulated(rng)}, {"floe": observed}, NAMES, SPEEDS)
+        for k, (interval, value) in enumerate(
+                ((found.interval68["strength"], truth[0]), (found.interval68["lmin"], truth[1]),
+                 (found.crack_speed["floe"][1:3], speed))):
+            inside68[k] += interval[0] <= value <= interval[1]
+        for k, (interval, value) in enumerate(
+                ((found.interval95["strength"], truth[0]), (found.interval95["lmin"], truth[1]),
+                 (found.crack_speed["floe"][3:5], speed))):
+            inside95[k] += interval[0] <= value <= interval[1]
+        widths.append(np.diff(found.interval68["lmin"])[0])
+    # binomial: 68 % of 30 is 20.4 ± 2.6, 95 % of 30 is 28.5 ± 1.2
+    assert np.all((inside68 >= 15) & (inside68 <= 26)), inside68
+    assert np.all(inside95 >= 25), inside95
+    # not by claiming the whole grid: lmin's 68 % interval is narrower than half of it
+    assert np.median(widths) < 0.05
 
 
-def test_a_feature_that_does_not_scatter_is_left_out_and_a_missing_point_skipped():
+def test_the_seeds_scatter_its_correlations_and_the_shared_packing_are_measured():
+    rng = np.random.default_rng(4)
+    runs = simulated(rng, seeds=6, shared=0.6, speeds=SPEEDS[:1])
+    cov, dof, dev, present = pooled_covariance(runs)
+    assert dof == 16 * 5
+    np.testing.assert_allclose(np.sqrt(np.diag(cov[0])), SCATTER, rtol=0.2)
+    shrunk = shrink_correlations(cov[0], dev[:, :, 0], present)
+    corr = shrunk / np.outer(np.sqrt(np.diag(shrunk)), np.sqrt(np.diag(shrunk)))
+    assert corr[0, 2] == pytest.approx(0.5, abs=0.25) and corr[1, 2] == pytest.approx(0.6, abs=0.25)
+    rho = shared_packing_correlation(dev, present, POINTS[:, 1])
+    np.testing.assert_allclose(rho, 0.6, atol=0.2)
+    # independent runs: nothing shared, no correlation kept where there is none
+    independent = simulated(rng, seeds=6, shared=0.0, speeds=SPEEDS[:1])
+    cov, _, dev, present = pooled_covariance(independent)
+    assert np.all(shared_packing_correlation(dev, present, POINTS[:, 1]) < 0.2)
+
+
+def test_a_missing_point_far_from_the_fit_is_done_without_one_next_to_it_is_refused():
     rng = np.random.default_rng(3)
     runs = simulated(rng)
-    runs[..., 1] = 0.5                      # the pitch never changes
-    runs[0, 0] = np.nan                     # nothing ran at the first grid point
-    found = fit(STRENGTH, LMIN, {"floe": runs}, {"floe": law(4e5, 0.25)}, NAMES,
-                derived={"energy": np.outer(STRENGTH ** 2, np.ones(4))})
-    assert found.left_out == {"floe": ["pitch"]} and found.terms == 2
-    assert np.isnan(found.chi2[0, 0]) and np.isnan(found.chi2_fine[0, 0])
-    best, lo, hi = found.derived["energy"]
-    assert lo <= best <= hi
-    assert best == pytest.approx(np.interp(found.strength_pa, STRENGTH, STRENGTH ** 2))
-
-
-def test_the_pooled_scatter_and_the_deviations_are_a_seeds_own():
-    rng = np.random.default_rng(4)
-    runs = simulated(rng, seeds=5, scatter=np.array([0.1, 0.1, 0.1]))
-    variance, dof = pooled_variance(runs)
-    np.testing.assert_array_equal(dof, [16 * 4] * 3)
-    assert np.all(np.abs(np.sqrt(variance) - 0.1) < 0.02)
-    spread = deviations(runs).std(axis=0)
-    assert np.all(np.abs(spread - 0.1) < 0.02)
-    assert deviations(runs[:, :, :1]).shape == (0, 3)   # one seed: no scatter known
+    truth = (3.3e5, 0.21)
+    observed = law(*truth, 430.0)[0]
+    far = runs.copy()
+    far[len(POINTS) - 1] = np.nan                     # the corner (0.5 MPa, 0.3 m)
+    found = fit(POINTS, [GRID], {"floe": far}, {"floe": observed}, NAMES, SPEEDS,
+                derived={"energy": POINTS[:, 0] ** 2}, missing=[tuple(POINTS[-1])])
+    assert np.isneginf(found.log_posterior[-1, -1]) and np.isfinite(found.log_posterior[0, 0])
+    best, lo, hi, lo95, hi95 = found.derived["energy"]
+    assert lo95 <= lo <= best <= hi <= hi95
+    assert best == pytest.approx(found.strength_pa ** 2, rel=0.02)
+    near = runs.copy()
+    near[0] = np.nan                                   # the corner the truth sits by
+    with pytest.raises(UnsupportedFit, match=r"grid points \(strength 300000 Pa, lmin 0.2 m\)"):
+        fit(POINTS, [GRID], {"floe": near}, {"floe": observed}, NAMES, SPEEDS,
+            missing=[tuple(POINTS[0])])

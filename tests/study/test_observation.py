@@ -52,6 +52,23 @@ def test_an_observation_reads_back_as_written(good):
     assert observation.name == "obs" and observation.source == "observation.json"
     np.testing.assert_array_equal(observation.p_pa, p)
     assert observation.record.channels.shape == (2, 4000)
+    # unit white noise at 8 kHz: 2/fs Pa²/Hz, 84 dB re 1 µPa²/Hz, measured from the record
+    assert observation.noise_db == pytest.approx(10 * np.log10(2 / FS / 1e-12), abs=1.0)
+    assert observation.noise_source == "measured from the record"
+
+
+def test_a_noise_level_given_is_taken_and_one_that_is_not_finite_refused(good):
+    edit_json(good, noise_level_db=65.5)
+    observation = read_observation(good)
+    assert (observation.noise_db, observation.noise_source) == (65.5, "observation.json")
+    edit_json(good, noise_level_db=None)
+    facts = json.loads((good / "observation.json").read_text())
+    (good / "observation.json").write_text(json.dumps({**facts, "noise_level_db": None}))
+    assert read_observation(good).noise_db is None
+    for bad in (float("nan"), float("inf"), "loud"):
+        (good / "observation.json").write_text(json.dumps({**facts, "noise_level_db": bad}))
+        with pytest.raises(ValueError, match="noise_level_db must be a finite number"):
+            read_observation(good)
 
 
 def test_a_longer_record_is_cut_to_the_stated_duration_from_t_zero(tmp_path):
