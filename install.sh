@@ -5,7 +5,8 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 packages=(yade python3-numpy python3-scipy python3-pyfftw python3-matplotlib
-          python3-pytest python3-pytest-xdist python3-distributed python3-pip python3-setuptools python3-wheel)
+          python3-numba python3-pytest python3-pytest-xdist python3-distributed python3-pip
+          python3-setuptools python3-wheel)
 sudo=""
 if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
 

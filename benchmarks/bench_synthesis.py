@@ -1,22 +1,37 @@
 """Synthesis benchmark: 1,000 random crack jumps, 12 s at 20 kHz, exact model.
 
-Prints the wall time of the transfer function (the wavenumber kernel, once
-per hydrophone depth, and the range grid when one is used) and of the
-synthesis (fields at each jump's range, source spectra, batched FFTs,
-overlap-add) for one hydrophone and for an array of eight around the floe
-(a ring of radius 18 m about its centre, 5 m deep, the paper's hydrophone
-among them), the array's time as a ratio to the one hydrophone's (each the
-faster of two alternating runs, as the machine may be shared), and, in the
-same run, the time of the naive way (one full-length transform per jump) on
-a subset, scaled to all jumps, as a ratio. Pinned to one thread, as on one core.
+Times, in one run and on one thread, the record of
 
-    OPENBLAS_NUM_THREADS=1 /usr/bin/python3 benchmarks/bench_synthesis.py
+- one hydrophone (the paper's: 1.75 m off the floe's edge, 5 m deep);
+- eight at its site (strings 2 m apart, no farther from the floe), at five
+  depths (3, 5, 8, 12 and 20 m), the paper's first;
+- 32 at its site: four strings of eight, 3 to 27 m deep;
+- eight on a ring about the floe's centre through the paper's hydrophone, at
+  the same five depths: up to 32 m from a jump, where the one hydrophone
+  hears them from at most 22 m (the contour, the quadrature and the range
+  grid all grow with the largest range);
+- a reference: 100 forward and inverse numpy FFTs of 2^18 samples,
+
+each timed as this process's CPU time (everything runs on one thread; on a
+shared machine the wall time measures the other users too), the fastest of
+``--repeat`` alternating runs, and prints each as a ratio to the one
+hydrophone (and that to the reference), the split of each call (kernel and tables, then the per-jump
+synthesis), and how far channel 0 of the arrays is from the one-hydrophone
+record. ``--profile`` adds cProfile's top lines for the one-hydrophone call;
+``--naive`` the time of one full-length transform per jump, from a few
+jumps, scaled to all. Pinned to one thread, as on one core.
+
+    OPENBLAS_NUM_THREADS=1 /usr/bin/python3 benchmarks/bench_synthesis.py [--profile] [--naive]
 """
 import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
+import argparse  # noqa: E402
+import cProfile  # noqa: E402
+import io  # noqa: E402
+import pstats  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -25,11 +40,22 @@ from icefrac_acoustics import Medium, synthesize  # noqa: E402
 from icefrac_acoustics.green import TransferFunction  # noqa: E402
 from icefrac_acoustics.source import jump_spectrum  # noqa: E402
 
-FS, DURATION, N_JUMPS, NAIVE_SUBSET = 20000.0, 12.0, 1000, 20
-HYDROPHONE = (31.75, 15.0, 5.0)
-RING = np.column_stack([15.0 + 18.0 * np.cos(np.arange(8) * np.pi / 4),
-                        15.0 + 18.0 * np.sin(np.arange(8) * np.pi / 4), np.full(8, 5.0)])
-RING[0] = HYDROPHONE
+FS, DURATION, N_JUMPS, NAIVE_SUBSET = 20000.0, 12.0, 1000, 5
+CENTRE, RADIUS = 15.0, 16.75
+HYDROPHONE = (CENTRE + RADIUS, CENTRE, 5.0)
+# At the paper's site (no farther from the floe than its hydrophone): strings
+# of hydrophones 2 m apart, the paper's first.
+_STRINGS = [(31.75, 15.0), (29.75, 13.0), (29.75, 17.0), (31.75, 13.0)]
+SITE_EIGHT = np.array([(31.75, 15.0, z) for z in (5.0, 3.0, 8.0, 12.0, 20.0)]
+                      + [(29.75, 13.0, 5.0), (29.75, 17.0, 3.0), (29.75, 15.0, 8.0)])
+SITE_32 = np.array([(x, y, z) for x, y in _STRINGS
+                    for z in (5.0, 3.0, 8.0, 12.0, 16.0, 20.0, 24.0, 27.0)])
+# Around the floe: a ring through the paper's hydrophone, up to 32 m from a jump.
+_AZIMUTH = np.arange(8) * np.pi / 4
+RING = np.column_stack([CENTRE + RADIUS * np.cos(_AZIMUTH), CENTRE + RADIUS * np.sin(_AZIMUTH),
+                        [5.0, 3.0, 8.0, 12.0, 20.0, 5.0, 3.0, 8.0]])
+ARRAYS = {"one hydrophone": HYDROPHONE, "8 at the site, 5 depths": SITE_EIGHT,
+          "32 at the site, 8 depths": SITE_32, "8 around the floe, 5 depths": RING}
 
 
 def random_jumps(n, seed=1):
@@ -58,38 +84,72 @@ def naive(events, medium, n):
     return record
 
 
+def fft_reference():
+    """100 forward and inverse numpy FFTs of 2^18 samples, s."""
+    x = np.random.default_rng(0).normal(size=1 << 18)
+    start = time.process_time()
+    for _ in range(100):
+        x = np.fft.irfft(np.fft.rfft(x), x.size)
+    return time.process_time() - start
+
+
 def timed_synthesis(events, medium, hydrophones):
-    start = time.perf_counter()
+    start = time.process_time()
     rec = synthesize(events, medium, hydrophones, fs_hz=FS, duration_s=DURATION, progress=False)
-    return time.perf_counter() - start, rec
+    return time.process_time() - start, rec
 
 
-def main():
+def profile_lines(events, medium, lines=12):
+    profile = cProfile.Profile()
+    profile.enable()
+    synthesize(events, medium, HYDROPHONE, fs_hz=FS, duration_s=DURATION, progress=False)
+    profile.disable()
+    out = io.StringIO()
+    pstats.Stats(profile, stream=out).sort_stats("tottime").print_stats(lines)
+    return out.getvalue()
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3, help="alternating runs of each")
+    parser.add_argument("--profile", action="store_true", help="cProfile the one hydrophone")
+    parser.add_argument("--naive", action="store_true", help="time the naive way too")
+    args = parser.parse_args(argv)
     medium = Medium.default()
     events = random_jumps(N_JUMPS)
-    runs = {"one": [], "eight": []}
-    for name in ("one", "eight", "one", "eight"):
-        runs[name].append(timed_synthesis(events, medium,
-                                          HYDROPHONE if name == "one" else RING))
-    (total, rec), (total8, rec8) = (min(runs[name], key=lambda run: run[0])
-                                    for name in ("one", "eight"))
-    start = time.perf_counter()
-    naive(events, medium, NAIVE_SUBSET)
-    naive_all = (time.perf_counter() - start) * N_JUMPS / NAIVE_SUBSET
-    print(f"{N_JUMPS} jumps, {DURATION} s at {FS:g} Hz, window {rec.meta['window_s']} s, "
-          f"model exact, one thread")
-    for label, (seconds, record) in (("one hydrophone", (total, rec)),
-                                     ("eight hydrophones", (total8, rec8))):
+    # the compiled loops are compiled (or loaded from numba's cache) on first use
+    synthesize(random_jumps(3), medium, HYDROPHONE, fs_hz=FS, duration_s=DURATION, progress=False)
+    runs = {name: [] for name in ARRAYS}
+    reference = []
+    for _ in range(args.repeat):
+        reference.append(fft_reference())
+        for name, xyz in ARRAYS.items():
+            runs[name].append(timed_synthesis(events, medium, xyz))
+    best = {name: min(r, key=lambda run: run[0]) for name, r in runs.items()}
+    one_s, one = best["one hydrophone"]
+    print(f"{N_JUMPS} jumps, {DURATION} s at {FS:g} Hz, window {one.meta['window_s']} s, "
+          f"model exact, fluid ice, one thread")
+    print(f"  reference, 100 forward + inverse FFTs of 2^18: {min(reference):6.2f} s "
+          f"(runs {', '.join(f'{t:.2f}' for t in reference)})")
+    for name, (seconds, record) in best.items():
         timings = record.meta["timings_s"]
-        print(f"  {label}: field {record.meta['field_evaluation']}")
-        print(f"    transfer function (kernel, grid):  {timings['transfer_function']:7.2f} s")
-        print(f"    synthesis (fields, sources, FFT):  {timings['synthesis']:7.2f} s")
-        print(f"    whole synthesize() call:           {seconds:7.2f} s")
-    print(f"  eight hydrophones / one: {total8 / total:.2f} x the time "
-          f"(runs: one {', '.join(f'{t:.2f}' for t, _ in runs['one'])} s, "
-          f"eight {', '.join(f'{t:.2f}' for t, _ in runs['eight'])} s)")
-    print(f"  naive, one full-length transform per jump (from {NAIVE_SUBSET} jumps, scaled): "
-          f"{naive_all:7.1f} s = {naive_all / total:.0f} x the one-hydrophone call")
+        evaluation = sorted(set(record.meta["field_evaluation"].values()))
+        print(f"  {name}: {seconds:6.2f} s = {seconds / one_s:4.2f} x one hydrophone "
+              f"(runs {', '.join(f'{t:.2f}' for t, _ in runs[name])}); kernel and tables "
+              f"{timings['transfer_function']:.2f} s, synthesis {timings['synthesis']:.2f} s; "
+              f"field {', '.join(evaluation)}")
+        if record.p_pa.ndim == 2:
+            error = np.abs(record.p_pa[0] - one.p_pa).max() / np.abs(one.p_pa).max()
+            print(f"    channel 0 against the one-hydrophone record: {error:.1e} of its peak")
+    print(f"  one hydrophone / reference: {one_s / min(reference):.2f}")
+    if args.naive:
+        start = time.process_time()
+        naive(events, medium, NAIVE_SUBSET)
+        naive_all = (time.process_time() - start) * N_JUMPS / NAIVE_SUBSET
+        print(f"  naive, one full-length transform per jump (from {NAIVE_SUBSET} jumps, "
+              f"scaled): {naive_all:7.1f} s = {naive_all / one_s:.0f} x the one-hydrophone call")
+    if args.profile:
+        print(profile_lines(events, medium))
 
 
 if __name__ == "__main__":

@@ -1,14 +1,16 @@
 """icefrac_acoustics: the hydrophone record of sea-ice crack jumps, and back.
 
-Standalone (numpy, scipy, pyfftw, matplotlib; no YADE). The method is Li and
-Bažant (1998), "Acoustic emissions in fracturing sea ice plate simulated by
-particle system", with its formulas derived again:
+Standalone (numpy, scipy, pyfftw, numba, matplotlib; no YADE). The method is
+Li and Bažant (1998), "Acoustic emissions in fracturing sea ice plate
+simulated by particle system", with its formulas derived again:
 
 - :mod:`.medium`: the ice–water–seafloor stack;
-- :mod:`.green`: the field of a monopole in the ice (eqs. 2–7);
+- :mod:`.green`: the field of a monopole in the ice (eqs. 2–7), integrated
+  by :mod:`.wavenumber` for many depths and ranges at once;
 - :mod:`.source`: Haskell's roughened ramp and the moving crack (eqs. 8–11);
 - :mod:`.synthesis`: crack jumps → pressure history at one hydrophone or an
-  array (eqs. 9, 12); :mod:`.hydrophones`: their positions;
+  array (eqs. 9, 12), its inner loops compiled in :mod:`.windows`;
+  :mod:`.hydrophones`: their positions;
 - :mod:`.noise`: the sea's ambient noise added to a record;
 - :mod:`.analysis`: RMS history (Fig. 13), spectrum, spectrogram;
 - :mod:`.traveltime`: first arrivals from the ice at a hydrophone;

@@ -20,7 +20,9 @@ Three ways to evaluate it (``model``):
     the real k axis: with exp(−iωt) the trapped modes' poles sit on or just
     above the axis, and a path k = u − iε keeps every pole and branch point at
     least ε away. All reflection coefficients and exponentials are written so
-    that nothing grows like exp(|γ|H) (see :func:`three_layer_kernel`).
+    that nothing grows like exp(|γ|H) (see :func:`three_layer_kernel`). The
+    integration itself, for many receiver depths and ranges at once, is
+    :mod:`.wavenumber`'s.
 ``"asymptotic"``
     The paper's stationary-phase result (eq. 7): the whole three-layer kernel
     evaluated at the direct ray's horizontal wavenumber k₀, with the phase of
@@ -31,41 +33,26 @@ Three ways to evaluate it (``model``):
     the three-layer one, so that the two check each other.
 """
 import numpy as np
-from scipy import sparse, special
+
+from .wavenumber import WavenumberIntegral, depth_factor, vertical_wavenumber, water_waves
 
 MODELS = ("exact", "asymptotic", "two-layer")
 
-# Gauss–Legendre panels: 16 nodes span two periods of J0(k r_max) (or two
-# contour depths, whichever is shorter); the leg from k = 0 down to the
-# contour gets four panels. Measured: 1e-11 relative to a 48-node reference.
-_NODES_PER_PANEL = 16
-_PERIODS_PER_PANEL = 2.0
-_CORNER_PANELS = 4
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(_NODES_PER_PANEL)
-# J0 on the contour grows like exp(ε r); allowing exp(6.9) = 1e3 costs three of
-# the sixteen digits of double precision.
-_CONTOUR_GROWTH = 6.9
-_MAX_CONTOUR_DEPTH = 2.0  # rad/m
-# Beyond the largest propagating wavenumber the integrand decays like
-# exp(−k |z − h|); integrating until that is exp(−32) leaves it below the
-# exp(ε r) growth by ten decades.
-_EVANESCENT_DECADES = 32.0
-# Range grid (see _RangeGrid): twice the Nyquist density, 16-point stencils.
-_GRID_OVERSAMPLING = 2.0
-_STENCIL = 16
 
-
-def vertical_wavenumber(kj, k):
-    """γ = √(kj² − k²) on the branch Im γ ≥ 0 (outgoing or decaying)."""
-    gamma = np.sqrt(np.asarray(kj, dtype=complex) ** 2 - np.asarray(k, dtype=complex) ** 2)
-    return np.where(gamma.imag < 0, -gamma, gamma)
-
-
-def _layer_wavenumbers(medium, omega):
-    k1 = omega / medium.ice.speed_m_s
-    k2 = omega / medium.water.speed_m_s
-    k3 = medium.seafloor.wavenumber(omega)
-    return k1, k2, k3
+def fluid_ice_coefficient(medium, omega, k, source_depth_m, g2=None, bottom=None):
+    """C(k) of :func:`three_layer_kernel`: g = C W, W the water's depth factor
+    (:func:`.wavenumber.depth_factor`); depends on neither receiver depth nor
+    range. ``g2``, ``bottom``: :func:`.wavenumber.water_waves`, if at hand."""
+    g1 = vertical_wavenumber(omega / medium.ice.speed_m_s, k)
+    if g2 is None:
+        g2, bottom = water_waves(medium, omega, k)
+    rho1, rho2 = medium.ice.density_kg_m3, medium.water.density_kg_m3
+    h1, h = medium.ice.thickness_m, source_depth_m
+    r12 = (rho2 * g1 - rho1 * g2) / (rho2 * g1 + rho1 * g2)
+    above = np.exp(1j * g1 * h)          # source to the top
+    below = np.exp(1j * g1 * (h1 - h))   # source to the ice's bottom
+    denominator = 1.0 + r12 * bottom + (r12 + bottom) * (above * below) ** 2
+    return 1j / g1 * below * (1.0 - above ** 2) * (1.0 + r12) / denominator
 
 
 def three_layer_kernel(medium, omega, k, source_depth_m, receiver_depth_m):
@@ -83,7 +70,9 @@ def three_layer_kernel(medium, omega, k, source_depth_m, receiver_depth_m):
     Im(exponent) ≥ 0, so thin layers cannot overflow. This is the paper's
     eq. 3 (which uses the velocity potential ρφ, hence its extra δ₁ = ρ₁/ρ₂)
     with the dropped γ₃ of eq. 4 restored: its S equals −1/Y, where
-    Y = (γ₂ tan γ₂H₂ + iδ₂γ₃)/(γ₂ − iδ₂γ₃ tan γ₂H₂) and δ₂ = ρ₂/ρ₃.
+    Y = (γ₂ tan γ₂H₂ + iδ₂γ₃)/(γ₂ − iδ₂γ₃ tan γ₂H₂) and δ₂ = ρ₂/ρ₃. The
+    bracket is the water's depth factor W; the rest, :func:`fluid_ice_coefficient`,
+    is the same at every receiver depth.
 
     Parameters
     ----------
@@ -95,19 +84,9 @@ def three_layer_kernel(medium, omega, k, source_depth_m, receiver_depth_m):
     source_depth_m, receiver_depth_m : float
         Source depth in the ice and receiver depth in the water, m.
     """
-    k1, k2, k3 = _layer_wavenumbers(medium, omega)
-    g1, g2, g3 = (vertical_wavenumber(kj, k) for kj in (k1, k2, k3))
-    rho1, rho2, rho3 = (medium.ice.density_kg_m3, medium.water.density_kg_m3,
-                        medium.seafloor.density_kg_m3)
-    h1, h2 = medium.ice.thickness_m, medium.water.thickness_m
-    h, zeta = source_depth_m, receiver_depth_m - h1
-    r12 = (rho2 * g1 - rho1 * g2) / (rho2 * g1 + rho1 * g2)
-    r23 = (rho3 * g2 - rho2 * g3) / (rho3 * g2 + rho2 * g3)
-    bottom = r23 * np.exp(2j * g2 * h2)
-    denominator = 1.0 + r12 * bottom + (r12 + bottom) * np.exp(2j * g1 * h1)
-    ice_leg = 1j / g1 * np.exp(1j * g1 * (h1 - h)) * (1.0 - np.exp(2j * g1 * h))
-    water_leg = np.exp(1j * g2 * zeta) + r23 * np.exp(1j * g2 * (2.0 * h2 - zeta))
-    return ice_leg * (1.0 + r12) * water_leg / denominator
+    g2, bottom = water_waves(medium, omega, k)
+    return (fluid_ice_coefficient(medium, omega, k, source_depth_m, g2, bottom)
+            * depth_factor(medium, g2, bottom, receiver_depth_m))
 
 
 def two_layer_kernel(medium, omega, k, source_depth_m, receiver_depth_m):
@@ -120,157 +99,57 @@ def two_layer_kernel(medium, omega, k, source_depth_m, receiver_depth_m):
 
     Same parameters as :func:`three_layer_kernel`; ``medium.seafloor`` is ignored.
     """
+    return (_two_layer_coefficient(medium, omega, k, source_depth_m)
+            * np.exp(1j * vertical_wavenumber(omega / medium.water.speed_m_s, k)
+                     * (receiver_depth_m - medium.ice_bottom_m)))
+
+
+def _two_layer_coefficient(medium, omega, k, source_depth_m):
     k1 = omega / medium.ice.speed_m_s
     k2 = omega / medium.water.speed_m_s
     g1, g2 = vertical_wavenumber(k1, k), vertical_wavenumber(k2, k)
     delta1 = medium.ice.density_kg_m3 / medium.water.density_kg_m3
     h1 = medium.ice.thickness_m
-    zeta = receiver_depth_m - h1
-    return (2.0 * np.sin(g1 * source_depth_m) * np.exp(1j * g2 * zeta)
+    return (2.0 * np.sin(g1 * source_depth_m)
             / (g1 * np.cos(g1 * h1) - 1j * delta1 * g2 * np.sin(g1 * h1)))
 
 
-def _contour(k_max, depth, panel_width):
-    """Gauss–Legendre nodes and weights on 0 → ε(1 − i) → k_max − iε."""
-    corner = depth * (1.0 - 1.0j)
-    legs = [(0.0, corner, _CORNER_PANELS), (corner, k_max - 1j * depth,
-                               max(1, int(np.ceil((k_max - depth) / panel_width))))]
-    nodes, weights = [], []
-    for start, end, panels in legs:
-        edges = start + (end - start) * np.linspace(0.0, 1.0, panels + 1)
-        half = 0.5 * (edges[1:] - edges[:-1])
-        mid = 0.5 * (edges[1:] + edges[:-1])
-        nodes.append((mid[:, None] + half[:, None] * _GL_X).ravel())
-        weights.append((half[:, None] * _GL_W).ravel())
-    return np.concatenate(nodes), np.concatenate(weights)
-
-
-class _WavenumberIntegral:
-    """∫ g(k) J0(kr) k dk on the contour, the kernel g computed once.
-
-    The contour and its nodes depend only on the frequencies, the depths and
-    the largest range, so a whole run's ranges share one kernel evaluation;
-    each call then costs one Bessel table and one matrix product.
+class FluidIceMonopole:
+    """A unit monopole at ``source_depth_m`` in the fluid ice, as a
+    :class:`.wavenumber.WavenumberIntegral` takes it: one order (m = 0),
+    C from :func:`fluid_ice_coefficient` (or Farmer and Xie's, ``two_layer``:
+    then the water has no seabed, b = 0).
     """
 
-    def __init__(self, kernel, medium, omega, source_depth_m, receiver_depth_m,
-                 max_range_m):
-        r_max = max(float(max_range_m), 1e-3)
-        depth = min(_CONTOUR_GROWTH / r_max, _MAX_CONTOUR_DEPTH)
-        panel = _PERIODS_PER_PANEL * min(2.0 * np.pi / r_max, depth)
-        separation = receiver_depth_m - source_depth_m
-        slowest = min(medium.ice.speed_m_s, medium.water.speed_m_s,
-                      medium.seafloor.speed_m_s)
-        k_limit = 1.1 * np.abs(omega) / slowest + _EVANESCENT_DECADES / separation
-        self.max_range_m = r_max
-        self.n_freq = omega.size
-        self.nodes, weights = _contour(float(k_limit.max()), depth, panel)
-        # Frequencies in blocks, each integrated only as far as it needs.
-        self.blocks = []
-        order = np.argsort(omega.real)
-        for block in np.array_split(order, max(1, omega.size // 64)):
-            n = int(np.searchsorted(self.nodes.real, k_limit[block].max()))
-            g = kernel(medium, omega[block, None], self.nodes[None, :n],
-                       source_depth_m, receiver_depth_m)
-            self.blocks.append((block, g * (weights[:n] * self.nodes[:n])))
-        self._grid = None
+    orders = (0,)
 
-    def check_ranges(self, range_m):
-        if range_m.size and range_m.max() > self.max_range_m * (1 + 1e-12):
-            raise ValueError(f"range {range_m.max()} m is beyond the {self.max_range_m} m "
-                             "this transfer function was built for")
+    def __init__(self, medium, source_depth_m, two_layer=False):
+        medium.check_source_depth(source_depth_m)
+        self.medium, self.source_depth_m, self.two_layer = medium, source_depth_m, two_layer
 
-    def __call__(self, range_m):
-        self.check_ranges(range_m)
-        return self._sum(range_m)
+    def water_waves(self, omega, k):
+        if self.two_layer:
+            g2 = vertical_wavenumber(omega / self.medium.water.speed_m_s, k)
+            return g2, np.zeros_like(g2)
+        return water_waves(self.medium, omega, k)
 
-    def _sum(self, range_m):
-        bessel = special.jv(0, self.nodes[:, None] * range_m[None, :])
-        field = np.empty((self.n_freq, range_m.size), dtype=complex)
-        for block, weighted in self.blocks:
-            field[block] = weighted @ bessel[:weighted.shape[1]]
-        return field
+    def depth_factor(self, waves, depth_m):
+        return depth_factor(self.medium, *waves, depth_m)
 
-    def range_grid(self):
-        """The :class:`_RangeGrid` of this integral (its tables made on first use)."""
-        if self._grid is None:
-            self._grid = _RangeGrid(self)
-        return self._grid
+    def coefficients(self, omega, k, waves):
+        if self.two_layer:
+            return _two_layer_coefficient(self.medium, omega, k, self.source_depth_m)[None]
+        return fluid_ice_coefficient(self.medium, omega, k, self.source_depth_m, *waves)[None]
 
+    def wavenumber_limit(self, omega):
+        """|ω| / (the slowest speed in the stack), rad/m: no wave of the fluid
+        stack is slower than its slowest layer."""
+        m = self.medium
+        slowest = min(m.ice.speed_m_s, m.water.speed_m_s, m.seafloor.speed_m_s)
+        return np.abs(omega) / slowest
 
-class _RangeGrid:
-    """The wavenumber integral on a uniform range grid, interpolated in range.
-
-    Cheaper than the direct sum when many more ranges are asked for than the
-    grid has points (many jumps, many hydrophones). For one block of
-    frequencies the integral runs over k ≤ k_b, and J₀(kr) has its spectrum
-    in r on |s| ≤ k, so G(ω, ·) is band-limited to k_b: each block gets a grid
-    at ``_GRID_OVERSAMPLING`` times the Nyquist density π/k_b (a whole
-    multiple of the finest spacing, so that all blocks share one Bessel
-    table) and ``_STENCIL``-point Lagrange interpolation. G is even in r,
-    which gives the stencils their points below r = 0. Measured: 2e-10 of the
-    largest |G| at each frequency (tests/acoustics/test_green.py checks 1e-8).
-    The grid runs a few stencils past the largest range; there the contour's
-    e^{εr} growth exceeds its budget by well under a decade.
-    """
-
-    def __init__(self, integral):
-        self.integral = integral
-        bands = np.array([integral.nodes[weighted.shape[1] - 1].real
-                          for _, weighted in integral.blocks])
-        self.spacing_m = np.pi / (_GRID_OVERSAMPLING * bands.max())
-        self.strides = np.maximum(1, np.floor(bands.max() / bands).astype(int))
-        # Columns each stride needs to interpolate up to the largest range.
-        self.columns = {int(s): int(integral.max_range_m / (s * self.spacing_m))
-                        + _STENCIL // 2 + 2 for s in np.unique(self.strides)}
-        self.points = max(s * (n - 1) for s, n in self.columns.items()) + 1
-        self._groups = None
-
-    def tables(self):
-        """The grid's tables, made on first use: (stride, frequencies, table)."""
-        if self._groups is None:
-            nodes = self.integral.nodes
-            bessel = special.jv(0, nodes[:, None] * (self.spacing_m * np.arange(self.points)))
-            self._groups = []
-            for s, n in self.columns.items():
-                blocks = [self.integral.blocks[b] for b in np.flatnonzero(self.strides == s)]
-                table = np.concatenate([weighted @ bessel[:weighted.shape[1], ::s][:, :n]
-                                        for _, weighted in blocks])
-                freqs = np.concatenate([f for f, _ in blocks])
-                if np.array_equal(freqs, np.arange(freqs[0], freqs[0] + freqs.size)):
-                    freqs = slice(freqs[0], freqs[0] + freqs.size)  # the usual case, faster
-                # Stored (grid point, frequency): interpolation then reads rows.
-                self._groups.append((s, freqs, np.ascontiguousarray(table.T)))
-        return self._groups
-
-    def __call__(self, range_m):
-        self.integral.check_ranges(range_m)
-        # In range order, neighbours share table rows while they are in cache;
-        # filled range by range (rows), returned as the (frequency, range) view.
-        order = np.argsort(range_m)
-        field = np.empty((range_m.size, self.integral.n_freq), dtype=complex)
-        for stride, freqs, table in self.tables():
-            weights = _lagrange_matrix(range_m[order] / (stride * self.spacing_m),
-                                       table.shape[0])
-            field[order, freqs] = weights @ table
-        return field.T
-
-
-def _lagrange_matrix(position, columns):
-    """Sparse (len(position) × columns) matrix of ``_STENCIL``-point Lagrange
-    weights on a uniform grid, ``position`` in grid units (≥ 0); points below
-    0 fold onto their mirror images (an even function)."""
-    first = np.floor(position).astype(int) - _STENCIL // 2 + 1
-    offset = position - first  # in [STENCIL/2 − 1, STENCIL/2)
-    points = np.arange(_STENCIL)
-    weights = np.ones((position.size, _STENCIL))
-    for j in points:
-        for m in points[points != j]:
-            weights[:, j] *= (offset - m) / (j - m)
-    rows = np.repeat(np.arange(position.size), _STENCIL)
-    cols = np.abs(first[:, None] + points[None, :]).ravel()
-    return sparse.csr_matrix((weights.ravel(), (rows, cols)),
-                             shape=(position.size, columns))
+    def separation_m(self, receiver_depth_m):
+        return receiver_depth_m - self.source_depth_m
 
 
 def direct_ray_parameter(medium, range_m, source_depth_m, receiver_depth_m):
@@ -293,7 +172,7 @@ def direct_ray_parameter(medium, range_m, source_depth_m, receiver_depth_m):
     return 0.5 * (p_lo + p_hi)
 
 
-def _stationary_phase(medium, omega, range_m, source_depth_m, receiver_depth_m):
+def stationary_phase(medium, omega, range_m, source_depth_m, receiver_depth_m):
     """Paper's eq. 7: G ≈ √(k₀/(r|Ψ''|)) g(k₀) e^{i(k₀r − π/2)}.
 
     From G = ½∫ g(k) H₀⁽¹⁾(kr) k dk over the whole real axis, the large-kr
@@ -357,24 +236,24 @@ class TransferFunction:
         if model == "asymptotic":
             self._integral = None
         else:
-            kernel = three_layer_kernel if model == "exact" else two_layer_kernel
-            self._integral = _WavenumberIntegral(kernel, medium, self.omega, source_depth_m,
-                                                 receiver_depth_m, max_range_m)
+            kernel = FluidIceMonopole(medium, source_depth_m, two_layer=model == "two-layer")
+            self._integral = WavenumberIntegral(kernel, self.omega, [receiver_depth_m],
+                                                max_range_m)
 
     def for_ranges(self, count):
         """This field as a callable for ``count`` ranges in all (many calls).
 
         Itself (the direct sum: one Bessel table per range), or, when its
         range grid has fewer points than ``count``, the grid's interpolation
-        (:class:`_RangeGrid`, 2e-10 of the direct sum), its table made now.
+        (:class:`.wavenumber.RangeGrid`, 2e-10 of the direct sum), its table
+        made now.
         """
         if self._integral is None:
             return self
         grid = self._integral.range_grid()
         if grid.points >= count:
             return self
-        grid.tables()
-        return grid
+        return _OnGrid(grid, self.receiver_depth_m)
 
     def __call__(self, range_m):
         """G on the grid (freq_hz × range_m), 1/m, shape (n_freq, n_range)."""
@@ -382,9 +261,21 @@ class TransferFunction:
         if range_m.ndim != 1 or not np.all(np.isfinite(range_m) & (range_m > 0)):
             raise ValueError("range_m must be a 1-D array of positive, finite ranges")
         if self._integral is None:
-            return _stationary_phase(self.medium, self.omega, range_m,
+            return stationary_phase(self.medium, self.omega, range_m,
                                      self.source_depth_m, self.receiver_depth_m)
-        return self._integral(range_m)
+        return self._integral.direct(self.receiver_depth_m, range_m)[0]
+
+
+class _OnGrid:
+    """A :class:`.wavenumber.RangeGrid` at one receiver depth, called like a
+    :class:`TransferFunction`: (n_freq, n_range)."""
+
+    def __init__(self, grid, depth_m):
+        self.grid, self.depth_m, self.points = grid, depth_m, grid.points
+        grid.tables(depth_m)
+
+    def __call__(self, range_m):
+        return self.grid(self.depth_m, np.atleast_1d(np.asarray(range_m, dtype=float))).T
 
 
 def field_table(medium, freq_hz, range_m, source_depth_m, receiver_depth_m, model="exact"):

@@ -26,6 +26,8 @@ import math
 
 import numpy as np
 
+_PHASOR_BLOCK = 64  # see uniform_phasor
+
 
 @dataclass(frozen=True)
 class CrackSource:
@@ -93,23 +95,43 @@ def haskell_ramp(t_s, rise_time_s, roughening_amplitude, roughening_frequency):
 
 
 def haskell_rate_spectrum(omega_rad_s, rise_time_s, roughening_amplitude,
-                          roughening_frequency):
+                          roughening_frequency, phasor=None):
     """Spectrum of G'(t), dimensionless (paper's eq. 11 divided by D₀).
 
         e^{iωT/2} sinc(ωT/2) [1 − (1 − ε)(ωT/2nπ)²] / [1 − (ωT/2nπ)²]
 
-    evaluated as e^{ix}[sinc x + ε(−1)^{n+1} x/(nπ + x) sinc(x − nπ)],
-    x = ωT/2, which has no 0/0 at the roughening frequency x = nπ. Analytic
-    in ω, so it also takes complex frequencies (see :mod:`.synthesis`).
+    evaluated, with x = ωT/2, as (e^{2ix} − 1)/(2i) · (n²π² − (1 − ε)x²) /
+    (x (n²π² − x²)): one exponential, taken by ``expm1``, or from ``phasor``
+    (:func:`uniform_phasor`, for ω on its grid with damping σ > 0, which keeps
+    x off the real axis); within 1e-3 of x = 0 and of the roughening
+    frequency x = nπ, where that form is 0/0, as
+    e^{ix}[sinc x + ε(−1)^{n+1} x/(nπ + x) sinc(x − nπ)]. Analytic in ω, so it
+    also takes complex frequencies (see :mod:`.synthesis`).
     """
     omega = np.asarray(omega_rad_s)
     n = int(roughening_frequency)
+    eps = roughening_amplitude
+    if phasor is not None:
+        x = 0.5 * omega * rise_time_s
+        return _haskell_form(phasor(rise_time_s) - 1.0, x, n, eps)
     # A real G'(t) has X(−ω*) = X(ω)*: evaluate on Re ω ≥ 0, where nπ + x ≠ 0.
     mirror = omega.real < 0
     x = 0.5 * np.where(mirror, -np.conj(omega), omega) * rise_time_s
-    ripple = (-1) ** (n + 1) * x / (n * np.pi + x) * np.sinc(x / np.pi - n)
-    spectrum = np.exp(1j * x) * (np.sinc(x / np.pi) + roughening_amplitude * ripple)
+    near = (np.abs(x) < 1e-3) | (np.abs(x - n * np.pi) < 1e-3)
+    safe = np.where(near, 1.0, x)
+    spectrum = _haskell_form(np.expm1(2j * safe), safe, n, eps)
+    if near.any():
+        xn = x[near]
+        ripple = (-1) ** (n + 1) * xn / (n * np.pi + xn) * np.sinc(xn / np.pi - n)
+        spectrum[near] = np.exp(1j * xn) * (np.sinc(xn / np.pi) + eps * ripple)
     return np.where(mirror, np.conj(spectrum), spectrum)
+
+
+def _haskell_form(twice_phase_minus_one, x, n, eps):
+    """(e^{2ix} − 1)/(2i) · (n²π² − (1 − ε)x²) / (x (n²π² − x²))."""
+    square, roughening = x * x, (n * np.pi) ** 2
+    ratio = (roughening - (1.0 - eps) * square) / (x * (roughening - square))
+    return ratio * twice_phase_minus_one * -0.5j
 
 
 def moving_crack_factor(omega_rad_s, delay_s, shift_s=0.0, phasor=None):
@@ -143,20 +165,25 @@ def uniform_phasor(n_freq, spacing_rad_s, damping_per_s=0.0):
 
     t broadcasts against the frequencies as an array of them would: a
     scalar, or an array whose last axis has length 1 (it becomes the
-    frequency axis). Powers of e^{iΔωt} by a running product: one complex
-    multiplication a frequency instead of a complex exponential, and a
-    relative error of about m·2⁻⁵³ (2e-13 at 2,048 frequencies).
+    frequency axis). With m = jB + l (B = 64), e^{iω_m t} is
+    e^{ijBΔωt} · e^{(ilΔω − σ)t}: two short tables of exponentials and one
+    complex multiplication a frequency, to a few units in the last place.
     """
+    rows = -(-n_freq // _PHASOR_BLOCK)
+    fine = np.arange(_PHASOR_BLOCK)
+    coarse = _PHASOR_BLOCK * np.arange(rows)
+
     def phasor(t_s):
         t = np.asarray(t_s, dtype=float)
         if t.ndim and t.shape[-1] != 1:
             raise ValueError(f"times for a phasor need a last axis of length 1, got shape "
                              f"{t.shape}")
         t = t.reshape(t.shape if t.ndim else (1,))
-        powers = np.empty(t.shape[:-1] + (n_freq,), dtype=complex)
-        powers[..., :1] = np.exp(-damping_per_s * t)
-        powers[..., 1:] = np.exp(1j * spacing_rad_s * t)
-        return np.cumprod(powers, axis=-1)
+        step = spacing_rad_s * t
+        low = np.exp(1j * step * fine - damping_per_s * t)
+        high = np.exp(1j * step * coarse)
+        powers = high[..., :, None] * low[..., None, :]
+        return powers.reshape(t.shape[:-1] + (rows * _PHASOR_BLOCK,))[..., :n_freq]
     return phasor
 
 
@@ -193,12 +220,14 @@ def jump_spectrum(omega_rad_s, length_m, opening_m, cos_angle, medium, source=Cr
             * jump_directivity(omega_rad_s, length_m, cos_angle, medium, source))
 
 
-def jump_rate_spectrum(omega_rad_s, length_m, opening_m, medium, source=CrackSource()):
+def jump_rate_spectrum(omega_rad_s, length_m, opening_m, medium, source=CrackSource(),
+                       phasor=None):
     """ρ₁ H₁ L D₀ U(ω) / 4π, kg (Pa·m·s²): the part of S(ω) that is the same for
-    every receiver (the volume injected and Haskell's ramp, eqs. 10–11)."""
+    every receiver (the volume injected and Haskell's ramp, eqs. 10–11).
+    ``phasor``: see :func:`haskell_rate_spectrum`."""
     rise = length_m / source.crack_speed_m_s
     rate = haskell_rate_spectrum(omega_rad_s, rise, source.roughening_amplitude,
-                                 source.roughening_frequency)
+                                 source.roughening_frequency, phasor)
     strength = medium.ice.density_kg_m3 * medium.ice.thickness_m * length_m * opening_m
     return strength / (4.0 * np.pi) * rate
 
@@ -209,7 +238,13 @@ def jump_directivity(omega_rad_s, length_m, cos_angle, medium, source=CrackSourc
     that depends on where the receiver is (eqs. 8–9), delayed by ``delay_s``
     (s, broadcast like ``cos_angle``; one exponential serves all three).
     ``phasor``: see :func:`moving_crack_factor`."""
+    shift, tau = directivity_times(length_m, cos_angle, medium, source, delay_s)
+    return moving_crack_factor(omega_rad_s, tau, shift, phasor)
+
+
+def directivity_times(length_m, cos_angle, medium, source=CrackSource(), delay_s=0.0):
+    """The shift s = L cosΦ/2c + delay and the spread τ (:func:`crack_delay`), s,
+    of :func:`jump_directivity`: (e^{iωs} − e^{iω(s+τ)})/τ. c is the water's speed."""
     c = medium.water.speed_m_s
     tau = crack_delay(length_m, cos_angle, source.crack_speed_m_s, c)
-    return moving_crack_factor(omega_rad_s, tau, 0.5 * length_m * cos_angle / c + delay_s,
-                               phasor)
+    return 0.5 * length_m * cos_angle / c + delay_s, tau

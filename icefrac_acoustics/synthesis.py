@@ -7,10 +7,15 @@ added into the record at their times (overlap-add). What a jump radiates
 whoever hears it (:func:`.source.jump_rate_spectrum`) is computed once per
 jump; what depends on the hydrophone (the field at its range, the moving
 crack's directivity, the delay) once per jump and hydrophone. The field comes
-from one wavenumber kernel per hydrophone depth (:class:`.green.TransferFunction`),
-evaluated at each jump's own range, or, when there are more ranges than its
-range grid has points, interpolated from that grid; the windows' inverse
-transforms run in batches through one reused FFTW plan.
+from one wavenumber integral for all hydrophone depths
+(:class:`.wavenumber.WavenumberIntegral`: its kernel evaluated once per
+frequency), summed at each jump's own range, or, when there are more ranges
+than its range grid has points, interpolated from that grid (one Bessel table
+for every depth and hydrophone, one table of the field per depth). Per jump
+and hydrophone there remain an interpolation, the directivity and the delay
+(one compiled loop, :func:`.windows.pair_spectra`), a share of a batched
+inverse FFT through one reused FFTW plan, and the window's addition into the
+record (:func:`.windows.overlap_add`).
 """
 from dataclasses import asdict, dataclass, field
 import math
@@ -24,10 +29,12 @@ import scipy
 
 from ._version import __version__
 from .events import jump_directions, read_breaks, validate_breaks
-from .green import TransferFunction
+from .green import FluidIceMonopole, stationary_phase
 from .hydrophones import check_in_water, hydrophone_array
 from .progress import Progress
-from .source import CrackSource, jump_directivity, jump_rate_spectrum, uniform_phasor
+from .source import CrackSource, directivity_times, jump_rate_spectrum, uniform_phasor
+from .wavenumber import WavenumberIntegral, lagrange_weights
+from .windows import overlap_add, pair_spectra
 
 # Samples the window starts before the earliest possible arrival, so that the
 # band-limited onset is not cut.
@@ -122,11 +129,12 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
     progress : bool
         Show a progress bar on runs longer than two seconds.
     fields : dict or None
-        Where to keep the fields of unit monopoles (one wavenumber kernel per
-        hydrophone depth, with its range grid) for later calls: records of
-        many runs in one stack at the same depths share them, since the field
-        depends on neither the jumps nor the source. An empty dict to start;
-        ``meta["fields_reused"]`` counts the kernels taken from it.
+        Where to keep the fields of unit sources (the wavenumber integral of
+        the hydrophones' depths, with its range grid) for later calls:
+        records of many runs in one stack at the same depths share them,
+        since the field depends on neither the jumps nor the source. An empty
+        dict to start; ``meta["fields_reused"]`` counts the depths whose
+        field was taken from it.
     max_range_m : float or None
         With ``fields``: make each new field for ranges up to this (m), so
         that later calls with farther jumps can reuse it.
@@ -192,26 +200,25 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
     phasor = uniform_phasor(freq.size, 2.0 * np.pi * (freq[1] - freq[0]), damping)
     setup_s = time.perf_counter() - clock
     clock = time.perf_counter()
-    # One kernel per hydrophone depth: the channels at one depth share it.
+    # One wavenumber integral for every hydrophone depth (the kernel once per
+    # frequency), one Bessel table per range grid for all of them.
     depths, depth_index = np.unique(hydrophones[:, 2], return_inverse=True)
-    groups, reused = [], 0
-    for d, depth in enumerate(depths):
-        members = np.flatnonzero(depth_index == d)
-        needed = float(r[members].max()) if n_events else 1.0
-        key = (medium, model, float(h), float(depth), n_window, float(fs_hz))
-        kept = None if fields is None else fields.get(key)
-        if kept is not None and kept[0] >= needed:
-            field_at, reused = kept[1], reused + 1
-        else:
-            reach = max(needed, max_range_m or 0.0)
-            transfer = TransferFunction(medium, freq, h, depth, model, max_range_m=reach,
-                                        damping_per_s=damping)
-            # a field kept for other calls pays its range grid at once
-            field_at = transfer.for_ranges(math.inf if fields is not None
-                                           else members.size * n_events)
-            if fields is not None:
-                fields[key] = (reach, field_at)
-        groups.append((members, field_at))
+    members = [np.flatnonzero(depth_index == d) for d in range(depths.size)]
+    needed = float(r.max()) if n_events else 1.0
+    integral, reused = _integral(medium, model, freq, h, depths, damping, needed, max_range_m,
+                           fields, (n_window, float(fs_hz)))
+    on_grid = integral is not None and (fields is not None
+                                     or integral.range_grid().points < r.size)
+    if integral is None:  # stationary phase: cheap at any range
+        heard_all = [np.ascontiguousarray(stationary_phase(medium, omega, r[m].ravel(), h,
+                                                           depth).T)
+                     .reshape(m.size, n_events, freq.size) for m, depth in zip(members, depths)]
+    elif on_grid:
+        for depth in depths:
+            integral.range_grid().tables(depth)
+    else:
+        heard_all = [np.ascontiguousarray(integral.direct(depth, r[m].ravel())[0].T)
+                     .reshape(m.size, n_events, freq.size) for m, depth in zip(members, depths)]
     filter_response = antialias_response(omega, fs_hz) if antialias else np.ones(freq.size)
     table_s = time.perf_counter() - clock
 
@@ -220,32 +227,45 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
     spectra = pyfftw.empty_aligned((_BATCH, freq.size), dtype="complex128")
     inverse = pyfftw.builders.irfft(spectra, n=n_window, axis=1, threads=1,
                                     planner_effort="FFTW_ESTIMATE")
+    spacing = 2.0 * np.pi * (freq[1] - freq[0])
+    identity = np.ones((_BATCH, 1))
+    orders = 1 if integral is None else len(integral.orders)
     bar = Progress(n_events * n_channels, "synthesis", enabled=progress)
     for first in range(0, n_events, _BATCH):
         batch = slice(first, min(first + _BATCH, n_events))
         count = batch.stop - batch.start
+        jumps = np.arange(count)
         # numpy's and FFTW's transforms use exp(−iωt) forward, the conjugate
         # of this package's convention; 1/dt turns the spectrum into samples.
-        emitted = (jump_rate_spectrum(omega, table["length_m"][batch, None],
-                                      table["opening_m"][batch, None], medium, source)
-                   * filter_response / dt)
-        for members, field_at in groups:
-            heard = field_at(r[members, batch].ravel()).T.reshape(members.size, count, -1)
-            for channel, field_rows in zip(members, heard):
-                offset = table["t_s"][batch] - start[channel, batch] * dt
-                spectrum = jump_directivity(omega, table["length_m"][batch, None],
-                                            cos_angle[channel, batch, None], medium, source,
-                                            delay_s=offset[:, None], phasor=phasor)
-                spectrum *= field_rows
-                spectrum *= emitted
+        emitted = jump_rate_spectrum(omega, table["length_m"][batch, None],
+                                     table["opening_m"][batch, None], medium, source, phasor)
+        emitted *= filter_response / dt
+        for d, depth in enumerate(depths):
+            for i, channel in enumerate(members[d]):
+                shift, tau = directivity_times(table["length_m"][batch],
+                                               cos_angle[channel, batch], medium, source,
+                                               table["t_s"][batch] - start[channel, batch] * dt)
+                weights = identity[:count]  # one order, m = 0
+                if on_grid:
+                    grid = integral.range_grid()
+                    ranges = r[channel, batch]
+                    by_range = np.argsort(ranges)
+                    for stride, freqs, rows in grid.tables(depth):
+                        at, stencil = lagrange_weights(ranges / (stride * grid.spacing_m))
+                        pair_spectra(rows, rows.shape[0] // orders, at, stencil, weights,
+                                     shift, tau, jumps, emitted, omega[freqs.start], spacing,
+                                     freqs.start, by_range, spectra)
+                else:
+                    pair_spectra(heard_all[d][i, batch], count, jumps, identity[:count],
+                                 identity[:count], shift, tau, jumps, emitted, omega[0], spacing,
+                                 0, jumps, spectra)
                 spectra[count:] = 0.0
-                np.conj(spectrum, out=spectra[:count])
-                windows = inverse()
-                windows *= undamp
-                _overlap_add(pressure[channel], windows, start[channel, batch])
+                overlap_add(pressure[channel], inverse()[:count], start[channel, batch], undamp)
                 bar.advance(count)
     bar.close()
     synthesis_s = time.perf_counter() - clock
+    evaluation = ("stationary phase" if integral is None else
+                  f"range grid, {integral.range_grid().points} points" if on_grid else "direct")
 
     meta = {
         "model": model,
@@ -264,9 +284,7 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
         "damping_per_s": damping,
         "events": n_events,
         "cut_windows": cut,
-        "field_evaluation": {f"{depth:g} m": ("direct" if isinstance(field_at, TransferFunction)
-                                              else f"range grid, {field_at.points} points")
-                             for depth, (_, field_at) in zip(depths, groups)},
+        "field_evaluation": {f"{depth:g} m": evaluation for depth in depths},
         "antialias": "butterworth order 8 at 0.4 fs" if antialias else None,
         "source": {"crack_speed_m_s": source.crack_speed_m_s,
                    "roughening_amplitude": source.roughening_amplitude,
@@ -283,8 +301,19 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
                   hydrophones_xyz_m=hydrophones)
 
 
-def _overlap_add(pressure, windows, starts):
-    for window, n0 in zip(windows, starts):
-        lo, hi = max(n0, 0), min(n0 + window.size, pressure.size)
-        if hi > lo:
-            pressure[lo:hi] += window[lo - n0:hi - n0]
+def _integral(medium, model, freq, h, depths, damping, needed, max_range_m, fields, window):
+    """The wavenumber integral of the jumps' source at every hydrophone depth
+    (None for stationary phase), taken from ``fields`` when one there reaches
+    ``needed`` m; and how many depths' kernels were reused."""
+    if model == "asymptotic":
+        return None, 0
+    key = (medium, model, float(h), tuple(float(d) for d in depths)) + window
+    kept = None if fields is None else fields.get(key)
+    if kept is not None and kept[0] >= needed:
+        return kept[1], depths.size
+    reach = max(needed, max_range_m or 0.0)
+    kernel = FluidIceMonopole(medium, h, two_layer=model == "two-layer")
+    integral = WavenumberIntegral(kernel, 2.0 * np.pi * freq + 1j * damping, depths, reach)
+    if fields is not None:
+        fields[key] = (reach, integral)
+    return integral, 0

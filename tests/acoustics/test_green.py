@@ -70,14 +70,16 @@ def test_two_layer_kernel_ignores_the_seafloor():
 
 
 def test_exact_field_is_converged_in_the_quadrature(monkeypatch):
-    import icefrac_acoustics.green as green
+    import icefrac_acoustics.wavenumber as wavenumber
     medium = Medium.default()
     freq, ranges = np.geomspace(20.0, 8000.0, 9), np.array([2.0, 12.0, 30.0])
     coarse = field_table(medium, freq, ranges, SOURCE, RECEIVER)
-    nodes, weights = np.polynomial.legendre.leggauss(32)
-    monkeypatch.setattr(green, "_GL_X", nodes)
-    monkeypatch.setattr(green, "_GL_W", weights)
-    monkeypatch.setattr(green, "_CONTOUR_GROWTH", 3.0)
+    nodes, weights = np.polynomial.legendre.leggauss(48)
+    monkeypatch.setattr(wavenumber, "_GL_X", nodes)
+    monkeypatch.setattr(wavenumber, "_GL_W", weights)
+    monkeypatch.setattr(wavenumber, "_PERIODS_PER_PANEL", 3.0)
+    monkeypatch.setattr(wavenumber, "_CONTOUR_GROWTH", 3.0)
+    monkeypatch.setattr(wavenumber, "_EVANESCENT_EXPONENT", 36.0)
     fine = field_table(medium, freq, ranges, SOURCE, RECEIVER)
     assert np.max(np.abs(coarse - fine) / np.abs(fine)) < 1e-6
 
@@ -193,3 +195,31 @@ def test_range_grid_interpolation_equals_the_direct_sum(receiver):
     error = np.abs(grid(ranges) - direct).max(axis=1) / np.abs(direct).max(axis=1)
     assert error.max() < 1e-8
     assert transfer.for_ranges(10) is transfer  # few ranges: the direct sum
+
+
+def test_water_depth_factor_survives_a_deep_column():
+    """W = e^{iγ₂ζ} + b/e^{iγ₂ζ}: where e^{iγ₂ζ} underflows the seabed's
+    term is dropped, not turned into 0/0; elsewhere W is the two-exponential form."""
+    from icefrac_acoustics.wavenumber import depth_factor, water_waves
+    medium = Medium(Layer(1.75, 917.0, 2745.0), Layer(500.0, 1025.0, 1440.0),
+                    HalfSpace(1800.0, 1700.0, 0.5))
+    omega = 2 * np.pi * 5000.0 + 3j
+    k = np.array([10.0, 21.0, 30.0, 60.0]) - 0.1j  # the last decays past underflow at 400 m
+    g2, bottom = water_waves(medium, omega, k)
+    w = depth_factor(medium, g2, bottom, 400.0)
+    assert np.all(np.isfinite(w)) and w[-1] == 0
+    zeta, h2 = 400.0 - 1.75, 500.0
+    g3 = vertical_wavenumber(medium.seafloor.wavenumber(omega), k)
+    r23 = (1800.0 * g2 - 1025.0 * g3) / (1800.0 * g2 + 1025.0 * g3)
+    two = np.exp(1j * g2 * zeta) + r23 * np.exp(1j * g2 * (2 * h2 - zeta))
+    assert np.allclose(w[:2], two[:2], rtol=1e-12, atol=0)
+
+
+def test_lagrange_weights_are_exact_on_grid_points_and_sum_to_one():
+    from icefrac_acoustics.wavenumber import lagrange_weights
+    position = np.array([0.0, 3.0, 7.25, 40.5, 100.0])
+    first, weights = lagrange_weights(position)
+    assert np.allclose(weights.sum(axis=1), 1.0, rtol=0, atol=1e-12)
+    for row in (0, 1, 4):
+        hit = np.flatnonzero(first[row] + np.arange(weights.shape[1]) == position[row])
+        assert weights[row, hit[0]] == 1.0 and np.count_nonzero(weights[row]) == 1

@@ -81,3 +81,15 @@ def test_phasor_powers_equal_the_exponentials_they_replace():
     assert np.allclose(exact[1], -1j * omega)
     with pytest.raises(ValueError, match="last axis of length 1"):
         phasor(np.zeros(3))
+
+
+def test_rate_spectrum_from_the_phasor_equals_the_direct_one():
+    """On the synthesis's damped uniform grid the Haskell spectrum takes its
+    exponential from the phasor; it must be the directly computed one."""
+    from icefrac_acoustics.source import uniform_phasor
+    n, step, damping = 2049, 2 * np.pi * 10000 / 2048, 17.0
+    omega = step * np.arange(n) + 1j * damping
+    rise = np.array([[0.75], [1.2], [1.5]]) / 430.0
+    direct = haskell_rate_spectrum(omega, rise, 0.5, 3)
+    fast = haskell_rate_spectrum(omega, rise, 0.5, 3, uniform_phasor(n, step, damping))
+    assert np.max(np.abs(fast - direct)) < 1e-11 * np.max(np.abs(direct))

@@ -225,3 +225,33 @@ def test_many_ranges_go_through_the_range_grid_and_agree_with_the_direct_sum():
 def test_bad_arrays_are_refused_naming_the_hydrophone(array, message):
     with pytest.raises(ValueError, match=message):
         synthesize(jumps(0.01, 20.0), Medium.default(), array, fs_hz=FS)
+
+
+def test_compiled_pair_spectra_are_field_times_directivity_times_emission():
+    """windows.pair_spectra against the numpy expression it replaces: the
+    interpolated field, the moving crack's (e^{iωs} − e^{iω(s+τ)})/τ (and
+    −iω e^{iωs} at τ = 0), the jump's emission, conjugated."""
+    from icefrac_acoustics.source import moving_crack_factor
+    from icefrac_acoustics.windows import pair_spectra
+    rng = np.random.default_rng(2)
+    n_freq, rows, stencil_points, spacing, damping = 96, 40, 6, 2 * np.pi * 5.0, 17.0
+    omega = spacing * np.arange(n_freq) + 1j * damping
+    table = rng.normal(size=(2 * rows, n_freq)) + 1j * rng.normal(size=(2 * rows, n_freq))
+    first = np.array([-2, 5, 30])  # the first folds onto rows 2, 1, 0, 1, …
+    stencil = rng.normal(size=(3, stencil_points))
+    order_weights = rng.normal(size=(3, 2))
+    start, tau = np.array([0.01, -0.003, 0.02]), np.array([2e-3, 0.0, 5e-4])
+    emitted = rng.normal(size=(2, n_freq)) + 1j * rng.normal(size=(2, n_freq))
+    jump = np.array([1, 0, 1])
+    out = np.zeros((3, n_freq), dtype=complex)
+    f0 = 10  # the table's columns are frequencies f0, f0 + 1, …
+    pair_spectra(table[:, f0:].copy(), rows, first, stencil, order_weights, start, tau, jump,
+                 emitted, omega[f0], spacing, f0, np.array([2, 0, 1]), out)
+    for p in range(3):
+        rows_used = np.abs(first[p] + np.arange(stencil_points))
+        field = sum(order_weights[p, o] * (stencil[p] @ table[o * rows + rows_used])
+                    for o in range(2))
+        expected = np.conj(field[f0:] * moving_crack_factor(omega[f0:], tau[p], start[p])
+                           * emitted[jump[p], f0:])
+        assert np.allclose(out[p, f0:], expected, rtol=1e-12, atol=0)
+        assert np.all(out[p, :f0] == 0)

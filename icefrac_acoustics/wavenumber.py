@@ -1,0 +1,330 @@
+"""Wavenumber integrals of the stack, for many receiver depths, ranges and azimuthal orders.
+
+A source in the ice radiates into the water a field that, for each azimuthal
+order m it radiates (0 for a monopole; 0 and 2 for a vertical tensile crack),
+is
+
+    G_m(ω, r, z) = ∫ g_m(ω, k, z) J_m(kr) k dk,   g_m = C_m(ω, k) W(ω, k, z),
+
+where C_m depends only on the frequency and the horizontal wavenumber (the
+down-going wave's amplitude at the top of the water) and, with
+ζ = z − H₁ the depth below the ice,
+
+    W = e^{iγ₂ζ} + r₂₃ e^{iγ₂(2H₂ − ζ)}
+
+is the water column's own depth dependence (down-going wave and its seabed
+reflection, r₂₃ the seabed's pressure reflection coefficient). So one
+evaluation of C_m per frequency serves every receiver depth, and one table of
+J_m(kr) per range grid serves every depth and hydrophone.
+
+The integral runs along a contour below the real k axis: with exp(−iωt) the
+trapped modes' poles sit on or just above the axis, and a path k = u − iε
+keeps every pole and branch point at least ε away. J_m on that path grows like
+e^{εr}; ε is chosen for the largest range so that this growth stays within a
+set budget of digits.
+"""
+import numpy as np
+from scipy import sparse, special
+
+# Gauss–Legendre panels of 32 nodes, each spanning at most ten periods of
+# J_m(k r_max) and at most 5.7 contour depths (a pole ε off the path then lies
+# outside the panel's Bernstein ellipse of ρ ≈ 1.4, ρ^{-64} ≈ 1e-10); the leg
+# from k = 0 down to the contour gets four panels. Measured on the default
+# stack against 32-node panels of one period on a contour three times
+# shallower: 2e-10 of the largest |G| at each frequency, 1e-8 at worst of |G|,
+# with 45 % of the nodes that 16-node panels of two periods (and a growth of
+# e^{6.9}) need for 2e-9.
+_NODES_PER_PANEL = 32
+_PERIODS_PER_PANEL = 10.0
+_DEPTHS_PER_PANEL = 5.7
+_CORNER_PANELS = 6
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(_NODES_PER_PANEL)
+# J_m on the contour grows like exp(ε r); allowing exp(11) = 6e4 costs 4.8 of
+# the sixteen digits of double precision.
+_CONTOUR_GROWTH = 11.0
+_MAX_CONTOUR_DEPTH = 2.0  # rad/m
+# Beyond the largest wavenumber that propagates anywhere the integrand decays
+# like exp(−√(k² − k_p²) (z − h)); integrating until that is exp(−36) leaves
+# it, times J_m's growth e^{εr} ≤ e^{11}, at e^{−25} (1e-11).
+_EVANESCENT_EXPONENT = 36.0
+_BLOCK = 64  # frequencies integrated together, each block only as far as it needs
+# Range grid (see RangeGrid): twice the Nyquist density, 24-point stencils.
+_GRID_OVERSAMPLING = 2.0
+_STENCIL = 24
+# Π_{m≠j} (j − m) of the barycentric Lagrange weights (in floating point: 23! overflows int64).
+_STENCIL_DENOMINATORS = np.array([np.prod([float(j - m) for m in range(_STENCIL) if m != j])
+                                  for j in range(_STENCIL)])
+
+
+def vertical_wavenumber(kj, k):
+    """γ = √(kj² − k²) on the branch Im γ ≥ 0 (outgoing or decaying)."""
+    gamma = np.sqrt(np.asarray(kj, dtype=complex) ** 2 - np.asarray(k, dtype=complex) ** 2)
+    return np.where(gamma.imag < 0, -gamma, gamma)
+
+
+def water_waves(medium, omega, k):
+    """γ₂ of the water and b = r₂₃ e^{2iγ₂H₂}, the seabed's reflection
+    referred to the top of the water (see the module docstring)."""
+    rho2, rho3 = medium.water.density_kg_m3, medium.seafloor.density_kg_m3
+    g2 = vertical_wavenumber(omega / medium.water.speed_m_s, k)
+    g3 = vertical_wavenumber(medium.seafloor.wavenumber(omega), k)
+    r23 = (rho3 * g2 - rho2 * g3) / (rho3 * g2 + rho2 * g3)
+    return g2, r23 * np.exp(2j * medium.water.thickness_m * g2)
+
+
+def depth_factor(medium, g2, bottom, receiver_depth_m):
+    """W = e^{iγ₂ζ} + r₂₃ e^{iγ₂(2H₂ − ζ)} = e^{iγ₂ζ} + b / e^{iγ₂ζ} at the
+    receiver's depth (one exponential). Where e^{iγ₂ζ} underflows to 0, b is
+    smaller still (ζ < 2H₂ − ζ) and the seabed's term is dropped."""
+    down = np.exp(1j * (receiver_depth_m - medium.ice_bottom_m) * g2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = bottom / down
+    lost = down == 0
+    if lost.any():
+        w[lost] = 0.0
+    w += down
+    return w
+
+
+def _limit(reach, tail):
+    """Where to stop: beyond the largest wavenumber that propagates, ``reach``,
+    waves decay at least like exp(−√(k² − reach²) d) over the separation d,
+    which is exp(−_EVANESCENT_EXPONENT) at √(reach² + tail²), tail = exponent / d."""
+    return float(np.hypot(reach, tail))
+
+
+def _contour(k_max, depth, panel_width):
+    """Gauss–Legendre nodes and weights on 0 → ε(1 − i) → k_max − iε."""
+    corner = depth * (1.0 - 1.0j)
+    legs = [(0.0, corner, _CORNER_PANELS), (corner, k_max - 1j * depth,
+                               max(1, int(np.ceil((k_max - depth) / panel_width))))]
+    nodes, weights = [], []
+    for start, end, panels in legs:
+        edges = start + (end - start) * np.linspace(0.0, 1.0, panels + 1)
+        half = 0.5 * (edges[1:] - edges[:-1])
+        mid = 0.5 * (edges[1:] + edges[:-1])
+        nodes.append((mid[:, None] + half[:, None] * _GL_X).ravel())
+        weights.append((half[:, None] * _GL_W).ravel())
+    return np.concatenate(nodes), np.concatenate(weights)
+
+
+class WavenumberIntegral:
+    """The fields G_m of one source at several receiver depths, C_m computed once.
+
+    Parameters
+    ----------
+    kernel
+        The source in its stack: ``kernel.orders`` (the azimuthal orders m);
+        ``kernel.water_waves(omega, k)``, a tuple of arrays of what the depth
+        factor needs (for a source in the ice γ₂ and b, :func:`water_waves`),
+        kept per block; ``kernel.coefficients(omega, k, waves)`` (C_m, shape
+        (orders, *broadcast)); ``kernel.depth_factor(waves, depth)`` (W at a
+        receiver depth, :func:`depth_factor` for a source in the ice);
+        ``kernel.wavenumber_limit(omega)`` (rad/m, the largest wavenumber
+        that propagates anywhere at ω) and ``kernel.separation_m(depth)``
+        (the vertical distance over which waves beyond it decay before they
+        reach that depth, m).
+    omega : 1-D ndarray
+        Angular frequencies, rad/s (complex: ω + iσ).
+    receiver_depths_m : 1-D array_like
+        The receiver depths it serves.
+    max_range_m : float
+        The largest range it will be asked for, m: it sets the contour.
+    """
+
+    def __init__(self, kernel, omega, receiver_depths_m, max_range_m):
+        self.kernel, self.omega = kernel, omega
+        self.depths_m = np.atleast_1d(np.asarray(receiver_depths_m, dtype=float))
+        self.orders = tuple(kernel.orders)
+        r_max = max(float(max_range_m), 1e-3)
+        depth = min(_CONTOUR_GROWTH / r_max, _MAX_CONTOUR_DEPTH)
+        panel = min(_PERIODS_PER_PANEL * 2.0 * np.pi / r_max, _DEPTHS_PER_PANEL * depth)
+        self._tail = {float(d): _EVANESCENT_EXPONENT / kernel.separation_m(d)
+                      for d in self.depths_m}
+        propagating = kernel.wavenumber_limit(omega)
+        self.max_range_m = r_max
+        self.n_freq = omega.size
+        self.nodes, weights = _contour(_limit(propagating.max(), max(self._tail.values())),
+                                       depth, panel)
+        # Per block: frequency indices, the largest propagating wavenumber,
+        # C_m · weight · k, and the water's waves, on the nodes the shallowest
+        # depth needs.
+        self.blocks = []
+        order = np.argsort(omega.real)
+        for block in np.array_split(order, max(1, omega.size // _BLOCK)):
+            reach = float(propagating[block].max())
+            n = self._node_count(reach, max(self._tail.values()))
+            w, k = omega[block, None], self.nodes[None, :n]
+            waves = kernel.water_waves(w, k)
+            c = kernel.coefficients(w, k, waves)
+            c *= weights[:n] * self.nodes[:n]
+            self.blocks.append((block, reach, c, waves))
+        self._grid = None
+
+    def _node_count(self, reach, tail):
+        return int(np.searchsorted(self.nodes.real, _limit(reach, tail)))
+
+    def node_count(self, block, depth_m):
+        """How many of a block's nodes one receiver depth needs."""
+        _, reach, c, _ = self.blocks[block]
+        return min(c.shape[-1], self._node_count(reach, self._tail[float(depth_m)]))
+
+    def weighted(self, block, depth_m):
+        """C_m W k dk on one block's nodes at one receiver depth, (orders, freqs, nodes)."""
+        _, _, c, waves = self.blocks[block]
+        n = self.node_count(block, depth_m)
+        return c[..., :n] * self.kernel.depth_factor(tuple(w[:, :n] for w in waves), depth_m)
+
+    def check_ranges(self, range_m):
+        if range_m.size and range_m.max() > self.max_range_m * (1 + 1e-12):
+            raise ValueError(f"range {range_m.max()} m is beyond the {self.max_range_m} m "
+                             "this field was built for")
+
+    def direct(self, depth_m, range_m):
+        """G_m summed at each range: (orders, n_freq, n_range), 1/m."""
+        self.check_ranges(range_m)
+        n_max = max(self.node_count(b, depth_m) for b in range(len(self.blocks)))
+        bessel = [special.jv(m, self.nodes[:n_max, None] * range_m[None, :]) for m in self.orders]
+        field = np.empty((len(self.orders), self.n_freq, range_m.size), dtype=complex)
+        for b, (indices, *_) in enumerate(self.blocks):
+            weighted = self.weighted(b, depth_m)
+            n = weighted.shape[-1]
+            for i, table in enumerate(bessel):
+                field[i, indices] = weighted[i] @ table[:n]
+        return field
+
+    def range_grid(self):
+        """The :class:`RangeGrid` of this integral (its tables made on first use)."""
+        if self._grid is None:
+            self._grid = RangeGrid(self)
+        return self._grid
+
+
+class RangeGrid:
+    """The fields on a uniform range grid, interpolated in range.
+
+    Cheaper than the direct sum when many more ranges are asked for than the
+    grid has points (many jumps, many hydrophones). For one block of
+    frequencies at one receiver depth the integral runs over k ≤ k_b, and
+    J_m(kr) has its spectrum in r on |s| ≤ k, so G_m(ω, ·) is band-limited to
+    k_b: each block gets a grid at ``_GRID_OVERSAMPLING`` times the Nyquist
+    density π/k_b (a whole multiple of the finest spacing, so that all blocks
+    and all depths share one Bessel table per order) and ``_STENCIL``-point
+    Lagrange interpolation. J_m is even in r for even m, which gives the
+    stencils their points below r = 0. The band k_b hugs the integrand's own
+    (see :func:`_limit`), so the grid has little slack: measured 1e-9 of the
+    largest |G| at each frequency at 25 m depth, 3e-11 at 5 m, where 16
+    points gave 3e-7 and 9e-9 (tests/acoustics/test_green.py checks 1e-8).
+    The grid runs a few stencils past the largest range; there the contour's
+    e^{εr} growth exceeds its budget by well under a decade.
+    """
+
+    def __init__(self, integral):
+        if any(m % 2 for m in integral.orders):
+            raise ValueError("the range grid folds r < 0 onto r > 0: even orders only")
+        self.integral = integral
+        nodes = integral.nodes.real
+        # bands[d, b]: the largest wavenumber of block b at depth d
+        self.bands = np.array([[nodes[integral.node_count(b, d) - 1]
+                                for b in range(len(integral.blocks))]
+                               for d in integral.depths_m])
+        self.spacing_m = np.pi / (_GRID_OVERSAMPLING * self.bands.max())
+        self.strides = np.maximum(1, np.floor(self.bands.max() / self.bands).astype(int))
+        # Columns each stride needs to interpolate up to the largest range.
+        self.columns = {int(s): int(integral.max_range_m / (s * self.spacing_m))
+                        + _STENCIL // 2 + 2 for s in np.unique(self.strides)}
+        self.points = max(s * (n - 1) for s, n in self.columns.items()) + 1
+        self._bessel = None
+        self._tables = {}
+
+    def _bessel_tables(self):
+        """J_m(k r_j) for each stride: {stride: (orders, nodes, columns)}."""
+        if self._bessel is None:
+            integral = self.integral
+            depths = range(integral.depths_m.size)
+            need = {s: max(integral.node_count(b, integral.depths_m[d])
+                           for d in depths for b in range(len(integral.blocks))
+                           if self.strides[d, b] == s) for s in self.columns}
+            r = self.spacing_m * np.arange(self.points)
+            base = [special.jv(m, integral.nodes[:max(need.values()), None] * r[None, :])
+                    for m in integral.orders]
+            self._bessel = {s: np.stack([np.ascontiguousarray(t[:need[s], ::s][:, :n])
+                                         for t in base])
+                            for s, n in self.columns.items()}
+        return self._bessel
+
+    def tables(self, depth_m):
+        """The grid's tables at one receiver depth, made on first use:
+        [(stride, frequencies, table of shape (orders × columns, freqs))]."""
+        key = float(depth_m)
+        if key not in self._tables:
+            integral, bessel = self.integral, self._bessel_tables()
+            strides = self.strides[np.flatnonzero(integral.depths_m == key)[0]]
+            orders = len(integral.orders)
+            groups = []
+            for s in np.unique(strides):
+                n = self.columns[int(s)]
+                members = np.flatnonzero(strides == s)
+                freqs = np.concatenate([integral.blocks[b][0] for b in members])
+                table = np.empty((orders, n, freqs.size), dtype=complex)
+                col = 0
+                for b in members:
+                    weighted = integral.weighted(b, depth_m)
+                    width, nodes = weighted.shape[1], weighted.shape[2]
+                    for i in range(orders):
+                        table[i, :, col:col + width] = (bessel[int(s)][i, :nodes].T
+                                                        @ weighted[i].T)
+                    col += width
+                if np.array_equal(freqs, np.arange(freqs[0], freqs[0] + freqs.size)):
+                    freqs = slice(freqs[0], freqs[0] + freqs.size)  # the usual case, faster
+                # Stored (order × grid point, frequency): interpolation then reads rows.
+                groups.append((int(s), freqs, table.reshape(orders * n, -1)))
+            self._tables[key] = groups
+        return self._tables[key]
+
+    def __call__(self, depth_m, range_m, order_weights=None):
+        """Σ_m w_m G_m at the ranges: (n_range, n_freq), 1/m.
+
+        ``order_weights``: (orders, n_range), the azimuthal factor of each
+        order at each range (default: 1 for every order).
+        """
+        self.integral.check_ranges(range_m)
+        orders = len(self.integral.orders)
+        if order_weights is None:
+            order_weights = np.ones((orders, range_m.size))
+        # In range order, neighbours share table rows while they are in cache.
+        order = np.argsort(range_m)
+        field = np.empty((range_m.size, self.integral.n_freq), dtype=complex)
+        for stride, freqs, table in self.tables(depth_m):
+            weights = _lagrange_matrix(range_m[order] / (stride * self.spacing_m),
+                                       table.shape[0] // orders, order_weights[:, order])
+            field[order, freqs] = weights @ table
+        return field
+
+
+def lagrange_weights(position):
+    """``_STENCIL``-point Lagrange weights on a uniform grid: (first point, weights)."""
+    first = np.floor(position).astype(int) - _STENCIL // 2 + 1
+    offset = position - first  # in [STENCIL/2 − 1, STENCIL/2)
+    points = np.arange(_STENCIL)
+    diff = offset[:, None] - points[None, :]
+    on_node = diff == 0.0
+    diff[on_node] = 1.0
+    # barycentric form: w_j = Π_m (x − m) / ((x − j) Π_{m≠j} (j − m))
+    weights = np.prod(diff, axis=1, keepdims=True) / (diff * _STENCIL_DENOMINATORS)
+    hit = on_node.any(axis=1)
+    weights[hit] = on_node[hit]
+    return first, weights
+
+
+def _lagrange_matrix(position, columns, order_weights):
+    """Sparse (len(position) × orders·columns) matrix of Lagrange weights times
+    each order's factor; ``position`` in grid units (≥ 0); points below 0 fold
+    onto their mirror images (even functions)."""
+    first, weights = lagrange_weights(position)
+    orders = order_weights.shape[0]
+    cols = np.abs(first[:, None] + np.arange(_STENCIL)[None, :])
+    data = (order_weights[:, :, None] * weights[None]).transpose(1, 0, 2).ravel()
+    cols = (cols[:, None, :] + columns * np.arange(orders)[None, :, None]).ravel()
+    rows = np.repeat(np.arange(position.size), orders * _STENCIL)
+    return sparse.csr_matrix((data, (rows, cols)), shape=(position.size, orders * columns))
