@@ -1,6 +1,6 @@
 """The crack-jump table: ``breaks.csv`` as written by the YADE side.
 
-Columns (DESIGN.md): ``t_s, iter, id1, id2, x_m, y_m, length_m, nx, ny,
+Columns (docs/formats.md): ``t_s, iter, id1, id2, x_m, y_m, length_m, nx, ny,
 opening_m, energy_j``, one row per broken link in time order; optional extra
 columns ``tx, ty`` give the jump's direction in the floe plane.
 """
@@ -94,7 +94,7 @@ def jump_directions(table):
     From the table's tx, ty when present; otherwise perpendicular to the
     link (a jump opens the link, so it runs across it), turned to point in
     +x, the direction in which the project's floes crack away from their
-    notch (DESIGN.md: the notch runs in from the left edge).
+    notch (docs/formats.md: the notch runs in from the left edge).
     """
     if "tx" in table:
         return table["tx"], table["ty"]

@@ -1,6 +1,6 @@
 """Hydrophone positions: one (x, y, z) or an array of them, checked; ``ARRAY.csv`` files.
 
-Positions are in floe coordinates (DESIGN.md): x, y in the floe's plane from
+Positions are in floe coordinates (docs/formats.md): x, y in the floe's plane from
 its lower-left corner, z the depth below the top of the ice, all in m.
 """
 import csv

@@ -43,10 +43,19 @@ def test_every_link_of_a_page_leads_somewhere(page):
 
 def test_the_manual_is_in_docs_and_the_readme_links_every_page():
     readme = set(links(ROOT / "README.md"))
-    for name in ("floe", "acoustics", "studies", "identification", "benchmarks"):
+    for name in ("floe", "acoustics", "studies", "identification", "benchmarks", "formats"):
         assert (ROOT / "docs" / f"{name}.md").is_file()
         assert f"docs/{name}.md" in readme, f"README does not link docs/{name}.md"
 
 
 def test_the_readme_reads_in_five_minutes():
     assert len((ROOT / "README.md").read_text().splitlines()) <= 250
+
+
+def test_every_page_a_docstring_cites_is_in_docs():
+    cited = set()
+    for path in ROOT.glob("**/*.py"):
+        cited |= {(path.relative_to(ROOT), m) for m in re.findall(r"docs/[\w.-]+\.md",
+                                                                  path.read_text())}
+    missing = sorted(f"{path}: {page}" for path, page in cited if not (ROOT / page).is_file())
+    assert cited and not missing, missing

@@ -24,7 +24,7 @@ Every pair closer than ``lmax`` is a link.  The notch is the cut along
 Particles left with fewer than two links are dropped (a normal-only link lets a
 particle on one link swing freely).
 
-Coordinates follow DESIGN.md: origin at the floe's lower-left corner, x right, y up.
+Coordinates follow docs/formats.md: origin at the floe's lower-left corner, x right, y up.
 """
 from dataclasses import dataclass
 

@@ -6,7 +6,7 @@
 :func:`run` does all of it and writes ``breaks.csv``, ``history.csv``,
 ``run.json``, the figures, and the acoustic record.
 
-The scene (DESIGN.md, "The particle model"): spheres in the plane z = 0 with z
+The scene (docs/floe.md): spheres in the plane z = 0 with z
 and all rotations blocked, masses ``ρ H × area share``; one cohesive CPM link
 per packing link, made explicitly (no collider: the links are the lattice).  A
 broken link whose particles later come closer than two radii makes a new,
