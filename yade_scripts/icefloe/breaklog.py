@@ -1,6 +1,6 @@
 """The record of link breaks: each broken link is one crack jump.
 
-``breaks.csv`` (the contract with the acoustics side, DESIGN.md): one row per
+``breaks.csv`` (the contract with the acoustics side, docs/formats.md): one row per
 break, in time order, written and flushed in the step it is found, columns
 
     t_s, iter, id1, id2, x_m, y_m, length_m, nx, ny, opening_m, energy_j, tx, ty
@@ -15,8 +15,11 @@ Detection (:class:`BreakDetector`): YADE's CPM law removes a link in the step
 its strain passes εb and leaves a non-real interaction behind.  After every
 step the time loop compares ``O.interactions.countReal()`` (about 15 µs on the
 30 m floe) with the detector's count and calls :meth:`BreakDetector.check`,
-which scans the links one by one (about 2 ms), only when it changed; so the
-record is step-exact at the cost of one cheap call per step.  Positions and time are taken back to the start of the step, which is what
+which scans the links' ``isReal`` (about 1 ms), only when it changed; so the
+record is step-exact at the cost of one cheap call per step.  The detector
+looks each link's interaction up once and keeps it: every lookup
+``O.interactions[i, j]`` keeps about 60 bytes that YADE 2023.02 never frees,
+so a scan by lookups grew the 80 m floe (10⁵ links) by 6 MiB per break.  Positions and time are taken back to the start of the step, which is what
 the law saw when it broke the link (leap-frog: ``x_n = x_{n+1} − v_{n+½} Δt``).
 """
 import csv
@@ -94,6 +97,9 @@ class BreakDetector:
         self.links, self.length, self.energy = links, length, energy
         self.tip = np.asarray(tip, float)
         self.log = log
+        # CPM leaves a broken link's interaction in the container, not real; with
+        # no collider nothing replaces it, so these stay the links' own
+        self.interactions = [O.interactions[int(i), int(j)] for i, j in links]
         self.alive = np.ones(len(links), bool)
         self.break_time = np.full(len(links), np.nan)
         self.n_real = O.interactions.countReal()
@@ -107,9 +113,8 @@ class BreakDetector:
             return 0
         self.n_real = n_real
         self.scans += 1
-        intrs = O.interactions
-        idx = [k for k in np.flatnonzero(self.alive)
-               if not intrs[int(self.links[k, 0]), int(self.links[k, 1])].isReal]
+        interactions = self.interactions
+        idx = [k for k in np.flatnonzero(self.alive) if not interactions[k].isReal]
         if not idx:
             return 0         # a broken link's faces touching or parting again
         idx = np.asarray(idx)

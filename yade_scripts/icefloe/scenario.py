@@ -328,9 +328,8 @@ def energy_balance(O, model, driver, detector):
                   for b, v in zip(movers, before))
     elastic = 0.0
     intact = []
-    for k, (i, j) in enumerate(pk.links):
-        inter = O.interactions[int(i), int(j)] if O.interactions.has(int(i), int(j)) else None
-        if inter is None or not inter.isReal:
+    for k, inter in enumerate(detector.interactions):
+        if not inter.isReal:
             continue
         ph = inter.phys
         elastic += 0.5 * ph.Fn * (ph.epsN - ph.epsNPl) * ph.refLength
