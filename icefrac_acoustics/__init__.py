@@ -21,7 +21,7 @@ from .analysis import rms_history, spectrogram_db, spectrum
 from .events import COLUMNS, read_breaks, validate_breaks
 from .green import MODELS, TransferFunction, field_table, point_source_field
 from .locate import Locator, locate
-from .medium import HalfSpace, Layer, Medium
+from .medium import ElasticLayer, HalfSpace, Layer, Medium
 from .noise import AmbientNoise, add_noise
 from .detect import Picker
 from .source import (CrackSource, haskell_ramp, haskell_rate_spectrum, jump_spectrum,
@@ -30,7 +30,8 @@ from .synthesis import Record, synthesize
 from .traveltime import first_arrival
 from ._version import __version__
 
-__all__ = ["AmbientNoise", "COLUMNS", "CrackSource", "HalfSpace", "Layer", "Locator",
+__all__ = ["AmbientNoise", "COLUMNS", "CrackSource", "ElasticLayer", "HalfSpace", "Layer",
+           "Locator",
            "MODELS", "Medium", "Picker", "Record", "TransferFunction", "add_noise",
            "field_table", "first_arrival", "haskell_ramp", "haskell_rate_spectrum",
            "jump_spectrum", "locate", "point_source_field", "read_breaks", "rms_history",

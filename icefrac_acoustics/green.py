@@ -34,6 +34,7 @@ Three ways to evaluate it (``model``):
 """
 import numpy as np
 
+from .plate import ElasticIceSource, WaterMonopole
 from .wavenumber import WavenumberIntegral, depth_factor, vertical_wavenumber, water_waves
 
 MODELS = ("exact", "asymptotic", "two-layer")
@@ -192,7 +193,7 @@ def stationary_phase(medium, omega, range_m, source_depth_m, receiver_depth_m):
 
 
 class TransferFunction:
-    """The unit-monopole field at one receiver depth, for many ranges.
+    """The field of a unit source at one receiver depth, for many ranges.
 
     Built once per run (for the exact models this evaluates the wavenumber
     kernel at every frequency), then called with arrays of ranges.
@@ -203,10 +204,13 @@ class TransferFunction:
     freq_hz : 1-D array_like
         Frequencies, Hz (> 0).
     source_depth_m : float
-        Source depth, inside the ice, m.
+        Source depth, m: in the ice (a monopole in fluid ice, an explosion in
+        elastic ice, :class:`.plate.ElasticIceSource`) or in the water (a
+        monopole, :class:`.plate.WaterMonopole`; ``model="exact"`` only).
     receiver_depth_m : float
         Receiver depth, in the water, m.
     model : {"exact", "asymptotic", "two-layer"}
+        The last two are the paper's fluid ice's alone.
     max_range_m : float
         The largest horizontal range it will be called with, m; it sets the
         integration contour.
@@ -228,24 +232,41 @@ class TransferFunction:
             raise ValueError("freq_hz must be a 1-D array of positive, finite frequencies")
         if not (np.isfinite(max_range_m) and max_range_m > 0):
             raise ValueError(f"max_range_m must be positive, got {max_range_m!r}")
-        medium.check_source_depth(source_depth_m)
+        in_water = medium.source_layer(source_depth_m) == "water"
         medium.check_receiver_depth(receiver_depth_m)
+        if model != "exact" and (medium.elastic or in_water):
+            raise ValueError(f"model {model!r} is the paper's, for a source in fluid ice; "
+                             "elastic ice and sources in the water take model='exact'")
         self.medium, self.freq_hz, self.model = medium, freq_hz, model
         self.omega = 2.0 * np.pi * freq_hz + 1j * damping_per_s
         self.source_depth_m, self.receiver_depth_m = source_depth_m, receiver_depth_m
+        self.in_water = in_water
         if model == "asymptotic":
             self._integral = None
+            return
+        if in_water:
+            kernel = WaterMonopole(medium, source_depth_m)
+        elif medium.elastic:
+            kernel = ElasticIceSource(medium, "explosion", source_depth_m)
         else:
             kernel = FluidIceMonopole(medium, source_depth_m, two_layer=model == "two-layer")
-            self._integral = WavenumberIntegral(kernel, self.omega, [receiver_depth_m],
-                                                max_range_m)
+        self._integral = WavenumberIntegral(kernel, self.omega, [receiver_depth_m],
+                                            max_range_m)
+
+    def free_field(self, range_m):
+        """e^{ik₂R}/R of a source in the water (0 for one in the ice), (n_freq, n_range)."""
+        if not self.in_water:
+            return 0.0
+        slant = np.hypot(range_m, self.receiver_depth_m - self.source_depth_m)
+        k2 = self.omega[:, None] / self.medium.water.speed_m_s
+        return np.exp(1j * k2 * slant[None, :]) / slant[None, :]
 
     def for_ranges(self, count):
         """This field as a callable for ``count`` ranges in all (many calls).
 
         Itself (the direct sum: one Bessel table per range), or, when its
         range grid has fewer points than ``count``, the grid's interpolation
-        (:class:`.wavenumber.RangeGrid`, 2e-10 of the direct sum), its table
+        (:class:`.wavenumber.RangeGrid`, 1e-9 of the direct sum), its table
         made now.
         """
         if self._integral is None:
@@ -253,33 +274,40 @@ class TransferFunction:
         grid = self._integral.range_grid()
         if grid.points >= count:
             return self
-        return _OnGrid(grid, self.receiver_depth_m)
+        return _OnGrid(self, grid)
 
     def __call__(self, range_m):
         """G on the grid (freq_hz × range_m), 1/m, shape (n_freq, n_range)."""
-        range_m = np.atleast_1d(np.asarray(range_m, dtype=float))
-        if range_m.ndim != 1 or not np.all(np.isfinite(range_m) & (range_m > 0)):
-            raise ValueError("range_m must be a 1-D array of positive, finite ranges")
+        range_m = _checked_ranges(range_m)
         if self._integral is None:
             return stationary_phase(self.medium, self.omega, range_m,
-                                     self.source_depth_m, self.receiver_depth_m)
-        return self._integral.direct(self.receiver_depth_m, range_m)[0]
+                                    self.source_depth_m, self.receiver_depth_m)
+        return self._integral.direct(self.receiver_depth_m, range_m)[0] + self.free_field(range_m)
+
+
+def _checked_ranges(range_m):
+    range_m = np.atleast_1d(np.asarray(range_m, dtype=float))
+    if range_m.ndim != 1 or not np.all(np.isfinite(range_m) & (range_m > 0)):
+        raise ValueError("range_m must be a 1-D array of positive, finite ranges")
+    return range_m
 
 
 class _OnGrid:
-    """A :class:`.wavenumber.RangeGrid` at one receiver depth, called like a
-    :class:`TransferFunction`: (n_freq, n_range)."""
+    """A :class:`TransferFunction` through its :class:`.wavenumber.RangeGrid`:
+    (n_freq, n_range)."""
 
-    def __init__(self, grid, depth_m):
-        self.grid, self.depth_m, self.points = grid, depth_m, grid.points
-        grid.tables(depth_m)
+    def __init__(self, transfer, grid):
+        self.transfer, self.grid, self.points = transfer, grid, grid.points
+        grid.tables(transfer.receiver_depth_m)
 
     def __call__(self, range_m):
-        return self.grid(self.depth_m, np.atleast_1d(np.asarray(range_m, dtype=float))).T
+        range_m = _checked_ranges(range_m)
+        return (self.grid(self.transfer.receiver_depth_m, range_m).T
+                + self.transfer.free_field(range_m))
 
 
 def field_table(medium, freq_hz, range_m, source_depth_m, receiver_depth_m, model="exact"):
-    """Unit-monopole field on the outer grid of frequencies and ranges.
+    """A unit source's field on the outer grid of frequencies and ranges.
 
     Returns
     -------
@@ -295,27 +323,35 @@ def field_table(medium, freq_hz, range_m, source_depth_m, receiver_depth_m, mode
 
 def point_source_field(medium, freq_hz, range_m, source_depth_m, receiver_depth_m,
                        model="exact"):
-    """Complex pressure of a unit monopole in the ice at a receiver in the water.
+    """Complex pressure of a unit point source at a receiver in the water.
 
     Parameters
     ----------
     medium : Medium
+        Fluid ice (:class:`.medium.Layer`) or elastic (:class:`.medium.ElasticLayer`).
     freq_hz : array_like
         Frequencies, Hz (> 0).
     range_m : array_like
         Horizontal distances, m (> 0); broadcast against ``freq_hz``.
     source_depth_m : float
-        Source depth in the ice, m, measured down from the top of the ice.
+        Source depth, m, measured down from the top of the ice: in the ice or
+        in the water. In the water, and in fluid ice, the source is a
+        monopole; in elastic ice an explosion: the moment tensor K ΔV I of a
+        volume ΔV (K = λ + 2μ/3 the ice's bulk modulus), the same volume
+        source as the fluid's monopole, to which it tends as the shear speed
+        goes to zero (:mod:`.plate`).
     receiver_depth_m : float
         Receiver depth in the water, m.
     model : {"exact", "asymptotic", "two-layer"}
-        See the module docstring.
+        See the module docstring; the last two for fluid ice and a source in it.
 
     Returns
     -------
     ndarray, complex
-        The field, normalised so that an unbounded medium would give
-        exp(ikR)/R (1/m), time dependence exp(−iωt); shape of the broadcast.
+        The field, normalised so that the same source in an unbounded fluid
+        (the ice's density for a source in the ice, the water for one in the
+        water) would give exp(ikR)/R (1/m): the pressure is −ρω²ΔV G/4π,
+        time dependence exp(−iωt); shape of the broadcast.
     """
     freq_hz, range_m = np.broadcast_arrays(np.asarray(freq_hz, dtype=float),
                                            np.asarray(range_m, dtype=float))

@@ -248,3 +248,41 @@ def directivity_times(length_m, cos_angle, medium, source=CrackSource(), delay_s
     c = medium.water.speed_m_s
     tau = crack_delay(length_m, cos_angle, source.crack_speed_m_s, c)
     return 0.5 * length_m * cos_angle / c + delay_s, tau
+
+
+def crack_normals(nx, ny, source="events"):
+    """The crack normals (nx, ny) of a jump table, checked: horizontal unit
+    vectors (to 1e-6), each row that is not named (rows from 1)."""
+    nx, ny = np.asarray(nx, dtype=float), np.asarray(ny, dtype=float)
+    bad = np.flatnonzero(~(np.abs(np.hypot(nx, ny) - 1.0) < 1e-6))
+    if bad.size:
+        raise ValueError(f"{source}: the crack normal (nx, ny) of row {bad[0] + 1} is not a unit "
+                         f"vector: ({nx[bad[0]]!r}, {ny[bad[0]]!r})")
+    return nx, ny
+
+
+def crack_moment_tensor(normal, volume_m3, ice):
+    """M = ΔV (λ I + 2μ n nᵀ), N·m: a tensile crack of normal n opened by the
+    volume ΔV in elastic ice (:class:`.medium.ElasticLayer`; λ, μ of its
+    lossless speeds). n must be horizontal and unit: the jumps are vertical
+    cracks through the plate. The isotropic part is (λ + 2μ/3)ΔV I, the
+    explosion of the same volume (:mod:`.plate`)."""
+    n = np.asarray(normal, dtype=float)
+    if n.shape != (3,) or not np.all(np.isfinite(n)):
+        raise ValueError(f"crack normal must be three finite numbers (x, y, z), got {normal!r}")
+    if abs(n[2]) > 1e-9 or abs(np.linalg.norm(n) - 1.0) > 1e-6:
+        raise ValueError(f"crack normal must be horizontal and unit, got {normal!r}")
+    mu = ice.density_kg_m3 * ice.s_speed_m_s ** 2
+    lam = ice.density_kg_m3 * ice.p_speed_m_s ** 2 - 2.0 * mu
+    return volume_m3 * (lam * np.eye(3) + 2.0 * mu * np.outer(n, n))
+
+
+def crack_azimuthal_weight(nx, ny, dx, dy):
+    """cos 2ψ = 2 (n·d̂)² − 1: the weight of a crack's order-2 field at a
+    receiver, ψ the angle between the normal n and the horizontal direction d
+    from the crack to the receiver (:mod:`.plate`). Broadcasts; d = 0 counts
+    as along n."""
+    distance = np.hypot(dx, dy)
+    along = np.where(distance > 0, (nx * dx + ny * dy) / np.where(distance > 0, distance, 1.0),
+                     1.0)
+    return 2.0 * along ** 2 - 1.0

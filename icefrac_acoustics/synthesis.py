@@ -30,9 +30,11 @@ import scipy
 from ._version import __version__
 from .events import jump_directions, read_breaks, validate_breaks
 from .green import FluidIceMonopole, stationary_phase
+from .plate import ElasticIceSource
 from .hydrophones import check_in_water, hydrophone_array
 from .progress import Progress
-from .source import CrackSource, directivity_times, jump_rate_spectrum, uniform_phasor
+from .source import (CrackSource, crack_azimuthal_weight, crack_normals, directivity_times,
+                     jump_rate_spectrum, uniform_phasor)
 from .wavenumber import WavenumberIntegral, lagrange_weights
 from .windows import overlap_add, pair_spectra
 
@@ -43,6 +45,8 @@ _BATCH = 256  # jumps per FFT batch
 # What of a jump's response outlives its window comes back onto the window's
 # start at most this much weakened (see the complex frequency in synthesize).
 _WRAP_SUPPRESSION = 0.03
+# The longest window the elastic plate's contour was checked for (damping 8.8/s).
+_ELASTIC_WINDOW_S = 0.41
 
 
 @dataclass
@@ -100,7 +104,11 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
         Crack jumps with the columns of ``breaks.csv`` (see :mod:`.events`);
         a path is read with :func:`.events.read_breaks`.
     medium : Medium
-        The ice–water–seafloor stack.
+        The ice–water–seafloor stack. With fluid ice (the paper's) each jump
+        is a monopole; with elastic ice (:class:`.medium.ElasticLayer`) the
+        tensile crack it is, of normal (nx, ny) and opening volume
+        L·H₁·D₀ (:func:`.source.crack_moment_tensor`), whose field has
+        azimuthal orders 0 and 2 (:mod:`.plate`).
     hydrophone_xyz_m : sequence of 3 floats, or (N, 3) array_like
         Hydrophone position(s), m: floe-plane x, y and depth z below the top
         of the ice (in the water). Three numbers give a one-channel record
@@ -114,15 +122,19 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
         the end are cut, and ``meta["cut_windows"]`` counts them (over all
         channels).
     model : {"exact", "asymptotic", "two-layer"}
-        Field model, see :mod:`.green`.
+        Field model, see :mod:`.green`; elastic ice takes "exact" only.
     source : CrackSource
         Crack speed and Haskell roughening.
     source_depth_m : float or None
-        Depth of the equivalent monopole, m; None: mid-thickness of the ice
-        (a jump cuts through the whole plate).
+        Depth of the equivalent point source, m; None: a jump cuts through the
+        whole plate, so in fluid ice a monopole at mid-thickness (the
+        paper's), in elastic ice the crack's moment spread evenly over the
+        thickness.
     window_s : float
         Length of each jump's window, s (rounded up to a power of two
-        samples); it must hold the jump's whole reverberation.
+        samples); it must hold the jump's whole reverberation (the default
+        to 1e-3 of the record's peak, against twice as long). Elastic ice:
+        at most 0.41 s.
     antialias : bool
         Apply :func:`antialias_response` (an 8th-order causal low-pass at
         0.4 fs).
@@ -151,11 +163,21 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
             raise ValueError(f"{name} must be positive, got {value!r}")
     hydrophones, one_channel = hydrophone_array(hydrophone_xyz_m)
     check_in_water(hydrophones, medium, one_channel)
+    if medium.elastic and model != "exact":
+        raise ValueError(f"model {model!r} is the paper's fluid ice's; elastic ice takes "
+                         "model='exact'")
+    spread = medium.elastic and source_depth_m is None
     h = medium.ice.thickness_m / 2.0 if source_depth_m is None else float(source_depth_m)
     medium.check_source_depth(h)
+    normals = crack_normals(table["nx"], table["ny"]) if medium.elastic else None
 
     dt = 1.0 / fs_hz
     n_window = 1 << math.ceil(math.log2(window_s * fs_hz))
+    if medium.elastic and n_window * dt > _ELASTIC_WINDOW_S:
+        raise ValueError(f"window_s = {window_s} s makes windows of {n_window * dt:.4g} s; elastic "
+                         f"ice takes at most {_ELASTIC_WINDOW_S} s (a longer window damps the "
+                         "complex frequencies less, and the plate's complex modes come nearer "
+                         "the integration contour: see plate.plate_contour_depth)")
     # Geometry of every (hydrophone, jump) pair, shape (channels, jumps).
     dx = hydrophones[:, :1] - table["x_m"]
     dy = hydrophones[:, 1:2] - table["y_m"]
@@ -165,9 +187,14 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
     slant = np.hypot(r, hydrophones[:, 2:] - h)
     tx, ty = jump_directions(table)
     cos_angle = (tx * dx + ty * dy) / slant
+    # the order-2 field's weight, cos 2(φ − α) (an empty row for a monopole)
+    twice = (crack_azimuthal_weight(*normals, dx, dy) if normals is not None
+             else np.empty((hydrophones.shape[0], 0, table["t_s"].size)))
     # No sound can arrive before the jump's nearest point is reached at the
-    # fastest speed in the stack.
-    nearest = np.maximum(slant - 0.5 * table["length_m"], 0.0)
+    # fastest speed in the stack (the crack reaches down to the ice's bottom).
+    lowest = medium.ice_bottom_m if spread else h
+    nearest = np.maximum(np.hypot(r, hydrophones[:, 2:] - lowest) - 0.5 * table["length_m"],
+                         0.0)
     earliest = table["t_s"] + nearest / medium.max_speed_m_s
     start = np.floor(earliest * fs_hz).astype(np.int64) - _LEAD_SAMPLES
 
@@ -205,8 +232,8 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
     depths, depth_index = np.unique(hydrophones[:, 2], return_inverse=True)
     members = [np.flatnonzero(depth_index == d) for d in range(depths.size)]
     needed = float(r.max()) if n_events else 1.0
-    integral, reused = _integral(medium, model, freq, h, depths, damping, needed, max_range_m,
-                           fields, (n_window, float(fs_hz)))
+    integral, reused = _integral(medium, model, freq, None if spread else h, depths, damping,
+                                 needed, max_range_m, fields, (n_window, float(fs_hz)))
     on_grid = integral is not None and (fields is not None
                                      or integral.range_grid().points < r.size)
     if integral is None:  # stationary phase: cheap at any range
@@ -217,8 +244,14 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
         for depth in depths:
             integral.range_grid().tables(depth)
     else:
-        heard_all = [np.ascontiguousarray(integral.direct(depth, r[m].ravel())[0].T)
-                     .reshape(m.size, n_events, freq.size) for m, depth in zip(members, depths)]
+        heard_all = []
+        for m, depth in zip(members, depths):
+            field = integral.direct(depth, r[m].ravel())  # (orders, frequencies, pairs)
+            if len(integral.orders) > 1:
+                field = field[0] + field[1] * twice[m].ravel()
+            else:
+                field = field[0]
+            heard_all.append(np.ascontiguousarray(field.T).reshape(m.size, n_events, freq.size))
     filter_response = antialias_response(omega, fs_hz) if antialias else np.ones(freq.size)
     table_s = time.perf_counter() - clock
 
@@ -245,7 +278,8 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
                 shift, tau = directivity_times(table["length_m"][batch],
                                                cos_angle[channel, batch], medium, source,
                                                table["t_s"][batch] - start[channel, batch] * dt)
-                weights = identity[:count]  # one order, m = 0
+                weights = (identity[:count] if orders == 1 else  # m = 0, and m = 2
+                           np.column_stack([identity[:count, 0], twice[channel, batch]]))
                 if on_grid:
                     grid = integral.range_grid()
                     ranges = r[channel, batch]
@@ -278,7 +312,11 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
     else:
         meta["hydrophones_xyz_m"] = hydrophones.tolist()
     meta.update({
-        "source_depth_m": h,
+        "ice": "elastic" if medium.elastic else "fluid",
+        "source_model": ("tensile crack, moment spread over the thickness" if spread else
+                         f"tensile crack at {h:g} m" if medium.elastic else
+                         f"monopole at {h:g} m"),
+        "source_depth_m": None if spread else h,
         "window_samples": n_window,
         "window_s": n_window * dt,
         "damping_per_s": damping,
@@ -304,15 +342,17 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
 def _integral(medium, model, freq, h, depths, damping, needed, max_range_m, fields, window):
     """The wavenumber integral of the jumps' source at every hydrophone depth
     (None for stationary phase), taken from ``fields`` when one there reaches
-    ``needed`` m; and how many depths' kernels were reused."""
+    ``needed`` m; and how many depths' kernels were reused. ``h`` None: the
+    elastic crack spread over the thickness."""
     if model == "asymptotic":
         return None, 0
-    key = (medium, model, float(h), tuple(float(d) for d in depths)) + window
+    key = (medium, model, h, tuple(float(d) for d in depths)) + window
     kept = None if fields is None else fields.get(key)
     if kept is not None and kept[0] >= needed:
         return kept[1], depths.size
     reach = max(needed, max_range_m or 0.0)
-    kernel = FluidIceMonopole(medium, h, two_layer=model == "two-layer")
+    kernel = (ElasticIceSource(medium, "crack", h) if medium.elastic
+              else FluidIceMonopole(medium, h, two_layer=model == "two-layer"))
     integral = WavenumberIntegral(kernel, 2.0 * np.pi * freq + 1j * damping, depths, reach)
     if fields is not None:
         fields[key] = (reach, integral)

@@ -74,12 +74,13 @@ def water_waves(medium, omega, k):
 
 def depth_factor(medium, g2, bottom, receiver_depth_m):
     """W = e^{iγ₂ζ} + r₂₃ e^{iγ₂(2H₂ − ζ)} = e^{iγ₂ζ} + b / e^{iγ₂ζ} at the
-    receiver's depth (one exponential). Where e^{iγ₂ζ} underflows to 0, b is
-    smaller still (ζ < 2H₂ − ζ) and the seabed's term is dropped."""
+    receiver's depth (one exponential). Where e^{iγ₂ζ} underflows (to 0 or
+    to a subnormal, which complex division does not survive), b is smaller
+    still (ζ < 2H₂ − ζ) and the seabed's term is dropped."""
     down = np.exp(1j * (receiver_depth_m - medium.ice_bottom_m) * g2)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(all="ignore"):
         w = bottom / down
-    lost = down == 0
+    lost = ~np.isfinite(w)
     if lost.any():
         w[lost] = 0.0
     w += down
@@ -120,10 +121,11 @@ class WavenumberIntegral:
         kept per block; ``kernel.coefficients(omega, k, waves)`` (C_m, shape
         (orders, *broadcast)); ``kernel.depth_factor(waves, depth)`` (W at a
         receiver depth, :func:`depth_factor` for a source in the ice);
-        ``kernel.wavenumber_limit(omega)`` (rad/m, the largest wavenumber
-        that propagates anywhere at ω) and ``kernel.separation_m(depth)``
-        (the vertical distance over which waves beyond it decay before they
-        reach that depth, m).
+        ``kernel.wavenumber_limit(omega)`` (rad/m, the wavenumber beyond which
+        every wave decays on its way to the receiver), ``kernel.separation_m(depth)``
+        (the vertical distance over which it decays, m), and, optionally,
+        ``kernel.max_contour_depth`` (rad/m: how far below the real axis the
+        contour may go without passing poles that lie there).
     omega : 1-D ndarray
         Angular frequencies, rad/s (complex: ω + iσ).
     receiver_depths_m : 1-D array_like
@@ -137,7 +139,8 @@ class WavenumberIntegral:
         self.depths_m = np.atleast_1d(np.asarray(receiver_depths_m, dtype=float))
         self.orders = tuple(kernel.orders)
         r_max = max(float(max_range_m), 1e-3)
-        depth = min(_CONTOUR_GROWTH / r_max, _MAX_CONTOUR_DEPTH)
+        depth = min(_CONTOUR_GROWTH / r_max, getattr(kernel, "max_contour_depth",
+                                                      _MAX_CONTOUR_DEPTH))
         panel = min(_PERIODS_PER_PANEL * 2.0 * np.pi / r_max, _DEPTHS_PER_PANEL * depth)
         self._tail = {float(d): _EVANESCENT_EXPONENT / kernel.separation_m(d)
                       for d in self.depths_m}

@@ -11,6 +11,8 @@ loop per pair that keeps its row in cache. The phasors e^{iωs} run as
 products along the uniform frequency grid, as :func:`.source.uniform_phasor`'s
 do, to a relative error of about m·2⁻⁵³ at the m-th frequency.
 """
+import math
+
 import numba
 import numpy as np
 
@@ -95,3 +97,95 @@ def overlap_add(pressure, windows, starts, undamp):
         window, factor = windows[i, lo - n0:hi - n0], undamp[lo - n0:hi - n0]
         for j in range(hi - lo):
             target[j] += window[j] * factor[j]
+
+
+@numba.njit(cache=True)
+def _up(x):
+    """√x on the branch Im ≥ 0."""
+    g = np.sqrt(x)
+    return -g if g.imag < 0 else g
+
+
+@numba.njit(cache=True)
+def _mean_exp(x):
+    """(e^x − 1)/x for complex x, the difference taken without losing digits:
+    e^x − 1 = (e^{Re x} − 1) cos y − 2 sin²(y/2) + i e^{Re x} sin y, y = Im x."""
+    if x == 0:
+        return 1.0 + 0.0j
+    grow, y = math.expm1(x.real), x.imag
+    half = math.sin(0.5 * y)
+    return complex(grow * math.cos(y) - 2.0 * half * half, (grow + 1.0) * math.sin(y)) / x
+
+
+@numba.njit(cache=True)
+def plate_coefficients(omega, k, g2, bottom, alpha, beta, lam, mu, rho, rho2, thickness,
+                       source_depth, jumps, scales, out):
+    """:class:`.plate.ElasticIceSource`'s C_m by the plate's reflection form,
+    compiled: the same formulas as :class:`.plate._Plate` (``transmitted``,
+    ``emitted``, the Rayleigh function and the source's paths) at every
+    (frequency, wavenumber) of a block. ``omega`` (freqs,), ``k`` (nodes,),
+    ``g2``, ``bottom`` (freqs, nodes); ``jumps`` (orders, 2): [u_z] and
+    [σ_kz]/(ik) per unit volume; ``scales`` (orders,); ``source_depth`` < 0
+    for the source spread over the thickness; ``out`` (orders, freqs, nodes)."""
+    ratio = (beta / alpha) ** 2
+    for i in range(omega.size):
+        w = omega[i]
+        rw2 = rho * w * w
+        ka2, kb2 = (w / alpha) ** 2, (w / beta) ** 2
+        m2_factor = rho2 * w * w
+        for j in range(k.size):
+            kk = k[j]
+            k2 = kk * kk
+            ga, gb = _up(ka2 - k2), _up(kb2 - k2)
+            a = 2.0 * mu * k2 - rw2
+            b = 2.0 * mu * kk * gb
+            c = 2.0 * mu * kk * ga
+            direct = a * a + b * c
+            anti = a * a - b * c
+            if abs(direct) < abs(anti):
+                ms = mu * k2
+                rayleigh = (16.0 * ms ** 3 * rw2 * (ratio - 1.0)
+                            + 8.0 * ms ** 2 * rw2 ** 2 * (3.0 - 2.0 * ratio)
+                            - 8.0 * ms * rw2 ** 3 + rw2 ** 4) / anti
+            else:
+                rayleigh = direct
+            f11 = -anti / rayleigh
+            f12 = -2.0 * a * b / rayleigh
+            f21 = 2.0 * a * c / rayleigh
+            bw = bottom[i, j]
+            m1 = -1j * g2[i, j] * (1.0 - bw)
+            m2 = m2_factor * (1.0 + bw)
+            cross = 1j * m2 * ga * rw2
+            delta = cross - m1 * rayleigh
+            b11 = (m1 * anti + cross) / delta
+            b12 = -2.0 * a * b * m1 / delta
+            b21 = 2.0 * a * c * m1 / delta
+            b22 = (m1 * anti - cross) / delta
+            transmit = 2j * ga * rw2 / delta
+            t1, t2 = -a * transmit, b * transmit
+            ea, eb = np.exp(1j * ga * thickness), np.exp(1j * gb * thickness)
+            q11, q12, q21, q22 = ea * f11 * ea, ea * f12 * eb, eb * f21 * ea, eb * f11 * eb
+            n11 = 1.0 - (q11 * b11 + q12 * b21)
+            n12 = -(q11 * b12 + q12 * b22)
+            n21 = -(q21 * b11 + q22 * b21)
+            n22 = 1.0 - (q21 * b12 + q22 * b22)
+            det = n11 * n22 - n12 * n21
+            if source_depth < 0:
+                xa, xb = 1j * ga * thickness, 1j * gb * thickness
+                top_a = bottom_a = _mean_exp(xa)
+                top_b = bottom_b = _mean_exp(xb)
+            else:
+                top_a = np.exp(1j * ga * source_depth)
+                bottom_a = np.exp(1j * ga * (thickness - source_depth))
+                top_b = np.exp(1j * gb * source_depth)
+                bottom_b = np.exp(1j * gb * (thickness - source_depth))
+            for m in range(jumps.shape[0]):
+                ju, jt = jumps[m, 0], 1j * kk * jumps[m, 1]
+                p = 1j * (a * ju + 1j * kk * jt) / (2.0 * ga * rw2)
+                s = (jt - 2j * mu * kk * ju) / (2.0 * rw2)
+                u1, u2 = p * top_a, -s * top_b
+                r1 = ea * (f11 * u1 + f12 * u2) + p * bottom_a
+                r2 = eb * (f21 * u1 + f11 * u2) + s * bottom_b
+                w1 = (n22 * r1 - n12 * r2) / det
+                w2 = (n11 * r2 - n21 * r1) / det
+                out[m, i, j] = scales[m] * (t1 * w1 + t2 * w2)

@@ -167,7 +167,8 @@ def test_point_source_field_broadcasts_like_numpy():
 
 
 @pytest.mark.parametrize("source, receiver, message", [
-    (2.0, RECEIVER, "source depth"), (0.0, RECEIVER, "source depth"),
+    (1.75, RECEIVER, "source depth"), (0.0, RECEIVER, "source depth"),
+    (30.5, RECEIVER, "source depth"),
     (SOURCE, 1.0, "receiver depth"), (SOURCE, 31.0, "receiver depth")])
 def test_depths_outside_their_layers_are_refused(source, receiver, message):
     with pytest.raises(ValueError, match=message):

@@ -18,6 +18,8 @@ def test_default_stack_has_the_papers_numbers():
     (lambda: HalfSpace(1800.0, 1700.0, -0.5), "attenuation_db_per_wavelength"),
     (lambda: Medium.default(ice_thickness_m=40.0), "total_depth_m"),
     (lambda: Medium(Layer(1, 1, 1), HalfSpace(1, 1), HalfSpace(1, 1)), "water"),
+    (lambda: Medium(HalfSpace(1, 1), Layer(1, 1, 1), HalfSpace(1, 1)), "ice must be a Layer or"),
+    (lambda: Medium.default(ice="solid"), "ice must be one of"),
 ])
 def test_invalid_values_name_the_field(make, field):
     with pytest.raises(ValueError, match=field):
@@ -29,3 +31,12 @@ def test_attenuation_gives_the_wavenumber_a_positive_imaginary_part():
     # 0.5 dB per wavelength: |p| falls by 0.5 dB over λ = 2π/Re k.
     loss_db = 20 * 0.4342944819 * k.imag * 2 * 3.141592653589793 / k.real
     assert loss_db == pytest.approx(0.5, rel=1e-9)
+
+
+def test_default_elastic_ice_is_the_same_plate_with_shear():
+    fluid, elastic = Medium.default(), Medium.default(ice="elastic")
+    assert elastic.elastic and not fluid.elastic
+    assert (elastic.ice.thickness_m, elastic.ice.density_kg_m3, elastic.ice.p_speed_m_s) == \
+        (fluid.ice.thickness_m, fluid.ice.density_kg_m3, fluid.ice.speed_m_s)
+    assert elastic.ice.poissons_ratio == pytest.approx(0.2427, abs=1e-4)
+    assert elastic.max_speed_m_s == 2745.0
