@@ -12,7 +12,7 @@ setup(
                  "icefrac_study": "icefrac_study",
                  "icefloe": "yade_scripts/icefloe"},
     python_requires=">=3.10",
-    install_requires=["numpy", "scipy", "pyfftw", "matplotlib"],
+    install_requires=["numpy", "scipy", "pyfftw", "matplotlib", "obspy"],
     extras_require={"test": ["pytest"]},
     entry_points={"console_scripts": ["icefrac-acoustics=icefrac_acoustics.cli:main",
                                       "icefrac-study=icefrac_study.cli:main"]},

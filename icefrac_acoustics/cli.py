@@ -9,10 +9,12 @@ import sys
 from .events import read_breaks
 from .green import MODELS
 from .hydrophones import read_array
-from .locate import check_array, locate
+from .catalogue import catalogue
+from .locate import check_array
 from .medium import Medium, medium_for_run
 from .noise import SPECTRA, AmbientNoise, add_noise
-from .output import read_record, write_located, write_record
+from .output import read_history, read_record, write_catalogue, write_record
+from .sizes import SizeModel
 from .source import source_for_run
 from .synthesis import synthesize
 
@@ -64,15 +66,17 @@ def _parser():
                        help="seed of the noise (default 0)")
     synth.add_argument("--clean-out", type=pathlib.Path, metavar="DIR",
                        help="also write the noise-free record into this folder")
-    where = commands.add_parser("locate", help="multichannel record → located.csv, "
-                                               "unlocated.csv, figures/located.png")
+    where = commands.add_parser("locate", help="multichannel record → catalogue.csv, "
+                                               "unlocated.csv, crack_front.csv, locate.json, "
+                                               "figures")
     where.add_argument("record", type=pathlib.Path, metavar="RECORD_DIR",
                        help="folder holding pressure.npz (with hydrophones_xyz_m)")
     where.add_argument("--out", type=pathlib.Path, required=True, help="output folder")
     where.add_argument("--medium-from", type=pathlib.Path, metavar="run.json",
-                       help="the floe run whose ice the sound crossed, and whose floe "
-                            "outline is drawn (default: run.json in RECORD_DIR, if any; "
-                            "else the default stack)")
+                       help="the floe run whose ice the sound crossed, whose floe "
+                            "outline is drawn, whose crack speed and link length size the "
+                            "jumps, and beside which history.csv gives the load (default: "
+                            "run.json in RECORD_DIR, if any; else the default stack)")
     where.add_argument("--breaks", type=pathlib.Path, metavar="BREAKS.csv",
                        help="the true crack jumps, to compare with (default: breaks.csv "
                             "in RECORD_DIR, if any)")
@@ -149,32 +153,51 @@ def _locate(args):
     breaks_path = args.breaks or args.record / "breaks.csv"
     if args.breaks and not breaks_path.is_file():
         raise SystemExit(f"icefrac_acoustics: {breaks_path}: no such file")
+    history_path = next((folder / "history.csv" for folder in (run_path.parent, args.record)
+                         if (folder / "history.csv").is_file()), None)
+    record_path = args.record / "pressure.npz" if args.record.is_dir() else args.record
     try:
         record = read_record(args.record)
-        hydrophones = check_array(record, medium)
         breaks = read_breaks(breaks_path) if breaks_path.is_file() else None
-        floe = ((run["floe_size_m"], run.get("notch_m", 0.0))
-                if run is not None and "floe_size_m" in run else None)
-        region = None if floe is None else (0.0, floe[0], 0.0, floe[0])
-        location = locate(record, medium, region=region)
-        inputs = {"record": str(args.record),
-                  "medium_from": str(run_path) if run is not None else "default stack",
-                  "breaks": str(breaks_path) if breaks is not None else None,
-                  "medium": asdict(medium)}
-        paths = write_located(location, args.out, hydrophones, floe=floe, breaks=breaks,
-                              inputs=inputs)
+        history = read_history(history_path) if history_path is not None else None
     except ValueError as error:
         raise SystemExit(f"icefrac_acoustics locate: {error}") from None
-    meta = json.loads(paths[2].read_text())
-    print(f"{len(location.picks)} picks on {hydrophones.shape[0]} channels → "
-          f"{meta['located']} crack jumps located, {meta['unlocated']} detections not "
-          f"located, {meta['seafloor_path_groups']} groups of seafloor paths")
-    if "comparison_with_breaks" in meta:
-        c = meta["comparison_with_breaks"]
-        error = c["error_m_quartiles"]
-        print(f"  against {breaks_path}: {c['matched']} of {c['jumps']} jumps located "
-              f"({c['bursts_with_a_located_jump']} of {c['bursts']} bursts)"
-              + (f", median error {error[1]:.2f} m" if error else ""))
+    floe = ((run["floe_size_m"], run.get("notch_m", 0.0))
+            if run is not None and "floe_size_m" in run else None)
+    region = None if floe is None else (0.0, floe[0], 0.0, floe[0])
+    try:
+        hydrophones = check_array(record, medium)
+        source, speed_from = source_for_run(run or {})
+        length = ((run or {}).get("model") or {}).get("mean_link_length_m")
+        sizes = SizeModel(source=source, **({"jump_length_m": length} if length else {}))
+        found = catalogue(record, medium, region=region, breaks=breaks, history=history,
+                          notch_tip_xy=(run or {}).get("notch_tip_m"), sizes=sizes)
+    except ValueError as error:
+        raise SystemExit(f"icefrac_acoustics locate: {record_path}: {error}") from None
+    inputs = {"record": str(args.record),
+              "medium_from": str(run_path) if run is not None else "default stack",
+              "breaks": str(breaks_path) if breaks is not None else None,
+              "history": str(history_path) if history is not None else None,
+              "crack_speed_from": speed_from, "medium": asdict(medium)}
+    try:
+        paths = write_catalogue(found, args.out, floe=floe, breaks=breaks, inputs=inputs)
+    except (ValueError, OSError) as error:
+        raise SystemExit(f"icefrac_acoustics locate: {error}") from None
+    meta, stats = found.location.meta, found.summary["statistics"]["record"]
+    print(f"{meta['picks']} picks on {hydrophones.shape[0]} channels → {meta['located']} "
+          f"crack jumps located, {meta['unlocated']} detections not located, "
+          f"{meta['picks_heard_again']} picks of seafloor paths; "
+          f"{sum(meta['timings_s'].values()):.1f} s")
+    print(f"  Mc {stats['mc']:.1f}" + (f", b {stats['b']:.2f} [{stats['b_lo']:.2f}, "
+                                       f"{stats['b_hi']:.2f}]" if stats["b"] is not None
+                                       else f", no b: {stats['note']}"))
+    if "comparison_with_breaks" in found.summary:
+        c = found.summary["comparison_with_breaks"]
+        e = c["all"]
+        print(f"  against {breaks_path}: {e['located']} of {c['bursts']} bursts located "
+              f"({c['jumps']} jumps; bursts: gaps < {1e3 * c['burst_gap_s']:g} ms), "
+              f"{c['false_events']} false events"
+              + (f", median error {e['error_m_median']:.2f} m" if e["error_m_median"] else ""))
     for path in paths:
         print(f"  wrote {path}")
     return 0

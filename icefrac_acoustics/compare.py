@@ -11,7 +11,7 @@ burst's jumps overlap in every record and at most a few of them can be told
 apart.
 """
 import numpy as np
-from scipy import optimize
+from scipy import optimize, signal, stats
 
 from .events import jump_directions
 
@@ -76,37 +76,137 @@ def bursts(times_s, burst_gap_s=0.01):
         if times_s.size else np.empty(0, int)
 
 
-def summary(located, breaks, matches, unlocated_s=(), burst_gap_s=0.01, travel_s=0.02):
-    """Counts and error quartiles of a comparison, as a JSON-ready dict.
+def first_sound_points(breaks, medium):
+    """(x, y) of where each jump's synthetic first sound seems to come from,
+    m (see :func:`error_to_first_sound`)."""
+    tx, ty = jump_directions(breaks)
+    behind = 0.5 * breaks["length_m"] * medium.ice.speed_m_s / medium.water.speed_m_s
+    return breaks["x_m"] - behind * tx, breaks["y_m"] - behind * ty
 
-    A burst counts as detected when a located jump was matched in it, or a
-    detection not located (its first pick at one of ``unlocated_s``) came
-    between the burst's first jump and ``travel_s`` after its last (the
-    longest first-arrival time over the array).
+
+def jump_snr_db(breaks, medium, hydrophones_xyz_m, noise_pa2, fs_hz=20000.0,
+                source=None, picker=None, spacing_s=0.25):
+    """How loud each jump is alone at each hydrophone, as the picker would
+    measure it: the peak STA in the two STA windows after its first arrival
+    (from its first-sound point) over the channel's noise level, dB.
+
+    The jumps are synthesised again ``spacing_s`` apart, so that none is
+    heard in another's sound. Returns (jumps, channels).
     """
-    n_true, n_located = breaks["t_s"].size, np.asarray(located["t0_s"]).size
+    from .detect import Picker, short_term_average
+    from .source import CrackSource
+    from .synthesis import synthesize
+    from .traveltime import first_arrival
+
+    picker = picker or Picker()
+    source = source or CrackSource()
+    xyz = np.atleast_2d(np.asarray(hydrophones_xyz_m, dtype=float))
+    n = breaks["t_s"].size
+    alone = dict(breaks, t_s=spacing_s * (np.arange(n) + 0.2))
+    record = synthesize(alone, medium, xyz, fs_hz=fs_hz, source=source, progress=False)
+    sos = signal.butter(4, picker.highpass_hz, "highpass", fs=fs_hz, output="sos")
+    filtered = signal.sosfilt(sos, record.channels, axis=1)
+    x, y = first_sound_points(breaks, medium)
+    n_sta = max(1, int(round(picker.sta_s * fs_hz)))
+    snr = np.empty((n, xyz.shape[0]))
+    for c, channel in enumerate(filtered):
+        sta = short_term_average(channel, fs_hz, picker.sta_s)
+        arrival, _ = first_arrival(medium, np.hypot(x - xyz[c, 0], y - xyz[c, 1]), xyz[c, 2])
+        at = np.round((alone["t_s"] + arrival) * fs_hz).astype(int) + n_sta
+        peak = np.array([sta[i:i + 2 * n_sta + 1].max() for i in at])
+        snr[:, c] = 10 * np.log10(np.maximum(peak, 1e-300) / noise_pa2[c])
+    return snr
+
+
+def catalogue_comparison(located, breaks, medium, snr_db=None, burst_gap_s=0.01,
+                         max_dt_s=2e-3, well_heard=(4, 10.0), unlocated_s=(), travel_s=0.03):
+    """A catalogue set against the true jumps, counted by what a record can tell apart.
+
+    Jumps closer in time than ``burst_gap_s`` (a burst) overlap in every
+    record, and a jump's onset in the sound of another is lost: each burst
+    counts as one event. A located event is in a burst when its origin time
+    lies within ``max_dt_s`` (or three times its standard error ``st0_s``,
+    if more) of the burst's first and last jumps; the first
+    located event in a burst is its location, any more are more of its
+    jumps told apart (up to its number of jumps) or else false; a located
+    event in no burst is false. Errors are to the first-sound point
+    (:func:`first_sound_points`) of the jump paired with the event by
+    :func:`match_breaks`, or else of the burst's jump nearest in time.
+    A burst is detected when it is located or a detection not located
+    (its first pick at one of ``unlocated_s``) comes between its first jump
+    and ``travel_s`` after its last (the longest first-arrival time over the
+    array). With ``snr_db`` (:func:`jump_snr_db`), the same for the
+    well-heard bursts: those with a jump heard alone on at least
+    ``well_heard[0]`` channels at ``well_heard[1]`` dB or more.
+
+    Returns a JSON-ready dict.
+    """
+    t_loc = np.asarray(located["t0_s"])
     burst = bursts(breaks["t_s"], burst_gap_s)
     n_bursts = int(burst.max()) + 1 if burst.size else 0
-    matched_bursts = np.unique(burst[matches["break_index"]])
-    heard = set(matched_bursts.tolist())
+    first = np.array([breaks["t_s"][burst == b].min() for b in range(n_bursts)])
+    last = np.array([breaks["t_s"][burst == b].max() for b in range(n_bursts)])
+    # An origin time is as uncertain as its standard error says (far from a
+    # line of hydrophones, time trades off with range).
+    slack = np.maximum(max_dt_s, 3 * np.asarray(located.get("st0_s", np.zeros(t_loc.size))))
+    inside = (t_loc[:, None] >= first[None, :] - slack[:, None]) & \
+        (t_loc[:, None] <= last[None, :] + slack[:, None])
+    of_burst = np.where(inside.any(axis=1), np.argmax(inside, axis=1), -1)
+    size = np.bincount(burst, minlength=n_bursts)
+    false = of_burst < 0
     for b in range(n_bursts):
-        times = breaks["t_s"][burst == b]
-        if any(times[0] <= t <= times[-1] + travel_s for t in unlocated_s):
-            heard.add(b)
+        mine = np.flatnonzero(of_burst == b)
+        false[mine[size[b]:]] = True
+    matches = match_breaks(located, breaks, max_dt_s)
+    jump = np.full(t_loc.size, -1)
+    jump[matches["located_index"]] = matches["break_index"]
+    for i in np.flatnonzero((jump < 0) & ~false):
+        members = np.flatnonzero(burst == of_burst[i])
+        jump[i] = members[np.argmin(np.abs(breaks["t_s"][members] - t_loc[i]))]
+    good = np.flatnonzero(~false)
+    x, y = first_sound_points(breaks, medium)
+    error = np.full(t_loc.size, np.nan)
+    error[good] = np.hypot(np.asarray(located["x_m"])[good] - x[jump[good]],
+                           np.asarray(located["y_m"])[good] - y[jump[good]])
+    covered = _in_ellipse(located, good, x[jump[good]], y[jump[good]])
+    primary = np.full(n_bursts, -1)
+    for i in good[::-1]:
+        primary[of_burst[i]] = i
 
-    def quartiles(values):
-        return ([float(v) for v in np.percentile(values, [25, 50, 75])]
-                if values.size else None)
+    heard = primary >= 0
+    for t in np.asarray(unlocated_s, dtype=float):
+        heard |= (t >= first) & (t <= last + travel_s)
 
-    return {
-        "jumps": int(n_true), "located": int(n_located),
-        "matched": int(matches["break_index"].size),
-        "fraction_of_jumps_located": matches["break_index"].size / n_true if n_true else None,
-        "located_without_a_true_jump": int(n_located - matches["break_index"].size),
-        "bursts": n_bursts, "burst_gap_s": burst_gap_s,
-        "bursts_with_a_located_jump": int(matched_bursts.size),
-        "bursts_detected": len(heard),
-        "error_m_quartiles": quartiles(matches["error_m"]),
-        "error_to_start_m_quartiles": quartiles(matches["error_start_m"]),
-        "dt_s_quartiles": quartiles(matches["dt_s"]),
-    }
+    def part(selected):
+        chosen = primary[selected]
+        e = error[chosen[chosen >= 0]]
+        return {"bursts": int(selected.size), "located": int(np.count_nonzero(chosen >= 0)),
+                "detected": int(np.count_nonzero(heard[selected])),
+                "fraction_located": (float(np.mean(chosen >= 0)) if selected.size else None),
+                "error_m_median": float(np.median(e)) if e.size else None,
+                "error_m_p90": float(np.percentile(e, 90)) if e.size else None,
+                "within_1m": float(np.mean(e <= 1.0)) if e.size else None}
+
+    result = {"jumps": int(breaks["t_s"].size), "bursts": n_bursts, "burst_gap_s": burst_gap_s,
+              "jumps_hidden_in_bursts": int(breaks["t_s"].size - n_bursts),
+              "located_events": int(t_loc.size), "false_events": int(false.sum()),
+              "false_fraction": float(false.mean()) if t_loc.size else None,
+              "extra_jumps_told_apart": int(good.size - np.count_nonzero(primary >= 0)),
+              "in_95_ellipse": float(covered.mean()) if covered.size else None,
+              "all": part(np.arange(n_bursts))}
+    if snr_db is not None:
+        channels, level = well_heard
+        heard_jump = (snr_db >= level).sum(axis=1) >= channels
+        result["well_heard"] = dict(part(np.unique(burst[heard_jump])),
+                                    channels=channels, snr_db=level)
+    return result
+
+
+def _in_ellipse(located, rows, x, y, level=0.95):
+    """Whether (x, y) lies in each row's error ellipse at ``level``."""
+    dx, dy = np.asarray(located["x_m"])[rows] - x, np.asarray(located["y_m"])[rows] - y
+    sxx, syy = np.asarray(located["sx_m"])[rows] ** 2, np.asarray(located["sy_m"])[rows] ** 2
+    sxy = np.asarray(located["cov_xy_m2"])[rows]
+    det = sxx * syy - sxy ** 2
+    d2 = (syy * dx ** 2 - 2 * sxy * dx * dy + sxx * dy ** 2) / det
+    return d2 <= stats.chi2.ppf(level, 2)

@@ -1,27 +1,45 @@
-"""Arrivals on each channel of a record: STA/LTA triggers and AIC onset picks.
+"""Arrivals on each channel of a record: energy-ratio triggers and AIC onset picks.
 
 Per channel, the record is high-passed (a causal Butterworth, so that no
-filter ringing comes before an onset), and its energy is averaged over a short
-window (STA) and over a long one just before it (LTA). A trigger needs both
+filter ringing comes before an onset), and at each sample the mean energy of
+the next ``sta_s`` (the STA) is set against that of the ``before_s`` before
+it: an energy ratio (ObsPy's ``energy_ratio``, here with a floor). A trigger
+(ObsPy's ``trigger_onset``: on at ``trigger_ratio``, off below
+``detrigger_ratio``) needs both
 
-- STA/LTA ≥ ``trigger_ratio``: a rise above what came just before (this also
-  finds a jump in the reverberation of an earlier one), and
-- STA ≥ ``noise_db`` above the channel's noise level, the median STA over the
-  whole record (the record's own noise: crack jumps fill a small part of
+- the ratio ≥ ``trigger_ratio``: a rise above what came just before; with
+  the short default window a jump in the decaying sound of another rises
+  above it, and so do the jump's own seafloor paths, which association
+  (:mod:`.locate`) recognises; and
+- the STA ≥ ``noise_db`` above the channel's noise level, the median STA over
+  the whole record (the record's own noise: crack jumps fill a small part of
   it), or, for a record with no noise, ``dynamic_range_db`` below its
   loudest STA (as a recorder's own noise would).
 
 Each trigger is picked to a fraction of a sample by Akaike's information
-criterion on a window around it: the onset k that best splits the window into
-two stretches of different variance, AIC(k) = k log σ²(x₀…x_k) +
-(N − k − 1) log σ²(x_{k+1}…x_N) (Maeda 1985, J. Seismol. Soc. Japan 38,
-365–379), refined by a parabola through the minimum. AIC is −2 log L of the
-two-variance model up to a constant, so its rise by 1 on either side of the
-minimum bounds a 68 % interval: half its width is the pick's standard error.
+criterion on a window before the trigger's steepest rise (and after the pick
+before it): the onset k that best splits the window into two stretches of
+different variance, AIC(k) = k log σ²(x₀…x_k) + (N − k − 1) log σ²(x_{k+1}…x_N)
+(Maeda 1985, J. Seismol. Soc. Japan 38, 365–379), refined by a parabola
+through the minimum. AIC is −2 log L of the two-variance model up to a
+constant, so its rise by 1 on either side of the minimum bounds a 68 %
+interval: half its width is AIC's standard error.
+
+That error is the onset's if the onset is sharp. A jump's first arrival
+through the ice is not: a weak lateral wave, then the packet a fraction of a
+millisecond to a millisecond later, growing over about ``emergence_s``.
+What of it lies below the level it comes in (the noise, or the sound of
+another jump) cannot be seen, so the pick comes late, by about
+``emergence_s`` × 10^(−rise/20), rise the pick's peak over the STA just
+before it in dB (``rise_db``): measured on the 30 m floe's record at four
+and eight hydrophones, 70–90 dB of noise, the median lateness runs from
+0.09 ms (rise 40–60 dB) to 0.5 ms (10–16 dB) (``benchmarks/bench_locate.py
+--picks``). That term is added to the pick's standard error in quadrature.
 """
 from dataclasses import dataclass
 
 import numpy as np
+from obspy.signal.trigger import trigger_onset
 from scipy import signal
 
 
@@ -34,16 +52,20 @@ class Picker:
     highpass_hz : float
         Corner of the causal 4th-order Butterworth high-pass, Hz: below it
         the sea's noise rises and a crack jump has little energy.
-    sta_s, lta_s : float
-        Short and long averaging windows, s: the STA spans a jump's first
-        cycles, the LTA some tens of milliseconds before it.
+    sta_s : float
+        Averaging window of the STA, s: a jump's first cycles.
+    before_s : float
+        The window before it that the STA is set against, s: as short as
+        the STA, a jump in the decaying sound of another rises above it (and
+        so do seafloor paths); tens of milliseconds, as a long-term average,
+        only sound out of quiet triggers.
     trigger_ratio : float
-        STA/LTA that triggers (energy ratio).
+        That ratio (of energies) which triggers.
     noise_db : float
         How far the STA must rise above the channel's noise level, dB (at the
         trigger and just after the onset picked).
     detrigger_ratio : float
-        STA/LTA below which a trigger ends and the next may start.
+        The ratio below which a trigger ends and the next may start.
     dynamic_range_db : float
         For a record without noise: the noise level taken this far below the
         loudest STA, dB.
@@ -52,11 +74,21 @@ class Picker:
     max_sigma_s : float
         A pick whose standard error exceeds this is dropped, s: AIC found no
         clear onset, and such a pick could not check a location.
+    min_rise_db : float
+        A pick whose peak is less than this above the STA just before it
+        is dropped, dB: it is no onset, but a swell within sound already
+        there.
+    emergence_s : float
+        The time a jump's first arrival takes to grow from nothing to its
+        peak, s: what of it lies below the level it comes in (noise, or the
+        sound of another jump) is not seen, so a pick comes late by up to
+        this times the amplitude ratio of that level to the peak; that is
+        added to the pick's standard error (see the module docstring).
     """
 
     highpass_hz: float = 1000.0
     sta_s: float = 0.002
-    lta_s: float = 0.05
+    before_s: float = 0.002
     trigger_ratio: float = 4.0
     noise_db: float = 10.0
     detrigger_ratio: float = 1.5
@@ -64,10 +96,12 @@ class Picker:
     aic_before_s: float = 0.008
     aic_after_s: float = 0.0015
     max_sigma_s: float = 0.001
+    min_rise_db: float = 3.0
+    emergence_s: float = 0.003
 
     def __post_init__(self):
-        for name in ("highpass_hz", "sta_s", "lta_s", "aic_before_s", "aic_after_s",
-                     "max_sigma_s"):
+        for name in ("highpass_hz", "sta_s", "before_s", "aic_before_s", "aic_after_s",
+                     "max_sigma_s", "emergence_s"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"Picker.{name} must be positive, got {value!r}")
@@ -90,15 +124,37 @@ class Picks:
     snr_db : ndarray
         Peak STA in the two STA windows after the onset over the channel's
         noise level, dB (at least ``noise_db``: a pick below it is dropped).
+    rise_db : ndarray
+        The same peak over the STA just before the onset (or the noise
+        level, if higher), dB: how far the onset rose above what it came in,
+        which is less than ``snr_db`` for a jump in the sound of another.
     noise_pa2 : ndarray
         Each channel's noise level (median STA), Pa².
+    level_db : ndarray, (channels, samples)
+        The STA over the noise level at every sample, dB (float32).
+    t_first_s, fs_hz : float
+        Time of the first sample, s, and the sampling rate, Hz.
+    sta_samples : int
+        The STA's window, samples.
     """
+
+    def level_after(self, channel, time_s):
+        """The STA over the noise, dB, in the STA window that starts at
+        ``time_s`` (an array) on ``channel``."""
+        at = np.round((np.asarray(time_s) - self.t_first_s) * self.fs_hz).astype(int)
+        return self.level_db[channel, np.clip(at + self.sta_samples - 1, 0,
+                                              self.level_db.shape[1] - 1)]
 
     channel: np.ndarray
     time_s: np.ndarray
     sigma_s: np.ndarray
     snr_db: np.ndarray
+    rise_db: np.ndarray
     noise_pa2: np.ndarray
+    level_db: np.ndarray = None
+    t_first_s: float = 0.0
+    fs_hz: float = 1.0
+    sta_samples: int = 1
 
     def __len__(self):
         return self.time_s.size
@@ -113,68 +169,83 @@ def pick_record(record, picker=Picker()):
     sos = signal.butter(4, picker.highpass_hz, "highpass", fs=fs, output="sos")
     filtered = signal.sosfilt(sos, record.channels, axis=1)
     found, noise = [], []
+    level = np.empty(filtered.shape, dtype=np.float32)
     for channel, x in enumerate(filtered):
-        times, sigmas, snrs, level = _pick_channel(x, record.t_s[0], fs, picker)
-        found.append((np.full(times.size, channel), times, sigmas, snrs))
-        noise.append(level)
-    channel, time, sigma, snr = (np.concatenate(parts) for parts in zip(*found))
+        *columns, floor, sta = _pick_channel(x, record.t_s[0], fs, picker)
+        found.append((np.full(columns[0].size, channel), *columns))
+        noise.append(floor)
+        level[channel] = 10 * np.log10(np.maximum(sta, 1e-30) / max(floor, 1e-30))
+    channel, time, sigma, snr, rise = (np.concatenate(parts) for parts in zip(*found))
     order = np.argsort(time, kind="stable")
     return Picks(channel=channel[order], time_s=time[order], sigma_s=sigma[order],
-                 snr_db=snr[order], noise_pa2=np.array(noise))
+                 snr_db=snr[order], rise_db=rise[order], noise_pa2=np.array(noise),
+                 level_db=level, t_first_s=float(record.t_s[0]), fs_hz=fs,
+                 sta_samples=max(1, int(round(picker.sta_s * fs))))
 
 
-def sta_lta(x, fs_hz, sta_s, lta_s):
-    """STA and the LTA of the window just before it, Pa², at every sample
-    (the STA window ends at the sample; both are 0 before they are full)."""
-    n_sta, n_lta = max(1, int(round(sta_s * fs_hz))), max(1, int(round(lta_s * fs_hz)))
+def short_term_average(x, fs_hz, sta_s):
+    """Mean of x² over the ``sta_s`` ending at each sample (over what there
+    is at the start), Pa²."""
+    n_sta = max(1, int(round(sta_s * fs_hz)))
     energy = np.concatenate([[0.0], np.cumsum(x * x)])
     n = np.arange(x.size)
-    sta = (energy[n + 1] - energy[np.maximum(n + 1 - n_sta, 0)]) / n_sta
-    lta_end = np.maximum(n + 1 - n_sta, 0)
-    lta = (energy[lta_end] - energy[np.maximum(lta_end - n_lta, 0)]) / n_lta
-    return sta, lta
+    start = np.maximum(n + 1 - n_sta, 0)
+    return (energy[n + 1] - energy[start]) / (n + 1 - start)
+
+
+def energy_ratio(x, n_after, n_before, floor):
+    """The mean of x² over the ``n_after`` samples from each sample on, over
+    its mean over the ``n_before`` samples before it (never below
+    ``floor``); and the first of the two. ObsPy's ``energy_ratio`` (there
+    both windows are one length) with a floor: a synthetic record is exactly
+    silent between its jumps."""
+    energy = np.concatenate([[0.0], np.cumsum(x * x)])
+    n = np.arange(x.size)
+    after = np.zeros(x.size)
+    full = n + n_after <= x.size
+    after[full] = (energy[n[full] + n_after] - energy[n[full]]) / n_after
+    before = np.full(x.size, np.inf)
+    ready = n >= n_before
+    before[ready] = (energy[n[ready]] - energy[n[ready] - n_before]) / n_before
+    return after / np.maximum(before, floor), after
 
 
 def _pick_channel(x, t_first, fs, picker):
-    sta, lta = sta_lta(x, fs, picker.sta_s, picker.lta_s)
-    full = sta[int(round((picker.sta_s + picker.lta_s) * fs)):]
+    n_sta = max(1, int(round(picker.sta_s * fs)))
+    sta = short_term_average(x, fs, picker.sta_s)
+    full = sta[n_sta:]
     noise = float(np.median(full)) if full.size else 0.0
     noise = max(noise, float(sta.max(initial=0.0)) * 10 ** (-picker.dynamic_range_db / 10))
     if noise <= 0:  # a silent channel
-        return np.empty(0), np.empty(0), np.empty(0), 0.0
-    ratio = sta / np.maximum(lta, noise)
-    loud = sta >= noise * 10 ** (picker.noise_db / 10)
-    # A trigger is the first "on" sample after the last "off" one that
-    # followed the previous trigger.
-    on = np.flatnonzero((ratio >= picker.trigger_ratio) & loud)
-    off = np.flatnonzero(ratio < picker.detrigger_ratio)
-    triggers, armed_from = [], 0
-    while True:
-        i = np.searchsorted(on, armed_from)
-        if i == on.size:
-            break
-        triggers.append(int(on[i]))
-        j = np.searchsorted(off, on[i])
-        if j == off.size:
-            break
-        armed_from = off[j]
-    before, after = int(round(picker.aic_before_s * fs)), int(round(picker.aic_after_s * fs))
-    n_sta = max(1, int(round(picker.sta_s * fs)))
-    times, sigmas, snrs = [], [], []
-    for n in triggers:
-        # The STA window that crossed ends at n: the onset lies within it.
-        lo, hi = max(n - n_sta - before, 0), min(n + after, x.size)
+        return np.empty(0), np.empty(0), np.empty(0), np.empty(0), 0.0, sta
+    loud = noise * 10 ** (picker.noise_db / 10)
+    ratio, after = energy_ratio(x, n_sta, max(1, int(round(picker.before_s * fs))), noise)
+    # Where what follows is not loud enough a trigger may end but not start.
+    ratio = np.where(after >= loud, ratio, np.minimum(ratio, np.nextafter(picker.trigger_ratio, 0)))
+    before, margin = int(round(picker.aic_before_s * fs)), int(round(picker.aic_after_s * fs))
+    times, sigmas, snrs, rises = [], [], [], []
+    previous = 0
+    for on, off in trigger_onset(ratio, picker.trigger_ratio, picker.detrigger_ratio):
+        # The energy rose most where the ratio peaks; the onset lies before
+        # that and after the pick before (a jump in the sound of another is
+        # not picked at the other's onset).
+        rise = on + int(np.argmax(ratio[on:off + 1]))
+        lo, hi = max(rise - before, previous, 0), min(rise + n_sta + margin, x.size)
         onset, sigma = aic_pick(x[lo:hi], noise)
         if onset is None:
             continue
         at = lo + int(onset)
         peak = sta[at:at + 2 * n_sta + 1].max()
-        if peak < noise * 10 ** (picker.noise_db / 10) or sigma / fs > picker.max_sigma_s:
+        rise_db = 10 * np.log10(peak / max(sta[at], noise))
+        if peak < loud or sigma / fs > picker.max_sigma_s or rise_db < picker.min_rise_db:
             continue  # no clear onset where the energy rose
+        sigma = np.hypot(sigma / fs, picker.emergence_s * 10 ** (-rise_db / 20))
+        previous = at + 1
         times.append(t_first + (lo + onset) / fs)
-        sigmas.append(sigma / fs)
+        sigmas.append(sigma)
         snrs.append(10 * np.log10(peak / noise))
-    return np.array(times), np.array(sigmas), np.array(snrs), noise
+        rises.append(rise_db)
+    return np.array(times), np.array(sigmas), np.array(snrs), np.array(rises), noise, sta
 
 
 def aic_pick(x, noise=0.0, margin=4):

@@ -1,40 +1,74 @@
 """Crack jumps detected and located from a multichannel record.
 
 1. Picks: onsets on every channel (:mod:`.detect`).
-2. Association: in time order, each pick not yet used seeds a detection; on
-   every other channel the picks that could belong to the same source (their
-   time difference to the seed within the largest travel-time difference of
-   the two hydrophones over the search region) are candidates, and every
-   combination of one candidate per channel (or none) is scored by the best
-   χ² of its picks over a grid of source positions.
-3. Location: from the best-scoring combinations, least squares over
-   (x, y, t₀) with the first-arrival times of the layered medium
-   (:mod:`.traveltime`), each pick weighted by its standard error (the
-   picker's, and ``model_sigma_s`` for the travel-time model and the
-   source's extent, in quadrature). The first combination that passes the χ²
-   test at ``confidence`` (with at least ``min_channels`` picks, so that the
-   test has something to test) is the jump; its standard errors are those of
-   the least squares, scaled up by √(χ²/dof) when that exceeds one.
-4. What cannot be located is said, not guessed: a detection with picks on
-   too few channels, or whose picks fit no single source (overlapping jumps),
-   or whose position falls outside the search region, is listed as unlocated
-   with the reason; so is a group of picks that falls where the paths via
-   the seafloor of an earlier detection arrive (:func:`.traveltime.water_leg_times`):
-   they are that jump heard again.
+2. Association (:mod:`.associate`): the picks are grouped by the sources that
+   could explain them. In a sliding window that starts at the earliest pick
+   not yet used and spans the largest spread of arrival times across the
+   array, every unused pick is tried as a seed at every node of a grid over
+   the region; the seed whose best node explains the most channels (then the
+   smallest χ²) gives the next candidate jump. A pick that no node explains
+   together with ``min_channels`` − 1 others is left out, with that reason.
+3. Location: least squares over (x, y, t₀) with the first-arrival times of
+   the layered medium (:mod:`.traveltime`), each pick weighted by its
+   standard error (the picker's and ``model_sigma_s`` in quadrature), from
+   the candidate's node; then, at the solution, the pick of every channel
+   nearest its predicted time is taken when it lies within ``n_sigma`` of it
+   (the prediction's own error included), and the fit is made again, until
+   the picks no longer change. A fit that fails the χ² test at ``confidence``
+   drops its worst pick while it keeps ``min_channels``. Each pick explains
+   at most one jump: the picks of a located jump are used up.
+4. Heard again: a located jump is heard again along the paths that have been
+   down to the seafloor (:func:`.traveltime.water_leg_times`, 35–45 ms and
+   more later in 30 m of water, at tens of metres louder than the grazing
+   first arrival). A candidate whose picks, all but at most one, fall within
+   ``multiple_tolerance_s`` of such a path of an earlier located jump is that
+   jump heard again, and so is a lone pick that falls on one.
+5. What is not located is said, not guessed: a candidate whose picks fit no
+   single source at ``confidence`` (overlapping jumps), or whose position
+   falls outside the region, is listed as unlocated with the reason, and its
+   picks are used up; lone picks that no source explains on enough channels
+   are gathered into detections (picks less than the array's spread apart)
+   with their best count.
+
+Which point of a jump is located: the point its first sound comes from. A
+jump is a moving source, and its first sound leaves where it starts; the
+synthetic source of :mod:`.source` starts it (α₁/c)·L/2 behind the link's
+midpoint along the jump (:func:`.compare.error_to_first_sound`), and that is
+what the locations are compared with.
+
+The standard errors ``sx_m``, ``sy_m``, the covariance ``cov_xy_m2`` and the
+origin time's standard error ``st0_s`` are those of the least squares, scaled
+by χ²/dof when that exceeds one: the 95 % error ellipse is
+(Δx, Δy) C⁻¹ (Δx, Δy)ᵀ ≤ χ²₂(0.95) = 5.99.
 """
 from dataclasses import asdict, dataclass, field
-import itertools
 import time
 
 import numpy as np
 from scipy import optimize, stats
 
+from .associate import SourceGrid, best_sources
 from .detect import Picker, pick_record
 from .hydrophones import check_in_water, hydrophone_array
+from .progress import Progress
 from .traveltime import TravelTimeTable, water_leg_times
 
-LOCATED_COLUMNS = ("t0_s", "x_m", "y_m", "sx_m", "sy_m", "channels", "residual_s", "snr_db")
+LOCATED_COLUMNS = ("t0_s", "x_m", "y_m", "sx_m", "sy_m", "cov_xy_m2", "st0_s", "channels",
+                   "residual_s", "snr_db")
 UNLOCATED_COLUMNS = ("t_first_s", "channels", "reason")
+#: The loudest each pair of seafloor paths (n = 0, 1, 2: off the seafloor once,
+#: twice, three times) is heard against the first arrival of the same jump, dB,
+#: at the ranges ``MULTIPLE_RANGES_M``: the largest over 5, 8 and 15 m deep and
+#: jumps along and across the line to the hydrophone, in the exact field of
+#: :mod:`.green` (measured by ``tests/acoustics/test_locate.py``).
+MULTIPLE_RANGES_M = (2.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0)
+MULTIPLE_EXCESS_DB = ((-18.0, -16.0, -10.0, -9.0, -6.0, -1.0, 3.0, 5.0, 6.0),
+                      (-35.0, -33.0, -26.0, -23.0, -20.0, -17.0, -15.0, -14.0, -11.0),
+                      (-49.0, -47.0, -39.0, -36.0, -33.0, -30.0, -28.0, -25.0, -23.0))
+#: What became of a pick (``Location.pick_state``).
+PICK_STATES = ("free", "in a located jump", "heard again", "explained by no source",
+               "in an unlocated detection")
+_FREE, _JUMP, _HEARD_AGAIN, _LONE, _UNLOCATED = range(5)
 
 
 @dataclass(frozen=True)
@@ -48,36 +82,48 @@ class Locator:
         hydrophones than this, all of them.
     model_sigma_s : float
         Travel-time error added in quadrature to each pick's, s: the model's
-        onset against the exact field (0.05 ms, :mod:`.traveltime`) and the
-        extent of a metre-long jump (its first sound comes from its start).
+        onset against the exact field (up to 0.07 ms, :mod:`.traveltime`),
+        the picker's bias on an emergent onset, and the spread of a
+        metre-long jump's first sound over the directions it is heard in.
+    n_sigma : float
+        How many standard errors from its predicted time a pick may lie and
+        still be explained by a source.
     confidence : float
         The χ² test's level: picks that fit worse than this are not one source.
     grid_step_m : float
         Spacing of the grid of trial positions, m.
     margin_m : float
         How far beyond the region (the floe, or the array) a jump may lie, m.
-    candidates : int
-        Candidates kept per channel, nearest the seed in time.
-    multiple_tolerance_s : float
-        How close a pick must be to a predicted seafloor path to be taken for
-        one, s.
+    multiple_sigma_s : float
+        Standard error of a predicted seafloor path's time, s: the located
+        position's, and a burst's spread about it.
     multiple_orders : int
-        Seafloor paths predicted per located jump (pairs of water legs); 5
-        reach past 0.2 s in 30 m of water, as long as a jump reverberates.
-    unlocated_orders : int
-        The same for a detection that was not located, whose paths can only
-        be bracketed (the strongest, first pairs).
+        Pairs of seafloor paths predicted per located jump; 3 reach past
+        0.1 s in 30 m of water, beyond which they are too weak to pick.
+    burst_s : float
+        How long after a located jump others from about where it was may
+        follow unlocated, whose seafloor paths are recognised with its own, s.
+    excess_margin_db : float
+        Added to :data:`MULTIPLE_EXCESS_DB`, dB: a burst's seafloor paths and
+        its first arrivals are sums of its jumps' sound that interfere
+        differently (two equal jumps can raise the one 6 dB against the
+        other), and the picks' levels are read in noise.
+    evidence_channels : int
+        On how many channels the first arrivals of a source must have been
+        heard for a later group of picks to be taken for its seafloor paths.
     """
 
     min_channels: int = 4
     model_sigma_s: float = 1e-4
+    n_sigma: float = 3.0
     confidence: float = 0.999
     grid_step_m: float = 0.5
     margin_m: float = 5.0
-    candidates: int = 3
-    multiple_tolerance_s: float = 1e-3
-    multiple_orders: int = 5
-    unlocated_orders: int = 2
+    multiple_sigma_s: float = 5e-4
+    multiple_orders: int = 3
+    burst_s: float = 0.01
+    excess_margin_db: float = 8.0
+    evidence_channels: int = 2
 
     def __post_init__(self):
         if int(self.min_channels) != self.min_channels or self.min_channels < 3:
@@ -85,9 +131,13 @@ class Locator:
                              f"got {self.min_channels!r}")
         if not 0.5 < self.confidence < 1.0:
             raise ValueError(f"Locator.confidence must be in (0.5, 1), got {self.confidence!r}")
-        for name in ("model_sigma_s", "grid_step_m", "multiple_tolerance_s"):
+        for name in ("model_sigma_s", "n_sigma", "grid_step_m", "multiple_sigma_s",
+                     "burst_s"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"Locator.{name} must be positive, got {getattr(self, name)!r}")
+        if int(self.multiple_orders) != self.multiple_orders or self.multiple_orders < 1:
+            raise ValueError(f"Locator.multiple_orders must be a whole number >= 1, "
+                             f"got {self.multiple_orders!r}")
 
 
 @dataclass
@@ -97,18 +147,25 @@ class Location:
     Attributes
     ----------
     located : dict of ndarrays
-        One entry per located jump, the columns of :data:`LOCATED_COLUMNS`.
+        One entry per located jump, in time order: the columns of
+        :data:`LOCATED_COLUMNS`.
+    members : list of ndarrays of int
+        The picks (indices into ``picks``) of each located jump.
     unlocated : dict of lists
         Detections not located: :data:`UNLOCATED_COLUMNS`.
     picks : Picks
     meta : dict
         Settings, region, counts, timings.
+    pick_state : ndarray of int
+        What became of each pick: :data:`PICK_STATES` gives the names.
     """
 
     located: dict
+    members: list
     unlocated: dict
     picks: object
     meta: dict = field(default_factory=dict)
+    pick_state: np.ndarray = None
 
 
 def check_array(record, medium):
@@ -133,7 +190,7 @@ def check_array(record, medium):
 
 
 def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
-           source_depth_m=None):
+           source_depth_m=None, progress=True):
     """Detect and locate crack jumps in a multichannel record.
 
     Parameters
@@ -149,6 +206,8 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
     locator : Locator
     source_depth_m : float or None
         Depth of the sources in the ice, m; None: mid-thickness.
+    progress : bool
+        Show a progress bar on runs longer than two seconds.
 
     Returns
     -------
@@ -158,31 +217,16 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
     xyz = check_array(record, medium)
     if region is None:
         region = (xyz[:, 0].min(), xyz[:, 0].max(), xyz[:, 1].min(), xyz[:, 1].max())
-    x_lo, x_hi, y_lo, y_hi = (float(v) for v in region)
     m = locator.margin_m
-    x_lo, x_hi, y_lo, y_hi = x_lo - m, x_hi + m, y_lo - m, y_hi + m
-    grid_x, grid_y = np.meshgrid(np.arange(x_lo, x_hi + 1e-9, locator.grid_step_m),
-                                 np.arange(y_lo, y_hi + 1e-9, locator.grid_step_m))
-    grid_x, grid_y = grid_x.ravel(), grid_y.ravel()
+    x_lo, x_hi, y_lo, y_hi = (float(v) + d for v, d in zip(region, (-m, m, -m, m)))
     corners = np.array([[x_lo, y_lo], [x_lo, y_hi], [x_hi, y_lo], [x_hi, y_hi]])
     reach = np.hypot(xyz[:, None, 0] - corners[None, :, 0],
                      xyz[:, None, 1] - corners[None, :, 1]).max()
     tables = {z: TravelTimeTable(medium, z, reach + 1.0, source_depth_m)
               for z in np.unique(xyz[:, 2])}
     model = _Model(xyz, tables)
-    grid_times = model.times(grid_x, grid_y)  # (channels, grid points)
-    # The largest time difference a source in the region can make between two
-    # hydrophones; and how much later than the first arrival its seafloor
-    # paths come, at each hydrophone.
-    spread = np.abs(grid_times[:, None, :] - grid_times[None, :, :]).max(axis=2)
-    grid_r = np.hypot(grid_x[None, :] - xyz[:, :1], grid_y[None, :] - xyz[:, 1:2])
-    paths = np.stack([water_leg_times(medium, grid_r[j], xyz[j, 2], locator.unlocated_orders,
-                                      source_depth_m)
-                      for j in range(xyz.shape[0])])  # (channels, paths, grid)
-    # later[i, j, k]: the range of delays, over the region, from a first
-    # arrival at hydrophone i to seafloor path k at hydrophone j.
-    delay = paths[None, :, :, :] - grid_times[:, None, None, :]
-    later = np.stack([delay.min(axis=3), delay.max(axis=3)], axis=-1)
+    grid = SourceGrid.over((x_lo, x_hi, y_lo, y_hi), locator.grid_step_m, model)
+    spread = grid.spread_s
     setup_s = time.perf_counter() - clock
 
     clock = time.perf_counter()
@@ -192,77 +236,108 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
     clock = time.perf_counter()
     need = min(locator.min_channels, xyz.shape[0])
     sigma = np.hypot(picks.sigma_s, locator.model_sigma_s)
-    used = np.zeros(len(picks), bool)
-    located = {name: [] for name in LOCATED_COLUMNS}
+    state = np.full(len(picks), _FREE)
+    lone_best = np.zeros(len(picks), dtype=int)
+    found, members_of = [], []
     unlocated = {name: [] for name in UNLOCATED_COLUMNS}
-    detections = []  # ({channel: pick}, located (x, y, t0) or None)
-    seafloor_groups = 0
-    for seed in range(len(picks)):
-        if used[seed]:
+    later = _HeardAgain(medium, xyz, grid, locator, source_depth_m, picks, sigma,
+                        picker.noise_db)
+    fitter = _Fitter(picks, sigma, model, locator, need)
+    bar = Progress(len(picks), "association", enabled=progress)
+    t = picks.time_s
+    while True:
+        free = np.flatnonzero(state == _FREE)
+        bar.advance(len(picks) - free.size - bar.done)
+        if free.size == 0:
+            break
+        first = free[0]
+        seeds = free[t[free] <= t[first] + spread]
+        pool = free[t[free] <= t[first] + 2 * spread]
+        count, chi2, node, members, origin = best_sources(seeds, picks.channel, t, sigma,
+                                                          pool, grid, locator.n_sigma)
+        if count[0] < need:
+            # No source explains the earliest free pick on enough channels.
+            taken = (state != _HEARD_AGAIN) & (state != _FREE)
+            state[first] = _HEARD_AGAIN if later.explains([first], taken, 0.0) else _LONE
+            lone_best[first] = count[0]
             continue
-        group = _candidates(picks, used, seed, spread, locator.candidates)
-        # A seed where a located jump's seafloor path arrives is that path.
-        if _explained_by_seafloor(picks, [seed], detections, later, medium, xyz,
-                                  locator, source_depth_m, located_only=True):
-            used[seed] = True
+        # The candidate that explains the most channels; of those, the
+        # earliest: a jump's later sound can mimic a source only after it.
+        most = np.flatnonzero(count == count.max())
+        best = int(most[np.argmin(origin[most])])
+        group = members[best]
+        solution = fitter.fit(group, grid.x_m[node[best]], grid.y_m[node[best]], pool)
+        taken = (state != _HEARD_AGAIN) & (state != _FREE)
+        fitted, misfit = ((group, np.inf) if isinstance(solution, str)
+                          else (solution[0], solution[1][-1]))
+        if later.explains(fitted, taken, misfit):
+            state[fitted] = _HEARD_AGAIN
+            state[group] = np.where(state[group] == _FREE, _HEARD_AGAIN, state[group])
             continue
-        channels_with_picks = len(group)
-        if channels_with_picks < need:
-            used[seed] = True
-            unlocated["t_first_s"].append(picks.time_s[seed])
-            unlocated["channels"].append(channels_with_picks)
-            unlocated["reason"].append(f"picks on {channels_with_picks} channel(s), "
-                                       f"{need} needed")
-            detections.append(({picks.channel[seed]: seed}, None))
+        if isinstance(solution, str):
+            state[group] = _UNLOCATED
+            unlocated["t_first_s"].append(float(t[group].min()))
+            unlocated["channels"].append(int(np.unique(picks.channel[group]).size))
+            unlocated["reason"].append(solution)
             continue
-        best = _best_combination(picks, sigma, group, need, grid_times, grid_x, grid_y,
-                                 model, locator)
-        if best is None:
-            used[seed] = True
-            first = {picks.channel[i]: i for i in _earliest(picks, group)}
-            if _explained_by_seafloor(picks, _earliest(picks, group), detections, later,
-                                      medium, xyz, locator, source_depth_m):
-                seafloor_groups += 1
-                continue
-            unlocated["t_first_s"].append(picks.time_s[seed])
-            unlocated["channels"].append(channels_with_picks)
-            unlocated["reason"].append("the picks fit no single source (overlapping jumps?)")
-            detections.append((first, None))
-            continue
-        members, solution = best
-        if _explained_by_seafloor(picks, members, detections, later, medium, xyz,
-                                  locator, source_depth_m):
-            used[members] = True
-            seafloor_groups += 1
-            continue
-        used[members] = True
-        x, y, t0, sx, sy, residual = solution
+        group, (x, y, t0, covariance, residual, _) = solution
         if not (x_lo <= x <= x_hi and y_lo <= y <= y_hi):
-            unlocated["t_first_s"].append(picks.time_s[seed])
-            unlocated["channels"].append(len(members))
+            state[group] = _UNLOCATED
+            unlocated["t_first_s"].append(float(t[group].min()))
+            unlocated["channels"].append(len(group))
             unlocated["reason"].append(f"located at ({x:.1f}, {y:.1f}) m, outside the "
                                        "search region")
-            detections.append(({picks.channel[i]: i for i in members}, None))
             continue
-        for name, value in zip(LOCATED_COLUMNS, (t0, x, y, sx, sy, len(members), residual,
-                                                 float(np.median(picks.snr_db[members])))):
-            located[name].append(value)
-        detections.append(({picks.channel[i]: i for i in members}, (x, y, t0)))
-    located = {name: np.array(values, dtype=int if name == "channels" else float)
-               for name, values in located.items()}
+        state[group] = _JUMP
+        later.add(t0, model.times(x, y))
+        found.append((t0, x, y, np.sqrt(covariance[0, 0]), np.sqrt(covariance[1, 1]),
+                      covariance[0, 1], np.sqrt(covariance[2, 2]), len(group), residual,
+                      float(np.median(picks.snr_db[group]))))
+        members_of.append(np.sort(group))
+    bar.close()
+    _lone_detections(picks, state == _LONE, lone_best, spread, need, unlocated)
+    order = np.argsort([row[0] for row in found], kind="stable")
+    located = {name: np.array([found[i][k] for i in order],
+                              dtype=int if name == "channels" else float)
+               for k, name in enumerate(LOCATED_COLUMNS)}
+    order_u = np.argsort(unlocated["t_first_s"], kind="stable")
+    unlocated = {name: [values[i] for i in order_u] for name, values in unlocated.items()}
     meta = {
         "picker": asdict(picker), "locator": asdict(locator),
         "region_m": [x_lo, x_hi, y_lo, y_hi], "hydrophones_xyz_m": xyz.tolist(),
         "source_depth_m": (medium.ice.thickness_m / 2.0 if source_depth_m is None
                            else source_depth_m),
+        "grid_nodes": int(grid.x_m.size), "arrival_spread_s": spread,
+        "picks": len(picks),
         "picks_per_channel": np.bincount(picks.channel, minlength=xyz.shape[0]).tolist(),
+        "picks_in_located_jumps": int(np.count_nonzero(state == _JUMP)),
+        "picks_heard_again": int(np.count_nonzero(state == _HEARD_AGAIN)),
+        "picks_unexplained": int(np.count_nonzero(state == _LONE)),
+        "picks_in_unlocated": int(np.count_nonzero(state == _UNLOCATED)),
         "noise_level_pa2": picks.noise_pa2.tolist(),
         "located": int(located["t0_s"].size), "unlocated": len(unlocated["reason"]),
-        "seafloor_path_groups": seafloor_groups,
         "timings_s": {"setup": setup_s, "picking": pick_s,
                       "association_and_location": time.perf_counter() - clock},
     }
-    return Location(located=located, unlocated=unlocated, picks=picks, meta=meta)
+    return Location(located=located, members=[members_of[i] for i in order],
+                    unlocated=unlocated, picks=picks, meta=meta, pick_state=state)
+
+
+def _lone_detections(picks, lone, best, spread, need, unlocated):
+    """Lone picks, gathered into detections (less than ``spread`` apart), as
+    unlocated rows."""
+    index = np.flatnonzero(lone)
+    if index.size == 0:
+        return
+    starts = np.concatenate([[0], np.flatnonzero(np.diff(picks.time_s[index]) > spread) + 1,
+                             [index.size]])
+    for lo, hi in zip(starts[:-1], starts[1:]):
+        part = index[lo:hi]
+        most = int(best[part].max())
+        unlocated["t_first_s"].append(float(picks.time_s[part[0]]))
+        unlocated["channels"].append(int(np.unique(picks.channel[part]).size))
+        unlocated["reason"].append(f"no source explains its picks on {need} channels "
+                                   f"(at most {most})")
 
 
 class _Model:
@@ -286,119 +361,194 @@ class _Model:
         return (np.array(rows), np.array(slopes)) if gradient else np.array(rows)
 
 
-def _candidates(picks, used, seed, spread, keep):
-    """Per channel, the unused picks that could share the seed's source."""
-    group = {picks.channel[seed]: [seed]}
-    t = picks.time_s
-    for channel in range(spread.shape[0]):
-        if channel == picks.channel[seed]:
-            continue
-        window = spread[picks.channel[seed], channel] + 1e-3
-        near = np.flatnonzero((picks.channel == channel) & ~used
-                              & (np.abs(t - t[seed]) <= window))
-        if near.size:
-            group[channel] = list(near[np.argsort(np.abs(t[near] - t[seed]))][:keep])
-    return group
+class _HeardAgain:
+    """Seafloor paths, recognised as the jumps that made them heard again.
+
+    A group of picks is heard again when a source at some grid node, at one
+    origin time, sent them along one seafloor path k
+    (:func:`.traveltime.water_leg_times`): their times less the path-k
+    travel times from the node agree within the χ² test at ``confidence``
+    (each pick's standard error and ``multiple_sigma_s`` in quadrature), and
+    that source was heard first: its first arrivals, from the same node at
+    the same origin time, fall on ``evidence_channels`` channels on a pick
+    already taken (in a located jump or left out), or within the sound of a
+    located jump (the ``burst_s`` after its first arrival there, where the
+    onsets of the jumps of a burst are lost). A lone pick is heard again on
+    the same terms. Loudness tells apart what timing cannot (a symmetric
+    array hears a jump near its middle with the same delays between its
+    hydrophones as that jump's seafloor paths): the n-th pair of paths
+    (n = 0, 1, 2) is at most ``multiple_excess_db[n]`` louder than the first
+    arrival heard on the same channel (a pick's ``snr_db``); the defaults
+    bound what the exact field gives from 2 to 40 m, 5 to 15 m deep
+    (``tests/acoustics/test_locate.py``): the first pair, steep and off the
+    seafloor once, −26 dB at 2 m and +6 dB at 40 m; each further pair some
+    15 dB weaker.
+    """
+
+    def __init__(self, medium, xyz, grid, locator, source_depth_m, picks, sigma, loud_db):
+        self.grid, self.picks, self.sigma = grid, picks, sigma
+        self.multiple_sigma = locator.multiple_sigma_s
+        self.burst_s, self.confidence = locator.burst_s, locator.confidence
+        self.evidence = xyz.shape[0] - 1
+        self.loud_db = loud_db
+        self.n_sigma = locator.n_sigma
+        self.excess = [(np.asarray(MULTIPLE_RANGES_M), np.asarray(bound) + locator.excess_margin_db)
+                       for bound in MULTIPLE_EXCESS_DB]
+        r = np.hypot(grid.x_m[None, :] - xyz[:, :1], grid.y_m[None, :] - xyz[:, 1:2])
+        self.range_m = r
+        self.paths = np.stack([water_leg_times(medium, r[j], xyz[j, 2],
+                                               locator.multiple_orders, source_depth_m)
+                               for j in range(xyz.shape[0])])       # (C, K, G)
+        self.span = float(self.paths.max() + locator.burst_s)
+        self.located = []  # (t0, first-arrival times at each channel)
+
+    def add(self, t0, first_s):
+        self.located.append((t0, first_s))
+
+    def explains(self, group, taken, misfit):
+        """Whether ``group`` (pick indices) was heard before; ``taken`` marks
+        the picks that were first arrivals of something, and ``misfit`` is
+        the χ² of the group's picks as first arrivals of a new source."""
+        picks, group = self.picks, np.asarray(group)
+        t, c = picks.time_s[group], picks.channel[group]
+        earlier = np.flatnonzero(taken & (picks.time_s < t.min())
+                                 & (picks.time_s > t.min() - self.span))
+        recent = [(t0, first) for t0, first in self.located if t.min() - t0 < self.span]
+        if earlier.size == 0 and not recent:
+            return False
+        weight = 1.0 / (picks.sigma_s[group] ** 2 + self.multiple_sigma ** 2)
+        limit = stats.chi2.ppf(self.confidence, group.size - 1) if group.size > 1 else 0.0
+        for n in range(self.paths.shape[1] // 2):
+            # Each pick on either path of the n-th pair (on some hydrophones
+            # the one, on others the other may be picked).
+            up, down = t[:, None] - self.paths[c, 2 * n], t[:, None] - self.paths[c, 2 * n + 1]
+            best_chi2, best_mean = np.full(up.shape[1], np.inf), None
+            for start in (up, down):
+                mean = weight @ start / weight.sum()
+                for _ in range(2):
+                    origin = np.where(np.abs(up - mean) <= np.abs(down - mean), up, down)
+                    mean = weight @ origin / weight.sum()
+                chi2 = weight @ (origin - mean) ** 2
+                best_mean = mean if best_mean is None else np.where(chi2 < best_chi2, mean,
+                                                                    best_mean)
+                best_chi2 = np.minimum(chi2, best_chi2)
+            mean = best_mean
+            nodes = np.flatnonzero(best_chi2 <= limit)
+            if nodes.size == 0:
+                continue
+            arrival = mean[nodes] + self.grid.times_s[:, nodes]        # (C, nodes)
+            slowness = np.linalg.norm(self.grid.slowness_s_m[:, nodes], axis=-1)
+            half_cell = self.grid.step_m / np.sqrt(2.0)
+            heard = np.zeros(arrival.shape, dtype=bool)
+            louder = np.zeros(nodes.size, dtype=bool)
+            for j in range(arrival.shape[0]):
+                # What was heard when this source's first arrival came: a
+                # pick, or loud sound (another jump's, or seafloor paths) in
+                # which it may be lost; not quiet.
+                level = picks.level_after(j, arrival[j]).astype(float)
+                mine = earlier[picks.channel[earlier] == j]
+                if mine.size:
+                    gap = np.abs(picks.time_s[mine][:, None] - arrival[j][None, :])
+                    tolerance = (self.n_sigma * np.hypot(self.sigma[mine],
+                                                         self.multiple_sigma)[:, None]
+                                 + half_cell * slowness[j][None, :])
+                    hit = gap <= tolerance
+                    heard[j] = hit.any(axis=0)
+                    level = np.maximum(level, np.where(hit, picks.snr_db[mine][:, None],
+                                                       -np.inf).max(axis=0))
+                heard[j] |= level >= self.loud_db
+                if np.any(c == j):
+                    louder |= (picks.snr_db[group][c == j].max() - level
+                               > np.interp(self.range_m[j, nodes], *self.excess[n]))
+            if np.any((heard.sum(axis=0) >= self.evidence) & ~louder):
+                return True
+        return False
 
 
-def _earliest(picks, group):
-    return [min(options, key=lambda i: picks.time_s[i]) for options in group.values()]
+class _Fitter:
+    """Least squares over (x, y, t₀) for a group of picks, with the picks of
+    every channel taken again at each solution (see the module docstring)."""
 
+    def __init__(self, picks, sigma, model, locator, need):
+        self.picks, self.sigma, self.model, self.need = picks, sigma, model, need
+        self.n_sigma = locator.n_sigma
+        self.confidence = locator.confidence
 
-def _best_combination(picks, sigma, group, need, grid_times, grid_x, grid_y, model,
-                      locator):
-    """The combination of one pick per channel that locates, or None."""
-    seed_channel = next(iter(group))
-    others = [c for c in group if c != seed_channel]
-    scored = []
-    for choice in itertools.product(*[[None] + group[c] for c in others]):
-        members = group[seed_channel] + [i for i in choice if i is not None]
-        if len(members) < need:
-            continue
-        channels = picks.channel[members]
-        weight = sigma[members] ** -2
-        delay = picks.time_s[members][:, None] - grid_times[channels]
-        t0 = (weight[:, None] * delay).sum(axis=0) / weight.sum()
-        chi2 = (weight[:, None] * (delay - t0) ** 2).sum(axis=0)
-        best = int(np.argmin(chi2))
-        scored.append((-len(members), chi2[best], members, best))
-    scored.sort(key=lambda item: (item[0], item[1]))
-    for _, _, members, best in scored[:8]:
-        solution = _least_squares(picks, sigma, members, model, grid_x[best], grid_y[best],
-                                  grid_times[picks.channel[members], best])
-        dof = len(members) - 3
-        if solution is not None and (dof == 0 or solution[-1] <= stats.chi2.ppf(
-                locator.confidence, dof)):
-            return members, solution[:-1]
-    return None
-
-
-def _least_squares(picks, sigma, members, model, x0, y0, t_at_grid):
-    channels = picks.channel[members]
-    t_obs, s = picks.time_s[members], sigma[members]
-    t0_start = float(np.average(t_obs - t_at_grid, weights=s ** -2))
-
-    def residuals(u):
-        return (t_obs - u[2] - model.times(u[0], u[1], channels)) / s
-
-    def jacobian(u):
-        _, grad = model.times(u[0], u[1], channels, gradient=True)
-        return -np.column_stack([grad[:, 0], grad[:, 1], np.ones(len(members))]) / s[:, None]
-
-    fit = optimize.least_squares(residuals, [x0, y0, t0_start], jac=jacobian, method="lm",
-                                 x_scale=[1.0, 1.0, 1e-3])
-    if not fit.success:
-        return None
-    chi2 = float(np.sum(fit.fun ** 2))
-    dof = len(members) - 3
-    try:
-        covariance = np.linalg.inv(fit.jac.T @ fit.jac)
-    except np.linalg.LinAlgError:
-        return None
-    if dof > 0:
-        covariance *= max(1.0, chi2 / dof)
-    residual_s = float(np.sqrt(np.mean((fit.fun * s) ** 2)))
-    x, y, t0 = fit.x
-    return (float(x), float(y), float(t0), float(np.sqrt(covariance[0, 0])),
-            float(np.sqrt(covariance[1, 1])), residual_s, chi2)
-
-
-def _explained_by_seafloor(picks, members, detections, later, medium, xyz, locator,
-                           source_depth_m, located_only=False):
-    """Whether every pick in ``members`` comes when a seafloor path of one
-    earlier detection arrives at its hydrophone: for a located one, within
-    ``multiple_tolerance_s`` of the predicted path; for one not located
-    (unless ``located_only``), within the range of delays one such path can
-    have after its pick on the same channel or, on a channel where it has
-    none, after its earliest pick. (Loudness tells nothing here: at tens of
-    metres the steep seafloor path can be louder than the grazing first
-    arrival.)"""
-    tolerance = locator.multiple_tolerance_s
-    t = picks.time_s
-    latest = t[members].max()
-    for first, position in detections[::-1]:
-        if latest - max(t[i] for i in first.values()) > later[..., 1].max() + tolerance:
-            break  # detections are in time order: the rest are earlier still
-        if position is None and located_only:
-            continue
-        explained = True
-        for i in members:
-            channel = picks.channel[i]
-            if position is not None:
-                x, y, t0 = position
-                r = np.hypot(x - xyz[channel, 0], y - xyz[channel, 1])
-                arrivals = t0 + water_leg_times(medium, r, xyz[channel, 2],
-                                                locator.multiple_orders, source_depth_m)
-                explained = np.min(np.abs(arrivals - t[i])) <= tolerance
-            else:
-                # From its own pick on this channel if it has one, else from its earliest.
-                reference = (channel if channel in first
-                             else min(first, key=lambda c: t[first[c]]))
-                lo, hi = later[reference, channel].T
-                delay = t[i] - t[first[reference]]
-                explained = np.any((lo - tolerance <= delay) & (delay <= hi + tolerance))
-            if not explained:
+    def fit(self, group, x0, y0, pool):
+        """(picks, (x, y, t0, covariance, rms residual)) or the reason it failed."""
+        group = np.asarray(group)
+        start = (x0, y0)
+        for _ in range(5):
+            solution = self._least_squares(group, *start)
+            if solution is None:
+                return (f"the least squares did not converge on its {len(group)} picks")
+            regrouped = self._regroup(solution, pool)
+            if set(regrouped) == set(group):
                 break
-        if explained:
-            return True
-    return False
+            group, start = regrouped, solution[:2]
+            if len(group) < self.need:
+                return (f"{len(group)} picks fit its position, {self.need} needed")
+        while True:
+            chi2, dof = solution[-1], len(group) - 3
+            if dof <= 0 or chi2 <= stats.chi2.ppf(self.confidence, dof):
+                return group, solution
+            if len(group) <= self.need:
+                return (f"its picks on {len(group)} channels fit no single source "
+                        f"(χ² {chi2:.0f} for {dof} degree(s) of freedom; overlapping jumps?)")
+            x, y, t0 = solution[:3]
+            expected = t0 + self.model.times(x, y, self.picks.channel[group])
+            worst = np.argmax(np.abs(self.picks.time_s[group] - expected) / self.sigma[group])
+            group = np.delete(group, worst)
+            solution = self._least_squares(group, x, y)
+            if solution is None:
+                return (f"the least squares did not converge on its {len(group)} picks")
+
+    def _regroup(self, solution, pool):
+        """At the solution, per channel, the pick of ``pool`` (free picks)
+        nearest its predicted time, if it lies within n_sigma of it."""
+        x, y, t0, covariance = solution[:4]
+        picks = self.picks
+        candidates = pool
+        channels = np.unique(picks.channel[candidates])
+        times, slopes = self.model.times(x, y, channels, gradient=True)
+        jac = np.column_stack([slopes[:, 0], slopes[:, 1], np.ones(channels.size)])
+        var_prediction = np.maximum(np.einsum("ij,jk,ik->i", jac, covariance, jac), 0.0)
+        chosen = []
+        for channel, expected, var in zip(channels, t0 + times, var_prediction):
+            mine = candidates[picks.channel[candidates] == channel]
+            residual = picks.time_s[mine] - expected
+            i = int(np.argmin(np.abs(residual)))
+            if abs(residual[i]) <= self.n_sigma * np.sqrt(self.sigma[mine[i]] ** 2 + var):
+                chosen.append(mine[i])
+        return np.array(chosen, dtype=int)
+
+    def _least_squares(self, group, x0, y0):
+        """(x, y, t0, covariance, rms residual, χ²) or None."""
+        picks = self.picks
+        channels = picks.channel[group]
+        t_obs, s = picks.time_s[group], self.sigma[group]
+        t_start = float(np.average(t_obs - self.model.times(x0, y0, channels),
+                                   weights=s ** -2))
+
+        def residuals(u):
+            return (t_obs - u[2] - self.model.times(u[0], u[1], channels)) / s
+
+        def jacobian(u):
+            _, grad = self.model.times(u[0], u[1], channels, gradient=True)
+            return -np.column_stack([grad[:, 0], grad[:, 1], np.ones(len(group))]) / s[:, None]
+
+        fit = optimize.least_squares(residuals, [x0, y0, t_start], jac=jacobian, method="lm",
+                                     x_scale=[1.0, 1.0, 1e-3])
+        if not fit.success:
+            return None
+        chi2 = float(np.sum(fit.fun ** 2))
+        dof = len(group) - 3
+        try:
+            covariance = np.linalg.inv(fit.jac.T @ fit.jac)
+        except np.linalg.LinAlgError:
+            return None
+        if dof > 0:
+            covariance *= max(1.0, chi2 / dof)
+        residual_s = float(np.sqrt(np.mean((fit.fun * s) ** 2)))
+        x, y, t0 = (float(v) for v in fit.x)
+        return x, y, t0, covariance, residual_s, chi2

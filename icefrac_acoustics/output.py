@@ -1,6 +1,6 @@
 """What the commands write: a record (pressure.npz, pressure.wav, rms.csv,
-synth.json, figures), read back; located jumps (located.csv, unlocated.csv,
-locate.json, figures/located.png)."""
+synth.json, figures), read back; the catalogue of located jumps
+(catalogue.csv, unlocated.csv, crack_front.csv, locate.json, figures)."""
 import csv
 import json
 import pathlib
@@ -10,9 +10,10 @@ import numpy as np
 
 from ._version import __version__
 from .analysis import rms_history
-from .compare import match_breaks, summary
-from .locate import LOCATED_COLUMNS, UNLOCATED_COLUMNS
-from .plots import located_figure, record_figures
+from .catalogue import CATALOGUE_COLUMNS
+from .crackfront import FRONT_COLUMNS
+from .locate import UNLOCATED_COLUMNS
+from .plots import catalogue_figures, record_figures
 from .synthesis import Record
 from .wav import write_wav
 
@@ -85,47 +86,84 @@ def read_record(path):
         raise ValueError(f"{npz}: cannot read it ({error})") from None
 
 
-def write_located(location, out_dir, hydrophones_xyz_m, floe=None, breaks=None, inputs=None):
-    """Write what :func:`.locate.locate` found into ``out_dir``; return the paths.
+def read_history(path):
+    """``history.csv`` of a floe run as a dict of columns (``t_s``,
+    ``jack_force_n``, …); ValueError naming the file when it has neither."""
+    try:
+        data = np.genfromtxt(path, delimiter=",", names=True)
+    except (OSError, ValueError) as error:
+        raise ValueError(f"{path}: cannot read it ({error})") from None
+    missing = [name for name in ("t_s", "jack_force_n")
+               if data.dtype.names is None or name not in data.dtype.names]
+    if missing or data.size < 2:
+        raise ValueError(f"{path}: not a load history (needs columns t_s, jack_force_n "
+                         "and rows)")
+    return {name: np.atleast_1d(data[name]) for name in data.dtype.names}
 
-    - ``located.csv``: one row per located jump, ``t0_s, x_m, y_m, sx_m, sy_m,
-      channels, residual_s, snr_db`` (origin time, s; position in floe
-      coordinates and its standard errors, m; channels used; RMS travel-time
-      residual, s; median signal-to-noise ratio of its picks, dB);
+
+def write_catalogue(found, out_dir, floe=None, breaks=None, inputs=None):
+    """Write a :class:`.catalogue.Catalogue` into ``out_dir``; return the paths.
+
+    - ``catalogue.csv``: one row per located jump, :data:`.catalogue.CATALOGUE_COLUMNS`:
+      ``t0_s`` (origin time, s), ``x_m, y_m`` (where its first sound came
+      from, floe coordinates, m), ``sx_m, sy_m, cov_xy_m2`` (their standard
+      errors, m, and covariance, m²), ``channels`` (picks used),
+      ``residual_s`` (RMS travel-time residual, s), ``snr_db`` (median of its
+      picks' SNR, dB), ``source_level_db`` (dB re 1 µPa at 1 m), ``magnitude``
+      (Mw), ``opening_length_m2`` (L·D₀, m²), ``size_scatter_log10`` (its
+      scatter between hydrophones), ``moment_nm`` (M₀, N·m); see :mod:`.sizes`;
     - ``unlocated.csv``: ``t_first_s, channels, reason``, the detections not
       located and why;
-    - ``locate.json``: inputs, settings, counts, timings and, with
-      ``breaks`` (the true jumps), the comparison (:mod:`.compare`);
-    - ``figures/located.png``: the jumps on the floe (``floe`` = (side, notch)
-      in m draws its outline), with the true ones when given.
+    - ``crack_front.csv``: ``t_s, tip_x_m, tip_y_m`` (:mod:`.crackfront`);
+    - ``locate.json``: inputs, settings, counts, timings, ``statistics``
+      (``record`` and, with the break log, ``breaks``: ``events, mc, b,
+      b_lo, b_hi`` and their ``windows`` along the loading), ``crack_front``
+      (``speed_m_s`` …) and, with the break log, ``comparison_with_breaks``;
+    - ``figures/catalogue.png`` (the jumps on the floe, ``floe`` = (side,
+      notch) in m draws its outline), ``magnitude_frequency.png``,
+      ``b_value.png``.
     """
     out_dir = pathlib.Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():
         raise ValueError(f"output folder {out_dir} exists and is not a folder")
     (out_dir / "figures").mkdir(parents=True, exist_ok=True)
-    located = location.located
-    located_path = out_dir / "located.csv"
-    with located_path.open("w", newline="") as stream:
-        writer = csv.writer(stream)
-        writer.writerow(LOCATED_COLUMNS)
-        for row in zip(*(located[name] for name in LOCATED_COLUMNS)):
-            writer.writerow([f"{v:.9g}" if isinstance(v, float) else int(v) for v in row])
-    unlocated_path = out_dir / "unlocated.csv"
-    with unlocated_path.open("w", newline="") as stream:
-        writer = csv.writer(stream)
-        writer.writerow(UNLOCATED_COLUMNS)
-        for t, channels, reason in zip(*(location.unlocated[n] for n in UNLOCATED_COLUMNS)):
-            writer.writerow([f"{t:.9g}", channels, reason])
-    meta = dict(inputs or {}, **location.meta, versions={"icefrac_acoustics": __version__,
-                                                         "numpy": np.__version__})
-    matches = None
-    if breaks is not None:
-        matches = match_breaks(located, breaks)
-        meta["comparison_with_breaks"] = summary(located, breaks, matches,
-                                                 location.unlocated["t_first_s"])
+    events, location = found.events, found.location
+    paths = [_write_table(out_dir / "catalogue.csv", CATALOGUE_COLUMNS,
+                          [events[name] for name in CATALOGUE_COLUMNS]),
+             _write_table(out_dir / "unlocated.csv", UNLOCATED_COLUMNS,
+                          [location.unlocated[name] for name in UNLOCATED_COLUMNS]),
+             _write_table(out_dir / "crack_front.csv", FRONT_COLUMNS,
+                          [found.front[name] for name in FRONT_COLUMNS])]
+    meta = dict(inputs or {}, **{k: v for k, v in location.meta.items()},
+                **found.summary,
+                versions={"icefrac_acoustics": __version__, "numpy": np.__version__})
     meta_path = out_dir / "locate.json"
-    meta_path.write_text(json.dumps(meta, indent=2) + "\n")
-    figure = located_figure(out_dir / "figures" / "located.png", located, hydrophones_xyz_m,
-                            floe=floe, breaks=breaks, matches=matches,
-                            unlocated_count=len(location.unlocated["reason"]))
-    return [located_path, unlocated_path, meta_path, figure]
+    meta_path.write_text(json.dumps(meta, indent=2, default=_plain) + "\n")
+    plot = found.plot
+    figures = catalogue_figures(out_dir / "figures", events, plot["magnitudes"], plot["stats"],
+                                location.meta["hydrophones_xyz_m"], floe=floe, breaks=breaks,
+                                true_magnitudes=plot.get("true_magnitudes"),
+                                true_stats=plot.get("true_stats"), b_rows=plot["b_rows"],
+                                true_b_rows=plot.get("true_b_rows"), history=plot["history"],
+                                windows=plot["windows"])
+    return paths + [meta_path] + figures
+
+
+def _write_table(path, columns, values):
+    with path.open("w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(columns)
+        for row in zip(*values):
+            writer.writerow([v if isinstance(v, str) else
+                             int(v) if isinstance(v, (int, np.integer)) else f"{v:.9g}"
+                             for v in row])
+    return path
+
+
+def _plain(value):
+    """numpy scalars and arrays in JSON."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"not JSON: {type(value).__name__}")

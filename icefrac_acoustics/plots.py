@@ -1,4 +1,5 @@
-"""Figures like the paper's Figs. 8–10 and 13, spectrograms, located jumps (SI axis labels)."""
+"""Figures like the paper's Figs. 8–10 and 13, spectrograms, and the catalogue of located
+jumps: map, magnitude–frequency, b against time (SI axis labels)."""
 import matplotlib
 
 matplotlib.use("Agg")
@@ -127,24 +128,23 @@ def _save(fig, path, tight=True):
     return path
 
 
-def plot_located(located, hydrophones_xyz_m, floe=None, breaks=None, matches=None,
-                 unlocated_count=0, ax=None):
-    """Located crack jumps on the floe, with their 2σ error bars.
+def plot_catalogue_map(located, hydrophones_xyz_m, floe=None, breaks=None, ax=None):
+    """The located crack jumps over the floe, coloured by time, with their
+    95 % error ellipses, and the true jumps when given.
 
     Parameters
     ----------
     located : mapping
-        ``t0_s, x_m, y_m, sx_m, sy_m`` arrays (see :func:`.locate.locate`).
+        ``t0_s, x_m, y_m, sx_m, sy_m, cov_xy_m2`` arrays (see :func:`.locate.locate`).
     hydrophones_xyz_m : (N, 3) array_like
     floe : (size_m, notch_m) or None
         The floe's side and notch length: its outline and notch are drawn.
     breaks : mapping or None
-        The true crack jumps; drawn, and joined to the located ones they
-        were matched with (``matches``, see :func:`.compare.match_breaks`).
-    unlocated_count : int
-        Detections not located, for the title.
+        The true crack jumps (``breaks.csv``).
     """
-    ax = ax or plt.figure(figsize=(7, 6.5)).add_subplot()
+    from matplotlib.patches import Ellipse
+
+    ax = ax or plt.figure(figsize=(7.5, 6.5)).add_subplot()
     if floe is not None:
         size, notch = floe
         ax.plot([0, size, size, 0, 0], [0, 0, size, size, 0], color="0.3", lw=1.2,
@@ -155,31 +155,107 @@ def plot_located(located, hydrophones_xyz_m, floe=None, breaks=None, matches=Non
     for i, (x, y, z) in enumerate(xyz):
         ax.annotate(f"{i} ({z:g} m deep)", (x, y), textcoords="offset points", xytext=(6, 6),
                     fontsize=7, color="C2")
+    t = np.asarray(located["t0_s"])
     if breaks is not None:
-        ax.plot(breaks["x_m"], breaks["y_m"], "x", color="0.55", ms=5, mew=0.8,
+        ax.plot(breaks["x_m"], breaks["y_m"], "x", color="0.5", ms=4, mew=0.7,
                 label=f"true jumps ({breaks['t_s'].size})")
-        if matches is not None:
-            for i, j in zip(matches["located_index"], matches["break_index"]):
-                ax.plot([breaks["x_m"][j], located["x_m"][i]],
-                        [breaks["y_m"][j], located["y_m"][i]], color="C3", lw=0.8)
-    ax.errorbar(located["x_m"], located["y_m"], xerr=2 * np.asarray(located["sx_m"]),
-                yerr=2 * np.asarray(located["sy_m"]), fmt="o", ms=3.5, color="C0", lw=0.8,
-                label=f"located ({np.asarray(located['t0_s']).size}), ±2σ")
-    if breaks is not None and matches is not None:
-        ax.plot([], [], color="C3", lw=0.8, label="true → located")
+    times = np.concatenate([t] + ([breaks["t_s"]] if breaks is not None else []))
+    norm = plt.Normalize(times.min(), times.max()) if times.size else None
+    cmap = plt.get_cmap("viridis")
+    chi2 = 5.991  # χ²₂(0.95)
+    for x, y, sx, sy, sxy, ti in zip(located["x_m"], located["y_m"], located["sx_m"],
+                                     located["sy_m"], located["cov_xy_m2"], t):
+        values, vectors = np.linalg.eigh([[sx ** 2, sxy], [sxy, sy ** 2]])
+        angle = np.degrees(np.arctan2(vectors[1, 1], vectors[0, 1]))
+        width, height = 2 * np.sqrt(chi2 * np.maximum(values[::-1], 0.0))
+        ax.add_patch(Ellipse((x, y), width, height, angle=angle, fill=False, lw=0.6,
+                             color=cmap(norm(ti))))
+    points = ax.scatter(located["x_m"], located["y_m"], c=t, cmap=cmap, norm=norm, s=14,
+                        label=f"located ({t.size}), 95 % ellipses")
+    if t.size:
+        ax.figure.colorbar(points, ax=ax, label="origin time t₀ (s)", shrink=0.8)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title(f"Crack jumps located from the record ({unlocated_count} detections "
-                 "not located)", fontsize=10)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.set_title("Crack jumps located from the record", fontsize=10)
+    ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(0.0, 1.05), ncol=3)
     ax.grid(alpha=0.3)
     return ax
 
 
-def located_figure(path, *args, **kwargs):
-    """Write :func:`plot_located` to ``path``; return it."""
-    ax = plot_located(*args, **kwargs)
-    ax.figure.savefig(path, dpi=110, bbox_inches="tight")  # the legend sits outside
+def plot_magnitude_frequency(magnitudes, stats, true_magnitudes=None, true_stats=None,
+                             bin_width=0.1, ax=None):
+    """Frequency–magnitude distributions (cumulative and per bin) with the
+    Gutenberg–Richter fit above Mc; the break log's beside the record's."""
+    ax = ax or plt.figure(figsize=(7, 4.5)).add_subplot()
+    for m, s, label, colour in ((magnitudes, stats, "record", "C0"),
+                                (true_magnitudes, true_stats, "break log", "C1")):
+        if m is None or s is None:
+            continue
+        m = np.round(np.asarray(m)[np.isfinite(m)] / bin_width) * bin_width
+        if m.size == 0:
+            continue
+        values, counts = np.unique(m, return_counts=True)
+        cumulative = np.cumsum(counts[::-1])[::-1]
+        ax.semilogy(values, cumulative, "o", color=colour, ms=4,
+                    label=f"{label}: N(≥ M), {m.size} events")
+        ax.semilogy(values, counts, "s", color=colour, ms=3, mfc="none",
+                    label=f"{label}: per bin of {bin_width:g}")
+        if s.get("b") is not None:
+            above = np.count_nonzero(m >= s["mc"] - 1e-9)
+            grid = np.linspace(s["mc"], values.max(), 20)
+            ax.semilogy(grid, above * 10 ** (-s["b"] * (grid - s["mc"])), "-", color=colour,
+                        lw=1, label=f"{label}: b = {s['b']:.2f} "
+                        f"[{s['b_lo']:.2f}, {s['b_hi']:.2f}], Mc = {s['mc']:.1f}")
+            ax.axvline(s["mc"], color=colour, ls=":", lw=0.8)
+    ax.set_xlabel("moment magnitude Mw")
+    ax.set_ylabel("number of events")
+    ax.set_title("Magnitude–frequency distribution", fontsize=10)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    return ax
+
+
+def plot_b_against_time(rows, true_rows=None, history=None, windows=None, ax=None):
+    """b in sliding windows of events against time (``rows`` of
+    :func:`.gutenberg.sliding_b`), with the jack's load on a second axis."""
+    ax = ax or plt.figure(figsize=(8, 4)).add_subplot()
+    for data, label, colour in ((rows, "record", "C0"), (true_rows, "break log", "C1")):
+        if not data:
+            continue
+        t, b, lo, hi = (np.array([np.nan if v is None else v for v in column], dtype=float)
+                        for column in zip(*data))
+        ax.plot(t, b, "o-", color=colour, ms=3, lw=1, label=f"b, {label}")
+        ax.fill_between(t, lo, hi, color=colour, alpha=0.2, lw=0)
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel("b-value")
+    ax.grid(alpha=0.3)
+    if history is not None:
+        load = ax.twinx()
+        load.plot(history["t_s"], np.asarray(history["jack_force_n"]) / 1e6, color="0.3",
+                  lw=0.8, label="jack load")
+        load.set_ylabel("jack load (MN)")
+        for _, start, _ in (windows or [])[1:]:
+            ax.axvline(start, color="0.5", ls="--", lw=0.8)
+    ax.set_title("b-value along the loading (windows of consecutive events; dashed: "
+                 "peak load, 50 % post-peak)", fontsize=9)
+    ax.legend(fontsize=7, loc="upper left")
+    return ax
+
+
+def catalogue_figures(out_dir, located, magnitudes, stats, hydrophones_xyz_m, floe=None,
+                      breaks=None, true_magnitudes=None, true_stats=None, b_rows=None,
+                      true_b_rows=None, history=None, windows=None):
+    """Write catalogue.png, magnitude_frequency.png and b_value.png into
+    ``out_dir``; return the paths."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = []
+    ax = plot_catalogue_map(located, hydrophones_xyz_m, floe=floe, breaks=breaks)
+    ax.figure.savefig(out_dir / "catalogue.png", dpi=110, bbox_inches="tight")
     plt.close(ax.figure)
-    return path
+    paths.append(out_dir / "catalogue.png")
+    ax = plot_magnitude_frequency(magnitudes, stats, true_magnitudes, true_stats)
+    paths.append(_save(ax.figure, out_dir / "magnitude_frequency.png"))
+    ax = plot_b_against_time(b_rows, true_b_rows, history, windows)
+    paths.append(_save(ax.figure, out_dir / "b_value.png"))
+    return paths

@@ -77,7 +77,12 @@ def ligament_distance_m(setup):
     return np.linalg.norm(np.array(setup.hydrophones_xyz_m) - middle, axis=1)
 
 
-def channel_features(record, setup, picker=Picker()):
+#: Onsets set against the 50 ms before them, as a long-term average: a jump is
+#: picked where it rises out of quiet, its seafloor paths are not.
+PICKER = Picker(before_s=0.05)
+
+
+def channel_features(record, setup, picker=PICKER):
     """Every feature of every channel of ``record`` (a (channels, samples)
     :class:`icefrac_acoustics.Record` from t = 0) taken at ``setup``'s
     hydrophones: a dict of arrays, one value per channel, in :data:`NAMES`."""

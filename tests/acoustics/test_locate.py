@@ -1,97 +1,197 @@
-"""Crack jumps detected and located from synthetic multichannel records."""
+"""Crack jumps detected, located and sized from synthetic multichannel records."""
 import json
 
 import numpy as np
 import pytest
 
 from icefrac_acoustics import Medium, cli, synthesize
-from icefrac_acoustics.compare import error_to_first_sound, match_breaks
+from icefrac_acoustics.compare import catalogue_comparison, first_sound_points, match_breaks
 from icefrac_acoustics.detect import aic_pick, pick_record
-from icefrac_acoustics.locate import locate
+from icefrac_acoustics.detect import short_term_average
+from icefrac_acoustics.locate import MULTIPLE_EXCESS_DB, MULTIPLE_RANGES_M, Locator, locate
 from icefrac_acoustics.noise import AmbientNoise, add_noise
 from icefrac_acoustics.output import write_record
+from icefrac_acoustics.sizes import SizeModel, event_sizes
 from icefrac_acoustics.synthesis import Record
+from icefrac_acoustics.traveltime import first_arrival, water_leg_times
 
-# Four hydrophones 1.75 m off the middle of each side of a 30 m floe, 5 m deep.
-ARRAY = np.array([[31.75, 15.0, 5.0], [-1.75, 15.0, 5.0], [15.0, 31.75, 5.0],
-                  [15.0, -1.75, 5.0]])
 FLOE = (0.0, 30.0, 0.0, 30.0)
 FS = 20000.0
-NOISE = AmbientNoise(75.0, "knudsen", seed=5)  # at 1 kHz: rougher than sea state 6
+NOISE = AmbientNoise(80.0, "flat", seed=5)
+QUIETER = AmbientNoise(75.0, "knudsen", seed=5)  # at 1 kHz: rougher than sea state 6
+# Four hydrophones 1.75 m off the middle of each side of the 30 m floe, 5 m deep.
+EDGES = np.array([[31.75, 15.0, 5.0], [-1.75, 15.0, 5.0], [15.0, 31.75, 5.0],
+                  [15.0, -1.75, 5.0]])
+# Few depths: the field is made once per depth.
+ARRAYS = {
+    "around the floe": EDGES,
+    "beyond the corners, 12-20 m deep": np.array([[-2, -2, 12.0], [32, -2, 20.0],
+                                                   [32, 32, 20.0], [-2, 32, 12.0]]),
+    "in a line outside one edge": np.array([[0, -3, 5.0], [10, -3, 8.0], [20, -3, 5.0],
+                                            [30, -3, 8.0]]),
+    "under the floe, 8-12 m deep": np.array([[8, 8, 8.0], [22, 9, 12.0], [21, 22, 8.0],
+                                             [9, 21, 12.0]]),
+    "three, mixed depths": np.array([[-2, 5, 5.0], [32, 8, 12.0], [14, 33, 20.0]]),
+}
 
 
-def separated_jumps(n, length_m, seed, spacing_s=0.25):
-    """``n`` jumps anywhere on the floe but near its edges, ``spacing_s``
-    apart (their reverberation has died), random directions, opening at the
-    paper's breaking strain."""
+def separated_jumps(n, length_m, seed, spacing_s=0.15, opening_m=None):
+    """``n`` jumps at random places on the floe, ``spacing_s`` apart,
+    random directions, opening at the paper's breaking strain (or
+    ``opening_m``)."""
     rng = np.random.default_rng(seed)
     angle = rng.uniform(0, 2 * np.pi, n)
     length = np.full(n, float(length_m))
-    return {"t_s": 0.05 + spacing_s * np.arange(n) + rng.uniform(0, 0.05, n),
+    return {"t_s": 0.05 + spacing_s * np.arange(n) + rng.uniform(0, 0.01, n),
             "iter": np.arange(n, dtype=float), "id1": np.arange(n, dtype=float),
-            "id2": np.arange(n) + 1.0, "x_m": rng.uniform(4, 26, n),
-            "y_m": rng.uniform(4, 26, n), "length_m": length, "nx": np.cos(angle),
-            "ny": np.sin(angle), "opening_m": 9.6e-5 * length, "energy_j": np.ones(n)}
+            "id2": np.arange(n) + 1.0, "x_m": rng.uniform(2, 28, n),
+            "y_m": rng.uniform(2, 28, n), "length_m": length, "nx": np.cos(angle),
+            "ny": np.sin(angle),
+            "opening_m": 9.6e-5 * length if opening_m is None else opening_m,
+            "energy_j": np.ones(n)}
 
 
-def noisy_record(events, hydrophones=ARRAY):
+def noisy_record(events, hydrophones=EDGES, noise=NOISE):
     clean = synthesize(events, Medium.default(), hydrophones, fs_hz=FS,
                        duration_s=events["t_s"][-1] + 0.3, progress=False)
-    return add_noise(clean, NOISE)
+    return add_noise(clean, noise)
 
 
-def test_short_jumps_are_detected_and_located_to_a_few_decimetres():
-    """16 jumps of 0.3 m, four hydrophones, noise: at least 15 located, none
-    where there was no jump (the seafloor paths of each are recognised), a
-    median error of at most 0.3 m, and the errors as large as the standard
-    errors say."""
-    events = separated_jumps(16, 0.3, seed=2)
-    location = locate(noisy_record(events), Medium.default(), region=FLOE)
-    found = location.located
-    matches = match_breaks(found, events)
-    assert matches["break_index"].size >= 15
-    assert found["t0_s"].size == matches["break_index"].size  # nothing made up
-    assert np.median(matches["error_m"]) < 0.3
-    assert np.all(found["channels"] == 4) and np.all(found["snr_db"] > 10)
-    sigma = np.hypot(found["sx_m"], found["sy_m"])[matches["located_index"]]
-    assert np.mean(matches["error_m"] < 3 * sigma) >= 0.9
-    assert np.median(np.abs(matches["dt_s"])) < 2e-4  # origin times to 0.2 ms
+@pytest.fixture(scope="module")
+def array_runs():
+    """Ten jumps 150 ms apart, heard by each array of ``ARRAYS`` in noise."""
+    events = separated_jumps(10, 0.55, seed=11)
+    runs = {}
+    for name, xyz in ARRAYS.items():
+        location = locate(noisy_record(events, xyz), Medium.default(), region=FLOE,
+                          progress=False)
+        runs[name] = (location, catalogue_comparison(location.located, events,
+                                                     Medium.default()))
+    return events, runs
 
 
-def test_metre_long_jumps_are_located_where_their_first_sound_comes_from():
-    """A jump's sound starts at its start, and the synthetic source delays it
-    by L cosΦ/2c against the midpoint with the water's speed c (the paper's
-    eq. 8), which a first arrival through the ice (slowness ≈ 1/α₁) reads as
-    a source (α₁/c) L/2 behind the midpoint: the located jumps sit there,
-    within 0.3 m, and about a metre from the midpoints."""
+@pytest.mark.parametrize("name", list(ARRAYS))
+def test_every_jump_is_located_on_any_array(array_runs, name):
+    """Around the floe, beyond its corners deep down, in a line outside it,
+    under it, or only three: the picks are grouped by the sources that explain
+    them, not by their order, so each array locates all ten jumps (nine of
+    the three hydrophones, which have nothing to check a fit with) and makes
+    none up, the seafloor paths being recognised as the jumps heard again."""
+    events, runs = array_runs
+    location, comparison = runs[name]
+    assert comparison["all"]["located"] >= (9 if len(ARRAYS[name]) == 3 else 10)
+    assert comparison["false_events"] == 0
+    assert location.meta["picks_heard_again"] > 0
+    # A pick explains at most one jump.
+    used = np.concatenate(location.members)
+    assert used.size == np.unique(used).size
+
+
+def test_error_ellipses_hold_the_truth_as_often_as_they_claim(array_runs):
+    """Over the arrays, at least 90 % of the located jumps lie within their
+    own 95 % error ellipse about where their first sound comes from."""
+    events, runs = array_runs
+    inside = [c["in_95_ellipse"] * c["located_events"] for _, c in runs.values()]
+    total = sum(c["located_events"] for _, c in runs.values())
+    assert sum(inside) / total >= 0.9
+
+
+def test_located_where_the_first_sound_comes_from():
+    """The synthetic source's first sound comes from (α₁/c) L/2 behind the
+    link's midpoint (the paper's eq. 8 read through a first arrival in the
+    ice): metre-long jumps are located there, within 0.3 m (median), and
+    about a metre from their midpoints. (A metre-long jump spreads its sound
+    over milliseconds: in the 80 dB of the other tests some hydrophones hear
+    it less than 10 dB above the noise.)"""
     medium = Medium.default()
     events = separated_jumps(10, 1.2, seed=3)
-    location = locate(noisy_record(events), medium, region=FLOE)
-    matches = match_breaks(location.located, events)
-    assert matches["break_index"].size >= 9
-    apparent = error_to_first_sound(location.located, events, matches, medium)
-    assert np.median(apparent) < 0.3
+    found = locate(noisy_record(events, noise=QUIETER), medium, region=FLOE,
+                   progress=False).located
+    matches = match_breaks(found, events)
+    x, y = first_sound_points(events, medium)
+    i, j = matches["located_index"], matches["break_index"]
+    assert j.size >= 9
+    assert np.median(np.hypot(found["x_m"][i] - x[j], found["y_m"][i] - y[j])) < 0.3
     assert 0.7 < np.median(matches["error_m"]) < 1.5
 
 
-@pytest.mark.parametrize("delay_s, distance_m", [(1e-3, (1.0, 3.0)), (3e-3, (4.0, 8.0))])
-def test_a_jump_right_after_another_gets_no_made_up_position(delay_s, distance_m):
-    """Pairs of jumps (a burst: the second 1 or 3 ms after the first, a few
-    metres off, as a crack running at 1–3 km/s): the first of each pair is
-    located, and whatever is located lies within 0.5 m of a jump of its pair;
-    the second, whose onsets are lost in the first's, is left out."""
+def test_jumps_15_ms_apart_are_told_apart_and_a_burst_is_one_event():
+    """Pairs of jumps: 15 ms apart, both are located; 0.5 ms apart (the
+    second lost in the first's sound), one event per pair and none made up."""
     rng = np.random.default_rng(4)
-    first = separated_jumps(8, 0.3, seed=4)
-    angle, distance = rng.uniform(0, 2 * np.pi, 8), rng.uniform(*distance_m, 8)
-    second = dict(first, t_s=first["t_s"] + delay_s, x_m=first["x_m"] + distance * np.cos(angle),
-                  y_m=first["y_m"] + distance * np.sin(angle))
-    events = {k: np.column_stack([first[k], second[k]]).ravel() for k in first}
-    found = locate(noisy_record(events), Medium.default(), region=FLOE).located
-    matches = match_breaks(found, events)
-    assert np.count_nonzero(matches["break_index"] % 2 == 0) >= 7
-    nearest = np.hypot(found["x_m"][:, None] - events["x_m"][None, :],
-                       found["y_m"][:, None] - events["y_m"][None, :]).min(axis=1)
-    assert np.all(nearest < 0.5)
+    first = separated_jumps(6, 0.55, seed=4, spacing_s=0.25)
+    angle = rng.uniform(0, 2 * np.pi, 6)
+    for delay_s, both in ((0.015, True), (0.0005, False)):
+        second = dict(first, t_s=first["t_s"] + delay_s,
+                      x_m=first["x_m"] + 1.5 * np.cos(angle),
+                      y_m=first["y_m"] + 1.5 * np.sin(angle))
+        events = {k: np.column_stack([first[k], second[k]]).ravel() for k in first}
+        found = locate(noisy_record(events), Medium.default(), region=FLOE,
+                       progress=False).located
+        matches = match_breaks(found, events)
+        if both:
+            assert matches["break_index"].size >= 11
+        else:
+            comparison = catalogue_comparison(found, events, Medium.default(),
+                                              burst_gap_s=0.002)
+            assert comparison["all"]["located"] == 6 and comparison["false_events"] == 0
+
+
+def test_seafloor_paths_are_no_louder_than_the_locator_allows():
+    """The loudness bounds of :data:`.locate.MULTIPLE_EXCESS_DB` against the
+    exact field: each pair of seafloor paths, measured as the picker would
+    (peak STA after its arrival) against the first arrival, stays below its
+    bound, 5 and 15 m deep, 2–40 m off, jumps along and across the line."""
+    medium = Medium.default()
+    ranges = np.array([2.0, 10.0, 25.0, 40.0])
+    for depth in (5.0, 15.0):
+        for along in (True, False):
+            n = ranges.size
+            events = {"t_s": 0.05 + 0.25 * np.arange(n), "iter": np.zeros(n),
+                      "id1": np.zeros(n), "id2": np.ones(n), "x_m": ranges,
+                      "y_m": np.zeros(n), "length_m": np.full(n, 0.5),
+                      "nx": np.full(n, 0.0 if along else 1.0),
+                      "ny": np.full(n, 1.0 if along else 0.0),
+                      "opening_m": np.full(n, 5e-5), "energy_j": np.ones(n)}
+            record = synthesize(events, medium, (0.0, 0.0, depth), fs_hz=FS, progress=False)
+            from scipy import signal
+            sos = signal.butter(4, 1000.0, "highpass", fs=FS, output="sos")
+            sta = short_term_average(signal.sosfilt(sos, record.p_pa), FS, 0.002)
+            first, _ = first_arrival(medium, ranges, depth)
+            paths = water_leg_times(medium, ranges, depth, 3)
+
+            def peak(t):
+                start = int(round(t * FS)) + 30
+                return sta[start:start + 110].max()
+
+            for k in range(n):
+                t0 = events["t_s"][k]
+                for p in range(6):
+                    level = 10 * np.log10(peak(t0 + paths[p, k]) / peak(t0 + first[k]))
+                    bound = np.interp(ranges[k], MULTIPLE_RANGES_M, MULTIPLE_EXCESS_DB[p // 2])
+                    assert level <= bound + 1.0
+
+
+def test_sizes_track_the_opening_times_length():
+    """Jumps whose openings span a factor of ten: L·D₀ read from the record
+    follows the true one, with a slope within 0.2 of one in log–log and a
+    scatter of at most 0.15 in log₁₀ (a factor 1.4), and no bias beyond 0.1."""
+    medium = Medium.default()
+    rng = np.random.default_rng(9)
+    opening = 10 ** rng.uniform(-4.6, -3.6, 12)
+    events = separated_jumps(12, 0.55, seed=9, opening_m=opening)
+    record = noisy_record(events)
+    location = locate(record, medium, region=FLOE, progress=False)
+    sizes = event_sizes(record, location, medium, SizeModel(jump_length_m=0.55))
+    matches = match_breaks(location.located, events)
+    i, j = matches["located_index"], matches["break_index"]
+    assert j.size >= 11
+    true = np.log10(events["length_m"][j] * events["opening_m"][j])
+    read = np.log10(sizes["opening_length_m2"][i])
+    slope = np.polyfit(true, read, 1)[0]
+    assert abs(slope - 1) < 0.2
+    assert np.std(read - true) < 0.15 and abs(np.median(read - true)) < 0.1
+    assert np.all(np.diff(sizes["magnitude"][i][np.argsort(true)][[0, -1]]) > 0)
 
 
 def test_noise_alone_triggers_nothing():
@@ -99,7 +199,7 @@ def test_noise_alone_triggers_nothing():
     shaped, give no pick at all."""
     for spectrum in ("flat", "knudsen"):
         silence = Record(t_s=np.arange(int(10 * FS)) / FS, p_pa=np.zeros((4, int(10 * FS))),
-                         fs_hz=FS, hydrophones_xyz_m=ARRAY)
+                         fs_hz=FS, hydrophones_xyz_m=EDGES)
         picks = pick_record(add_noise(silence, AmbientNoise(70.0, spectrum, seed=8)))
         assert len(picks) == 0
 
@@ -114,8 +214,8 @@ def test_aic_picks_a_change_of_variance_to_a_sample():
 
 
 @pytest.mark.parametrize("hydrophones, message", [
-    (ARRAY[0], "one channel; locating needs at least 3"),
-    (ARRAY[:2], "2 hydrophone\\(s\\); locating needs at least 3"),
+    (EDGES[0], "one channel; locating needs at least 3"),
+    (EDGES[:2], "2 hydrophone\\(s\\); locating needs at least 3"),
 ])
 def test_too_few_hydrophones_are_refused(hydrophones, message):
     events = separated_jumps(1, 0.3, seed=1)
@@ -129,41 +229,79 @@ def test_record_without_positions_or_with_a_hydrophone_out_of_the_water_is_refus
     blank = Record(t_s=np.arange(100) / FS, p_pa=np.zeros((4, 100)), fs_hz=FS)
     with pytest.raises(ValueError, match="no hydrophones_xyz_m"):
         locate(blank, Medium.default())
-    blank.hydrophones_xyz_m = ARRAY * [1, 1, 8]  # 40 m deep: below the seafloor
+    blank.hydrophones_xyz_m = EDGES * [1, 1, 8]  # 40 m deep: below the seafloor
     with pytest.raises(ValueError, match="hydrophone 0: receiver depth 40.0 m is not in the "
                                          "water"):
         locate(blank, Medium.default())
 
 
-def test_locate_command_writes_the_table_the_figure_and_the_comparison(tmp_path):
-    events = separated_jumps(4, 0.3, seed=7)
-    write_record(noisy_record(events), tmp_path)
+def test_locator_settings_are_checked():
+    with pytest.raises(ValueError, match="Locator.min_channels"):
+        Locator(min_channels=2)
+    with pytest.raises(ValueError, match="Locator.burst_s"):
+        Locator(burst_s=0.0)
+
+
+def _floe_run(folder, events, history=True):
     header = ",".join(["t_s", "iter", "id1", "id2", "x_m", "y_m", "length_m", "nx", "ny",
                        "opening_m", "energy_j"])
     rows = np.column_stack([events[k] for k in header.split(",")])
-    np.savetxt(tmp_path / "breaks.csv", rows, delimiter=",", header=header, comments="")
-    (tmp_path / "run.json").write_text(json.dumps({"floe_size_m": 30.0, "notch_m": 10.0,
-                                                   "ice_thickness_m": 1.75}))
+    np.savetxt(folder / "breaks.csv", rows, delimiter=",", header=header, comments="")
+    (folder / "run.json").write_text(json.dumps({"floe_size_m": 30.0, "notch_m": 10.0,
+                                                 "notch_tip_m": [10.0, 15.0],
+                                                 "ice_thickness_m": 1.75}))
+    if history:
+        t = np.linspace(0.0, events["t_s"][-1] + 0.3, 200)
+        force = np.interp(t, [0, 0.4, 1.0, t[-1]], [0, 1e6, 3e5, 1e5])
+        np.savetxt(folder / "history.csv", np.column_stack([t, force]), delimiter=",",
+                   header="t_s,jack_force_n", comments="")
+
+
+def test_locate_command_writes_the_catalogue_its_statistics_and_the_crack_front(tmp_path):
+    events = separated_jumps(12, 0.55, seed=7, spacing_s=0.1)
+    write_record(noisy_record(events), tmp_path)
+    _floe_run(tmp_path, events)
     out = tmp_path / "where"
     assert cli.main(["locate", str(tmp_path), "--out", str(out)]) == 0
-    lines = (out / "located.csv").read_text().splitlines()
-    assert lines[0] == "t0_s,x_m,y_m,sx_m,sy_m,channels,residual_s,snr_db"
-    assert len(lines) == 5
+    lines = (out / "catalogue.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    for column in ("t0_s", "x_m", "y_m", "sx_m", "sy_m", "channels", "residual_s", "snr_db",
+                   "source_level_db", "magnitude"):
+        assert column in header
+    assert len(lines) == 13
     meta = json.loads((out / "locate.json").read_text())
-    assert meta["comparison_with_breaks"]["matched"] == 4
-    assert meta["comparison_with_breaks"]["error_m_quartiles"][1] < 0.4
-    assert (out / "figures" / "located.png").stat().st_size > 20000
-    assert (out / "unlocated.csv").read_text().startswith("t_first_s,channels,reason")
+    for part in ("record", "breaks"):
+        stats = meta["statistics"][part]
+        assert {"events", "mc", "b", "b_lo", "b_hi"} <= set(stats)
+        assert set(stats["windows"]) == {"before_peak", "peak_to_half_post_peak",
+                                         "after_half_post_peak"}
+        assert sum(w["events"] for w in stats["windows"].values()) == stats["events"]
+    assert meta["statistics"]["breaks"]["events"] == 12
+    assert "speed_m_s" in meta["crack_front"]
+    assert meta["comparison_with_breaks"]["all"]["located"] == 12
+    assert (out / "crack_front.csv").read_text().startswith("t_s,tip_x_m,tip_y_m")
+    for figure in ("catalogue.png", "magnitude_frequency.png", "b_value.png"):
+        assert (out / "figures" / figure).stat().st_size > 20000
 
 
-def test_locate_command_names_what_is_missing(tmp_path):
-    one = synthesize(separated_jumps(1, 0.3, seed=1), Medium.default(), ARRAY[0],
-                     fs_hz=4000.0, window_s=0.05, progress=False)
-    write_record(one, tmp_path)
-    with pytest.raises(SystemExit, match="one channel; locating needs at least 3"):
-        cli.main(["locate", str(tmp_path), "--out", str(tmp_path / "o")])
+def test_locate_command_refuses_bad_records_and_writes_nothing(tmp_path):
+    # Channels that do not match the hydrophones.
+    record = noisy_record(separated_jumps(2, 0.55, seed=2))
+    record.hydrophones_xyz_m = record.hydrophones_xyz_m[:3]
+    write_record(record, tmp_path / "mismatch")
+    with pytest.raises(SystemExit, match=r"mismatch/pressure.npz: hydrophones_xyz_m has 3 "
+                                         r"row\(s\), the record 4 channel\(s\)"):
+        cli.main(["locate", str(tmp_path / "mismatch"), "--out", str(tmp_path / "o1")])
+    assert not (tmp_path / "o1").exists()
+    # A record of noise alone: no catalogue to make.
+    silence = Record(t_s=np.arange(int(FS)) / FS, p_pa=np.zeros((4, int(FS))), fs_hz=FS,
+                     hydrophones_xyz_m=EDGES)
+    write_record(add_noise(silence, NOISE), tmp_path / "quiet")
+    with pytest.raises(SystemExit, match=r"quiet/pressure.npz: no crack jump located"):
+        cli.main(["locate", str(tmp_path / "quiet"), "--out", str(tmp_path / "o2")])
+    assert not (tmp_path / "o2").exists()
     with pytest.raises(SystemExit, match="no such record"):
-        cli.main(["locate", str(tmp_path / "nothing"), "--out", str(tmp_path / "o")])
+        cli.main(["locate", str(tmp_path / "nothing"), "--out", str(tmp_path / "o3")])
     with pytest.raises(SystemExit, match="no such file"):
-        cli.main(["locate", str(tmp_path), "--out", str(tmp_path / "o"), "--medium-from",
-                  str(tmp_path / "run.json")])
+        cli.main(["locate", str(tmp_path / "quiet"), "--out", str(tmp_path / "o4"),
+                  "--medium-from", str(tmp_path / "run.json")])

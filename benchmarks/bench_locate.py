@@ -1,0 +1,300 @@
+"""The acoustic-emission catalogue measured: what it finds of a floe's crack jumps, and its cost.
+
+On a finished floe run (default ``out/floe30m``: ``breaks.csv``, ``run.json``),
+its record is synthesised at each array (the floe's own crack speed), ambient
+noise added (flat, seeded), and the catalogue made from the noisy record
+alone, then set against the breaks (:func:`icefrac_acoustics.compare.catalogue_comparison`):
+jumps closer than 10 ms form a burst, counted as one event; a burst is
+*well heard* when one of its jumps alone reaches at least 10 dB above the
+noise on at least four channels (:func:`icefrac_acoustics.compare.jump_snr_db`).
+Errors are to where each jump's first sound comes from. One core.
+
+    OPENBLAS_NUM_THREADS=1 /usr/bin/python3 benchmarks/bench_locate.py [--run out/floe30m]
+        [--table] [--bursts] [--picks] [--cost] [--cases]
+
+- ``--table``: the docs' table: the default array and two others, noise 70,
+  80 and 90 dB re 1 µPa²/Hz; each row's detected and located fractions
+  (all bursts and the well-heard ones), errors (median, p90, within 1 m),
+  false events, share inside their 95 % ellipse, crack tip and speed, time;
+- ``--bursts``: what the record can tell apart: pairs of jumps 0.5 to 20 ms
+  apart, 1.5 m off, at the default array in 80 dB; how often the second is
+  located;
+- ``--picks``: how late the picks come against where the first sound
+  starts, by their rise over what came before (``Picker.emergence_s``);
+- ``--cost``: locating a 12 s, 8-channel record at 20 kHz (the floe's, and
+  1,000 random jumps), its parts;
+- ``--cases``: cases the tests do not hold (other noise seeds and spectra,
+  depths, sixteen hydrophones, three, another floe seed if given by --run2).
+
+Without options: all of them.
+"""
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import pathlib  # noqa: E402
+import time  # noqa: E402
+import warnings  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from icefrac_acoustics import read_breaks, source_for_run, synthesize  # noqa: E402
+from icefrac_acoustics.catalogue import catalogue  # noqa: E402
+from icefrac_acoustics.compare import (catalogue_comparison, first_sound_points,  # noqa: E402
+                                       jump_snr_db)
+from icefrac_acoustics.detect import pick_record  # noqa: E402
+from icefrac_acoustics.locate import locate  # noqa: E402
+from icefrac_acoustics.medium import medium_for_run  # noqa: E402
+from icefrac_acoustics.noise import AmbientNoise, add_noise  # noqa: E402
+from icefrac_acoustics.output import read_history  # noqa: E402
+from icefrac_acoustics.sizes import SizeModel  # noqa: E402
+from icefrac_acoustics.traveltime import first_arrival  # noqa: E402
+
+FS = 20000.0
+RING = np.column_stack([15.0 + 17.0 * np.cos(np.arange(8) * np.pi / 4 + 0.3),
+                        15.0 + 17.0 * np.sin(np.arange(8) * np.pi / 4 + 0.3),
+                        np.tile([5.0, 8.0], 4)])
+ARRAYS = {
+    "4 off the edges' middles, 5 m deep (default)": np.array(
+        [[31.75, 15.0, 5.0], [-1.75, 15.0, 5.0], [15.0, 31.75, 5.0], [15.0, -1.75, 5.0]]),
+    "8 on a ring of 17 m, 5 and 8 m deep": RING,
+    "4 in a line 3 m off the south edge, 5-8 m deep": np.array(
+        [[0.0, -3.0, 5.0], [10.0, -3.0, 6.0], [20.0, -3.0, 7.0], [30.0, -3.0, 8.0]]),
+}
+CASES = {
+    "4 under the floe, 6-10 m deep": np.array([[8.0, 8.0, 6.0], [22.0, 9.0, 8.0],
+                                               [21.0, 22.0, 10.0], [9.0, 21.0, 7.0]]),
+    "4 beyond the corners, 12-25 m deep": np.array([[-2.0, -2.0, 12.0], [32.0, -2.0, 18.0],
+                                                    [32.0, 32.0, 25.0], [-2.0, 32.0, 15.0]]),
+    "16 on two rings, 4-20 m deep": np.vstack([
+        np.column_stack([15 + 18 * np.cos(np.arange(8) * np.pi / 4),
+                         15 + 18 * np.sin(np.arange(8) * np.pi / 4), np.full(8, 4.0)]),
+        np.column_stack([15 + 9 * np.cos(np.arange(8) * np.pi / 4 + 0.4),
+                         15 + 9 * np.sin(np.arange(8) * np.pi / 4 + 0.4), np.full(8, 20.0)])]),
+    "3 around, 5-14 m deep": np.array([[-2.0, 5.0, 5.0], [32.0, 8.0, 9.0], [14.0, 33.0, 14.0]]),
+}
+
+
+class Floe:
+    """A floe run and its clean records at arrays, made once."""
+
+    def __init__(self, folder):
+        self.folder = pathlib.Path(folder)
+        self.run = json.loads((self.folder / "run.json").read_text())
+        self.breaks = read_breaks(self.folder / "breaks.csv")
+        self.history = read_history(self.folder / "history.csv")
+        self.medium = medium_for_run(self.run)
+        self.source, _ = source_for_run(self.run)
+        self.size = self.run["floe_size_m"]
+        self.clean, self.loudness = {}, {}
+
+    def record(self, name, xyz, noise):
+        if name not in self.clean:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # the last windows cut at 12 s
+                self.clean[name] = synthesize(self.breaks, self.medium, xyz, fs_hz=FS,
+                                              duration_s=self.run["parameters"]["duration"],
+                                              source=self.source, progress=False)
+            # each jump alone, against a unit noise level; shifted per record below
+            self.loudness[name] = jump_snr_db(self.breaks, self.medium, xyz,
+                                              np.ones(len(xyz)), source=self.source)
+        return add_noise(self.clean[name], noise)
+
+    def row(self, name, xyz, noise):
+        record = self.record(name, xyz, noise)
+        noise_pa2 = pick_record(record).noise_pa2
+        snr = self.loudness[name] - 10 * np.log10(noise_pa2)[None, :]
+        clock = time.perf_counter()
+        found = catalogue(record, self.medium, region=(0.0, self.size, 0.0, self.size),
+                          breaks=self.breaks, history=self.history,
+                          notch_tip_xy=self.run["notch_tip_m"], snr_db=snr,
+                          sizes=SizeModel(jump_length_m=self.run["model"]["mean_link_length_m"],
+                                          source=self.source), progress=False)
+        return found, time.perf_counter() - clock
+
+
+def percent(value):
+    return "–" if value is None else f"{100 * value:.0f} %"
+
+
+def metres(value):
+    return "–" if value is None else f"{value:.2f}"
+
+
+def table(floe, arrays, levels, title):
+    print(f"\n{title} ({floe.folder}: {floe.breaks['t_s'].size} jumps)\n")
+    print("| array | noise (dB) | bursts detected | located | well-heard located | "
+          "error median / p90 (m) | within 1 m | false events | in 95 % ellipse | "
+          "tip within 1.5 m | speed (m/s) | time (s) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for name, xyz in arrays.items():
+        for level in levels:
+            found, seconds = floe.row(name, xyz, AmbientNoise(level, "flat", seed=1))
+            c = found.summary["comparison_with_breaks"]
+            a, w = c["all"], c["well_heard"]
+            front = found.summary["crack_front"]["against_breaks"]
+            print(f"| {name} | {level:g} | {a['detected']}/{a['bursts']} | "
+                  f"{a['located']}/{a['bursts']} | {w['located']}/{w['bursts']} "
+                  f"({percent(w['fraction_located'])}) | {metres(w['error_m_median'])} / "
+                  f"{metres(w['error_m_p90'])} | {percent(w['within_1m'])} | "
+                  f"{c['false_events']} of {c['located_events']} "
+                  f"({percent(c['false_fraction'])}) | {percent(c['in_95_ellipse'])} | "
+                  f"{percent(front['tip_within_fraction'])} | "
+                  f"{'–' if front['speed_m_s'] is None else round(front['speed_m_s'])} "
+                  f"({found.summary['crack_front']['speed_pairs']} pairs; log "
+                  f"{front['true_speed_m_s']:.0f}) | {seconds:.1f} |")
+    c = found.summary["comparison_with_breaks"]
+    print(f"\nBursts: jumps less than {1e3 * c['burst_gap_s']:g} ms apart; {c['bursts']} of "
+          f"them hide {c['jumps_hidden_in_bursts']} of the {c['jumps']} jumps.")
+
+
+def bursts(floe, delays_ms=(0.5, 1, 2, 3, 5, 7, 10, 15, 20), pairs=12):
+    """How often the second of two jumps ``delay`` apart, 1.5 m off, is located."""
+    xyz = ARRAYS["4 off the edges' middles, 5 m deep (default)"]
+    rng = np.random.default_rng(3)
+    n = 2 * pairs
+    angle = rng.uniform(0, 2 * np.pi, pairs)
+    x0, y0 = rng.uniform(8, 26, pairs), rng.uniform(10, 20, pairs)
+    print("\nWhat the record tells apart: pairs of 0.55 m jumps, the second 1.5 m off, "
+          f"default array, 80 dB flat ({pairs} pairs a delay)\n")
+    print("| delay (ms) | first located | second located | false events |")
+    print("|---|---|---|---|")
+    for delay in delays_ms:
+        t = 0.05 + 0.3 * np.arange(pairs)
+        events = {"t_s": np.column_stack([t, t + 1e-3 * delay]).ravel(),
+                  "x_m": np.column_stack([x0, x0 + 1.5 * np.cos(angle)]).ravel(),
+                  "y_m": np.column_stack([y0, y0 + 1.5 * np.sin(angle)]).ravel(),
+                  "length_m": np.full(n, 0.55), "opening_m": np.full(n, 0.55 * 9.6e-5),
+                  "iter": np.arange(n, dtype=float), "id1": np.arange(n, dtype=float),
+                  "id2": np.arange(n) + 1.0, "nx": np.ones(n), "ny": np.zeros(n),
+                  "energy_j": np.ones(n), "tx": np.zeros(n), "ty": np.ones(n)}
+        record = add_noise(synthesize(events, floe.medium, xyz, fs_hz=FS,
+                                      duration_s=t[-1] + 0.3, progress=False),
+                           AmbientNoise(80.0, "flat", seed=1))
+        found = locate(record, floe.medium, region=(0, 30, 0, 30), progress=False).located
+        c = catalogue_comparison(found, events, floe.medium, burst_gap_s=1e-4)
+        primary = np.zeros(n, bool)
+        for t0 in found["t0_s"]:
+            k = int(np.argmin(np.abs(events["t_s"] - t0)))
+            if abs(events["t_s"][k] - t0) <= 2e-3:
+                primary[k] = True
+        print(f"| {delay:g} | {primary[0::2].sum()}/{pairs} | {primary[1::2].sum()}/{pairs} | "
+              f"{c['false_events']} |")
+
+
+def picks(floe):
+    """Pick lateness against the first-sound point's first arrival, by rise."""
+    rows = []
+    for name in list(ARRAYS)[:2]:
+        xyz = ARRAYS[name]
+        for level in (70.0, 80.0, 90.0):
+            found = pick_record(floe.record(name, xyz, AmbientNoise(level, "flat", seed=1)))
+            x, y = first_sound_points(floe.breaks, floe.medium)
+            for c in range(len(xyz)):
+                arrival, _ = first_arrival(floe.medium, np.hypot(x - xyz[c, 0], y - xyz[c, 1]),
+                                           xyz[c, 2])
+                predicted = floe.breaks["t_s"] + arrival
+                for i in np.flatnonzero(found.channel == c):
+                    gap = found.time_s[i] - predicted
+                    k = np.argmin(np.abs(gap))
+                    others = np.delete(np.abs(gap), k)
+                    if abs(gap[k]) < 2e-3 and (others.size == 0 or others.min() > 3e-3):
+                        rows.append((gap[k], found.rise_db[i], found.sigma_s[i]))
+    rows = np.array(rows)
+    print("\nPicks against where the first sound starts (the floe's record, default and "
+          "ring arrays, 70-90 dB; picks with one jump alone within 3 ms)\n")
+    print("| rise (dB) | picks | lateness median (ms) | 16-84 % half-width (ms) | "
+          "stated σ median (ms) |")
+    print("|---|---|---|---|---|")
+    for lo, hi in ((3, 10), (10, 16), (16, 20), (20, 25), (25, 30), (30, 40), (40, 60)):
+        s = (rows[:, 1] >= lo) & (rows[:, 1] < hi)
+        if s.sum() < 5:
+            continue
+        late = rows[s, 0]
+        print(f"| {lo}-{hi} | {s.sum()} | {1e3 * np.median(late):+.3f} | "
+              f"{1e3 * np.diff(np.percentile(late, [16, 84]))[0] / 2:.3f} | "
+              f"{1e3 * np.median(rows[s, 2]):.3f} |")
+
+
+def cost(floe):
+    xyz = ARRAYS["8 on a ring of 17 m, 5 and 8 m deep"]
+    print("\nCost of a 12 s, 8-channel record at 20 kHz, one core\n")
+    print("| record | picks | located | picking (s) | association and location (s) | "
+          "sizes (s) | whole catalogue (s) |")
+    print("|---|---|---|---|---|---|---|")
+    rng = np.random.default_rng(1)
+    n = 1000
+    angle = rng.uniform(0, 2 * np.pi, n)
+    random_jumps = {"t_s": np.sort(rng.uniform(0.0, 11.7, n)), "iter": np.arange(n, dtype=float),
+                    "id1": np.arange(n, dtype=float), "id2": np.arange(n) + 1.0,
+                    "x_m": rng.uniform(10.0, 30.0, n), "y_m": 15.0 + rng.normal(0.0, 1.0, n),
+                    "length_m": rng.uniform(0.4, 0.8, n), "nx": np.cos(angle),
+                    "ny": np.sin(angle), "opening_m": rng.uniform(0.5e-4, 1.5e-4, n),
+                    "energy_j": np.ones(n)}
+    for label, events in (("the floe's 160 jumps", None), ("1,000 random jumps", random_jumps)):
+        if events is None:
+            record = floe.record("8 on a ring of 17 m, 5 and 8 m deep", xyz,
+                                 AmbientNoise(80.0, "flat", seed=1))
+        else:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                record = add_noise(synthesize(events, floe.medium, xyz, fs_hz=FS,
+                                              duration_s=12.0, progress=False),
+                                   AmbientNoise(80.0, "flat", seed=1))
+        clock = time.perf_counter()
+        found = catalogue(record, floe.medium, region=(0.0, 30.0, 0.0, 30.0), progress=False)
+        whole = time.perf_counter() - clock
+        t = found.location.meta["timings_s"]
+        print(f"| {label} | {found.location.meta['picks']} | {found.location.meta['located']} | "
+              f"{t['picking']:.1f} | {t['association_and_location']:.1f} | {t['sizes']:.1f} | "
+              f"{whole:.1f} |")
+
+
+def cases(floe, extra_runs):
+    table(floe, CASES, (80.0,), "Other arrays, 80 dB flat")
+    default = {"4 off the edges' middles, 5 m deep (default)":
+               ARRAYS["4 off the edges' middles, 5 m deep (default)"]}
+    print("\nOther noise, default array\n")
+    print("| noise | well-heard located | error median (m) | false events | in 95 % ellipse |")
+    print("|---|---|---|---|---|")
+    name, xyz = next(iter(default.items()))
+    for noise in (AmbientNoise(80.0, "flat", seed=2), AmbientNoise(80.0, "flat", seed=3),
+                  AmbientNoise(75.0, "knudsen", seed=1), AmbientNoise(85.0, "knudsen", seed=1)):
+        found, _ = floe.row(name, xyz, noise)
+        c = found.summary["comparison_with_breaks"]
+        w = c["well_heard"]
+        print(f"| {noise.level_db:g} dB {noise.spectrum}, seed {noise.seed} | "
+              f"{w['located']}/{w['bursts']} ({percent(w['fraction_located'])}) | "
+              f"{metres(w['error_m_median'])} | {c['false_events']} of {c['located_events']} | "
+              f"{percent(c['in_95_ellipse'])} |")
+    for folder in extra_runs:
+        table(Floe(folder), default, (80.0,), "Another floe run")
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--run", type=pathlib.Path, default=pathlib.Path("out/floe30m"))
+    parser.add_argument("--run2", type=pathlib.Path, action="append", default=[],
+                        help="another finished floe run for --cases")
+    for flag in ("table", "bursts", "picks", "cost", "cases"):
+        parser.add_argument(f"--{flag}", action="store_true")
+    args = parser.parse_args(argv)
+    everything = not any((args.table, args.bursts, args.picks, args.cost, args.cases))
+    floe = Floe(args.run)
+    if args.table or everything:
+        table(floe, ARRAYS, (70.0, 80.0, 90.0), "The catalogue of the 30 m floe's record")
+    if args.bursts or everything:
+        bursts(floe)
+    if args.picks or everything:
+        picks(floe)
+    if args.cost or everything:
+        cost(floe)
+    if args.cases or everything:
+        cases(floe, args.run2)
+
+
+if __name__ == "__main__":
+    main()
