@@ -6,7 +6,7 @@
 :func:`run` does all of it and writes ``breaks.csv``, ``history.csv``,
 ``run.json``, the figures, and the acoustic record.
 
-The scene (DESIGN.md, "The particle model"): spheres in the plane z = 0 with z
+The scene (docs/floe.md): spheres in the plane z = 0 with z
 and all rotations blocked, masses ``ρ H × area share``; one cohesive CPM link
 per packing link, made explicitly (no collider: the links are the lattice).  A
 broken link whose particles later come closer than two radii makes a new,
@@ -328,9 +328,8 @@ def energy_balance(O, model, driver, detector):
                   for b, v in zip(movers, before))
     elastic = 0.0
     intact = []
-    for k, (i, j) in enumerate(pk.links):
-        inter = O.interactions[int(i), int(j)] if O.interactions.has(int(i), int(j)) else None
-        if inter is None or not inter.isReal:
+    for k, inter in enumerate(detector.interactions):
+        if not inter.isReal:
             continue
         ph = inter.phys
         elastic += 0.5 * ph.Fn * (ph.epsN - ph.epsNPl) * ph.refLength
