@@ -38,6 +38,8 @@ class SourceGrid:
         Its gradient in (x, y), s/m.
     step_m : float
         Node spacing, m.
+    slowness_difference_s_m : ndarray, (C, C, G)
+        |∇T_j − ∇T_c| at each node, s/m.
     """
 
     x_m: np.ndarray
@@ -45,17 +47,23 @@ class SourceGrid:
     times_s: np.ndarray
     slowness_s_m: np.ndarray
     step_m: float
+    slowness_difference_s_m: np.ndarray = None
+
+    def __post_init__(self):
+        if self.slowness_difference_s_m is None:
+            self.slowness_difference_s_m = np.linalg.norm(
+                self.slowness_s_m[:, None] - self.slowness_s_m[None, :], axis=-1)
 
     @classmethod
     def over(cls, region, step_m, model):
         """Nodes every ``step_m`` over ``region`` = (x_lo, x_hi, y_lo, y_hi), m;
-        ``model.times(x, y, gradient=True)`` gives (C, G) times and (C, G, 2)
+        ``model(x, y, gradient=True)`` (a :class:`.traveltime.ArrayTravelTimes`) gives (C, G) times and (C, G, 2)
         slownesses."""
         x_lo, x_hi, y_lo, y_hi = region
         gx, gy = np.meshgrid(np.arange(x_lo, x_hi + 1e-9, step_m),
                              np.arange(y_lo, y_hi + 1e-9, step_m))
         gx, gy = gx.ravel(), gy.ravel()
-        times, slowness = model.times(gx, gy, gradient=True)
+        times, slowness = model(gx, gy, gradient=True)
         return cls(gx, gy, times, slowness, float(step_m))
 
     @property
@@ -115,8 +123,7 @@ def best_sources(seeds, channel, time_s, sigma_s, available, grid, n_sigma):
         pick = pool[nearer]
         residual = time_s[pick] - expected
         pair_sigma = np.hypot(sigma_s[pick], sigma_s[seeds, None])
-        geometry = half_diagonal * np.linalg.norm(
-            grid.slowness_s_m[j][None, :, :] - grid.slowness_s_m[cs], axis=-1)
+        geometry = half_diagonal * grid.slowness_difference_s_m[j, cs]
         explained = (np.abs(residual) <= n_sigma * pair_sigma + geometry) & (cs[:, None] != j)
         count += explained
         chi2 += np.where(explained, (residual / pair_sigma) ** 2, 0.0)

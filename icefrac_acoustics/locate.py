@@ -51,7 +51,7 @@ from .associate import SourceGrid, best_sources
 from .detect import Picker, pick_record
 from .hydrophones import check_in_water, hydrophone_array
 from .progress import Progress
-from .traveltime import TravelTimeTable, water_leg_times
+from .traveltime import ArrayTravelTimes, water_leg_times
 
 LOCATED_COLUMNS = ("t0_s", "x_m", "y_m", "sx_m", "sy_m", "cov_xy_m2", "st0_s", "channels",
                    "residual_s", "snr_db")
@@ -222,9 +222,7 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
     corners = np.array([[x_lo, y_lo], [x_lo, y_hi], [x_hi, y_lo], [x_hi, y_hi]])
     reach = np.hypot(xyz[:, None, 0] - corners[None, :, 0],
                      xyz[:, None, 1] - corners[None, :, 1]).max()
-    tables = {z: TravelTimeTable(medium, z, reach + 1.0, source_depth_m)
-              for z in np.unique(xyz[:, 2])}
-    model = _Model(xyz, tables)
+    model = ArrayTravelTimes(medium, xyz, reach + 1.0, source_depth_m)
     grid = SourceGrid.over((x_lo, x_hi, y_lo, y_hi), locator.grid_step_m, model)
     spread = grid.spread_s
     setup_s = time.perf_counter() - clock
@@ -245,6 +243,7 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
     fitter = _Fitter(picks, sigma, model, locator, need)
     bar = Progress(len(picks), "association", enabled=progress)
     t = picks.time_s
+    known = {}  # each seed's best source, while all its picks are free
     while True:
         free = np.flatnonzero(state == _FREE)
         bar.advance(len(picks) - free.size - bar.done)
@@ -253,8 +252,8 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
         first = free[0]
         seeds = free[t[free] <= t[first] + spread]
         pool = free[t[free] <= t[first] + 2 * spread]
-        count, chi2, node, members, origin = best_sources(seeds, picks.channel, t, sigma,
-                                                          pool, grid, locator.n_sigma)
+        count, node, members, origin = _seed_sources(seeds, pool, known, picks, sigma, grid,
+                                                     locator.n_sigma)
         if count[0] < need:
             # No source explains the earliest free pick on enough channels.
             taken = (state != _HEARD_AGAIN) & (state != _FREE)
@@ -289,7 +288,7 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
                                        "search region")
             continue
         state[group] = _JUMP
-        later.add(t0, model.times(x, y))
+        later.add(t0, model(x, y))
         found.append((t0, x, y, np.sqrt(covariance[0, 0]), np.sqrt(covariance[1, 1]),
                       covariance[0, 1], np.sqrt(covariance[2, 2]), len(group), residual,
                       float(np.median(picks.snr_db[group]))))
@@ -323,6 +322,23 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
                     unlocated=unlocated, picks=picks, meta=meta, pick_state=state)
 
 
+def _seed_sources(seeds, pool, known, picks, sigma, grid, n_sigma):
+    """:func:`.associate.best_sources` of ``seeds``, from ``known`` for those
+    whose picks are all still in ``pool`` (taking picks away can only take
+    channels from another node), computed for the rest and kept."""
+    free = set(pool.tolist())
+    for seed in [s for s in known if not free.issuperset(known[s][2].tolist())]:
+        del known[seed]
+    new = np.array([s for s in seeds if s not in known], dtype=int)
+    if new.size:
+        for row in zip(new, *best_sources(new, picks.channel, picks.time_s, sigma, pool, grid,
+                                          n_sigma)):
+            known[row[0]] = (row[1], row[3], row[4], row[5])
+    rows = [known[s] for s in seeds]
+    return (np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
+            [r[2] for r in rows], np.array([r[3] for r in rows]))
+
+
 def _lone_detections(picks, lone, best, spread, need, unlocated):
     """Lone picks, gathered into detections (less than ``spread`` apart), as
     unlocated rows."""
@@ -338,27 +354,6 @@ def _lone_detections(picks, lone, best, spread, need, unlocated):
         unlocated["channels"].append(int(np.unique(picks.channel[part]).size))
         unlocated["reason"].append(f"no source explains its picks on {need} channels "
                                    f"(at most {most})")
-
-
-class _Model:
-    """First-arrival times from a position to every hydrophone, and their gradient."""
-
-    def __init__(self, xyz, tables):
-        self.xyz = xyz
-        self.tables = [tables[z] for z in xyz[:, 2]]
-
-    def times(self, x, y, channels=None, gradient=False):
-        channels = range(self.xyz.shape[0]) if channels is None else channels
-        rows, slopes = [], []
-        for i in channels:
-            dx, dy = np.asarray(x) - self.xyz[i, 0], np.asarray(y) - self.xyz[i, 1]
-            r = np.hypot(dx, dy)
-            t, p = self.tables[i](r)
-            rows.append(t)
-            if gradient:
-                r = np.maximum(r, 1e-9)
-                slopes.append(np.stack([p * dx / r, p * dy / r], axis=-1))
-        return (np.array(rows), np.array(slopes)) if gradient else np.array(rows)
 
 
 class _HeardAgain:
@@ -496,7 +491,7 @@ class _Fitter:
                 return (f"its picks on {len(group)} channels fit no single source "
                         f"(χ² {chi2:.0f} for {dof} degree(s) of freedom; overlapping jumps?)")
             x, y, t0 = solution[:3]
-            expected = t0 + self.model.times(x, y, self.picks.channel[group])
+            expected = t0 + self.model(x, y, self.picks.channel[group])
             worst = np.argmax(np.abs(self.picks.time_s[group] - expected) / self.sigma[group])
             group = np.delete(group, worst)
             solution = self._least_squares(group, x, y)
@@ -510,7 +505,7 @@ class _Fitter:
         picks = self.picks
         candidates = pool
         channels = np.unique(picks.channel[candidates])
-        times, slopes = self.model.times(x, y, channels, gradient=True)
+        times, slopes = self.model(x, y, channels, gradient=True)
         jac = np.column_stack([slopes[:, 0], slopes[:, 1], np.ones(channels.size)])
         var_prediction = np.maximum(np.einsum("ij,jk,ik->i", jac, covariance, jac), 0.0)
         chosen = []
@@ -527,14 +522,14 @@ class _Fitter:
         picks = self.picks
         channels = picks.channel[group]
         t_obs, s = picks.time_s[group], self.sigma[group]
-        t_start = float(np.average(t_obs - self.model.times(x0, y0, channels),
+        t_start = float(np.average(t_obs - self.model(x0, y0, channels),
                                    weights=s ** -2))
 
         def residuals(u):
-            return (t_obs - u[2] - self.model.times(u[0], u[1], channels)) / s
+            return (t_obs - u[2] - self.model(u[0], u[1], channels)) / s
 
         def jacobian(u):
-            _, grad = self.model.times(u[0], u[1], channels, gradient=True)
+            _, grad = self.model(u[0], u[1], channels, gradient=True)
             return -np.column_stack([grad[:, 0], grad[:, 1], np.ones(len(group))]) / s[:, None]
 
         fit = optimize.least_squares(residuals, [x0, y0, t_start], jac=jacobian, method="lm",

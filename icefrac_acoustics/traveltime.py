@@ -120,3 +120,63 @@ class TravelTimeTable:
         past = np.maximum(r - self.max_range_m, 0.0)
         return (self._spline(inside) + self._end[1] * past,
                 np.where(past > 0, self._end[1], self._slope(inside)))
+
+
+class ArrayTravelTimes:
+    """First-arrival times from points of the floe's plane to each hydrophone
+    of an array, and their gradients, for many calls: for each hydrophone
+    depth, :func:`first_arrival` every ``spacing_m`` in range, and a cubic
+    Hermite interpolation through those values and slopes (as
+    :class:`TravelTimeTable`, error below 1e-9 s at 0.05 m), evaluated for all
+    hydrophones in one pass; continued linearly past ``max_range_m``.
+
+    Parameters
+    ----------
+    medium : Medium
+    xyz : (C, 3) array_like
+        Hydrophone positions, m.
+    max_range_m : float
+        Largest horizontal range tabulated, m.
+    source_depth_m : float or None
+        Source depth in the ice, m; None: mid-thickness.
+    """
+
+    def __init__(self, medium, xyz, max_range_m, source_depth_m=None, spacing_m=0.05):
+        self.xyz = np.asarray(xyz, dtype=float)
+        self.spacing_m = float(spacing_m)
+        ranges = np.arange(0.0, max_range_m + 2 * spacing_m, spacing_m)
+        depths, which = np.unique(self.xyz[:, 2], return_inverse=True)
+        tables = [first_arrival(medium, ranges, depth, source_depth_m) for depth in depths]
+        self._time = np.array([tables[k][0] for k in which])       # (C, N)
+        self._slowness = np.array([tables[k][1] for k in which])
+        self.max_range_m = float(ranges[-1])
+
+    def __call__(self, x_m, y_m, channels=None, gradient=False):
+        """Times (channels, *shape of x, y), s, and with ``gradient`` their
+        gradient in (x, y) (channels, *shape, 2), s/m."""
+        channels = np.arange(self.xyz.shape[0]) if channels is None else np.asarray(channels)
+        x, y = np.broadcast_arrays(np.asarray(x_m, dtype=float), np.asarray(y_m, dtype=float))
+        extra = (slice(None),) + (None,) * x.ndim
+        dx = x[None] - self.xyz[channels, 0][extra]
+        dy = y[None] - self.xyz[channels, 1][extra]
+        r = np.hypot(dx, dy)
+        inside = np.minimum(r, self.max_range_m - 1e-9)
+        position = inside / self.spacing_m
+        i = position.astype(int)
+        u = position - i
+        row = channels[extra] * np.ones(i.shape, dtype=int)
+        t0, t1 = self._time[row, i], self._time[row, i + 1]
+        p0, p1 = self._slowness[row, i], self._slowness[row, i + 1]
+        h = self.spacing_m
+        u2, u3 = u * u, u * u * u
+        time = ((2 * u3 - 3 * u2 + 1) * t0 + (u3 - 2 * u2 + u) * h * p0
+                + (-2 * u3 + 3 * u2) * t1 + (u3 - u2) * h * p1)
+        past = r - inside
+        time = time + past * p1
+        if not gradient:
+            return time
+        slope = ((6 * u2 - 6 * u) / h * (t0 - t1) + (3 * u2 - 4 * u + 1) * p0
+                 + (3 * u2 - 2 * u) * p1)
+        slope = np.where(past > 0, p1, slope)
+        r = np.maximum(r, 1e-9)
+        return time, np.stack([slope * dx / r, slope * dy / r], axis=-1)
