@@ -7,6 +7,7 @@ import pathlib
 import sys
 
 from .events import read_breaks
+from .floerun import read_run_json, run_json_beside
 from .green import MODELS
 from .hydrophones import read_array
 from .locate import check_array, locate
@@ -80,15 +81,17 @@ def _parser():
 
 
 def _run_json(breaks):
-    path = breaks.with_name("run.json")
-    return _read_json(path) if path.exists() else {}
+    try:
+        return run_json_beside(breaks)
+    except ValueError as error:
+        raise SystemExit(f"icefrac_acoustics: {error}") from None
 
 
 def _read_json(path):
     try:
-        return json.loads(path.read_text())
-    except json.JSONDecodeError as error:
-        raise SystemExit(f"icefrac_acoustics: {path} is not valid JSON: {error}") from None
+        return read_run_json(path)
+    except ValueError as error:
+        raise SystemExit(f"icefrac_acoustics: {error}") from None
 
 
 def _hydrophones(args, run):

@@ -17,25 +17,34 @@ DIRECTION_COLUMNS = ("tx", "ty")
 def read_breaks(path):
     """Read ``breaks.csv`` into a dict of float arrays, validated.
 
-    Raises ValueError naming the file, line and column of anything unreadable.
+    Raises ValueError naming the file, line and column of anything unreadable,
+    and the file of one that is not text.
     """
     path = pathlib.Path(path)
     with path.open(newline="") as stream:
         reader = csv.reader(stream)
         try:
             header = [name.strip() for name in next(reader)]
+            rows = []
+            for row in reader:
+                if not row:
+                    continue
+                line = reader.line_num
+                if len(row) != len(header):
+                    raise ValueError(f"{path}:{line}: {len(row)} fields, header has "
+                                     f"{len(header)}")
+                try:
+                    rows.append([float(value) for value in row])
+                except ValueError as error:
+                    raise ValueError(f"{path}:{line}: {error}") from None
         except StopIteration:
             raise ValueError(f"{path}: empty file, expected a header line") from None
-        rows = []
-        for line, row in enumerate(reader, start=2):
-            if not row:
-                continue
-            if len(row) != len(header):
-                raise ValueError(f"{path}:{line}: {len(row)} fields, header has {len(header)}")
-            try:
-                rows.append([float(value) for value in row])
-            except ValueError as error:
-                raise ValueError(f"{path}:{line}: {error}") from None
+        except UnicodeDecodeError as error:
+            raise ValueError(f"{path}: not a text file (byte {error.start} is not "
+                             f"{error.encoding}): expected a CSV table of crack jumps") from None
+        except csv.Error as error:
+            raise ValueError(f"{path}:{reader.line_num}: not a CSV table of crack jumps "
+                             f"({error})") from None
     data = np.array(rows, dtype=float).reshape(len(rows), len(header))
     return validate_breaks({name: data[:, j] for j, name in enumerate(header)}, source=path)
 

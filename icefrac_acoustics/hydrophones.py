@@ -48,7 +48,8 @@ def check_in_water(hydrophones, medium, one_channel=False):
 
 def read_array(path):
     """Read ``ARRAY.csv`` (header ``x_m,y_m,z_m``, one hydrophone a row) into
-    an (N, 3) array; raises ValueError naming the file, line and column."""
+    an (N, 3) array; raises ValueError naming the file and the line (the
+    header is line 1) of a row that is not three finite numbers."""
     path = pathlib.Path(path)
     try:
         with path.open(newline="") as stream:
@@ -71,6 +72,9 @@ def read_array(path):
             values.append([float(row[j]) for j in columns])
         except ValueError as error:
             raise ValueError(f"{path}:{line}: {error}") from None
+        if not np.all(np.isfinite(values[-1])):
+            raise ValueError(f"{path}:{line}: {','.join(ARRAY_COLUMNS)} must be finite, got "
+                             f"{values[-1]}")
     if not values:
         raise ValueError(f"{path}: no hydrophones (no rows after the header)")
     return hydrophone_array(values)[0]

@@ -29,6 +29,7 @@ import pathlib
 import numpy as np
 
 from icefrac_acoustics import Medium, Record
+from icefrac_acoustics.floerun import read_run_json
 from icefrac_acoustics.hydrophones import check_in_water, hydrophone_array
 from icefrac_acoustics.medium import medium_for_run
 from icefrac_acoustics.output import read_record
@@ -133,8 +134,7 @@ def read_observation(folder):
     record = read_record(folder / RECORD_FILE)
     p = _channels(record, hydrophones, folder / RECORD_FILE, where)
     fs = _sampling_rate(record, folder / RECORD_FILE)
-    p = _window(record, p, fs, facts["duration_s"], folder / RECORD_FILE, where,
-                padded=source == "floe run")
+    p = _window(record, p, fs, facts["duration_s"], folder / RECORD_FILE, where)
     setup = Setup(size_m=facts["size_m"], notch_m=facts["notch_m"],
                   thickness_m=facts["thickness_m"],
                   hydrophones_xyz_m=tuple(tuple(map(float, h)) for h in hydrophones),
@@ -176,13 +176,7 @@ def _observation_json(folder):
 
 def _run_json(folder):
     path = folder / "run.json"
-    try:
-        run = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as error:
-        raise ValueError(f"{path}: unreadable ({error})") from None
-    if run.get("status") != "complete":
-        raise ValueError(f"{path}: status {run.get('status')!r}, not 'complete': not a "
-                         "finished floe run")
+    run = read_run_json(path, complete=True)
     parameters = run.get("parameters") or {}
     facts = {"size_m": run.get("floe_size_m"), "notch_m": run.get("notch_m"),
              "thickness_m": run.get("ice_thickness_m"),
@@ -266,9 +260,8 @@ def _sampling_rate(record, path):
     return fs
 
 
-def _window(record, p, fs, duration, path, where, padded):
-    """The record over 0 ≤ t < duration; a floe run's own record, which ends
-    with its last jump's window (silence beyond), is padded with zeros."""
+def _window(record, p, fs, duration, path, where):
+    """The record over 0 ≤ t < duration."""
     t0 = float(record.t_s[0])
     first = int(round(-t0 * fs))
     if first < 0:
@@ -277,9 +270,6 @@ def _window(record, p, fs, duration, path, where, padded):
     wanted = int(round(duration * fs))
     have = p.shape[1] - first
     if have < wanted:
-        extended = bool(record.meta.get("duration_extended"))
-        if not (padded and extended):
-            raise ValueError(f"{path}: the record lasts {have / fs:g} s from t = 0, shorter "
-                             f"than duration_s = {duration:g} s in {where}")
-        p = np.pad(p, ((0, 0), (0, wanted - have)))
+        raise ValueError(f"{path}: the record lasts {have / fs:g} s from t = 0, shorter "
+                         f"than duration_s = {duration:g} s in {where}")
     return np.ascontiguousarray(p[:, first:first + wanted])

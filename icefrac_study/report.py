@@ -15,7 +15,6 @@
 Only files are read: no YADE here.
 """
 from dataclasses import dataclass
-import json
 import warnings
 import pathlib
 
@@ -26,15 +25,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from icefrac_acoustics.analysis import rms_history  # noqa: E402
-from icefrac_acoustics.events import read_breaks  # noqa: E402
+from icefrac_acoustics.floerun import read_run  # noqa: E402
 from icefrac_acoustics.medium import medium_for_run  # noqa: E402
 from icefrac_acoustics.synthesis import synthesize  # noqa: E402
 
 from .runfolder import is_staging  # noqa: E402
 from .sizeeffect import fit_size_effect, nominal_strength  # noqa: E402
 
-RUN_FILES = ("run.json", "breaks.csv", "history.csv", "pressure.npz")
-HISTORY_COLUMNS = ("t_s", "jack_force_n", "cod_m")
 # The paper normalises RMS levels to one source–receiver distance; 10 m is the
 # order of the 30 m floe's crack-to-hydrophone distances.
 REFERENCE_DISTANCE_M = 10.0
@@ -96,36 +93,14 @@ class Run:
 
 def load_run(folder):
     """Read one run folder; raise :class:`RunError` saying what is wrong."""
-    folder = pathlib.Path(folder)
-    if not folder.is_dir():
-        raise RunError(f"{folder}: no such run folder")
-    if not (folder / "run.json").is_file():
-        raise RunError(f"{folder}: missing run.json")
     try:
-        info = json.loads((folder / "run.json").read_text())
-    except json.JSONDecodeError as error:
-        raise RunError(f"{folder}/run.json: not valid JSON ({error})") from None
-    # the status first: a killed run's folder lacks files because it was killed
-    if info.get("status") != "complete":
-        raise RunError(f"{folder}: run status is {info.get('status')!r}, not 'complete'")
-    missing = [name for name in RUN_FILES if not (folder / name).is_file()]
-    if missing:
-        raise RunError(f"{folder}: missing {', '.join(missing)}")
-    for key in ("floe_size_m", "seed", "ice_thickness_m", "hydrophone_xyz_m", "results"):
-        if key not in info:
-            raise RunError(f"{folder}/run.json: no {key!r}")
-    try:
-        breaks = read_breaks(folder / "breaks.csv")
-        data = np.genfromtxt(folder / "history.csv", delimiter=",", names=True)
-        history = {name: np.atleast_1d(data[name]) for name in data.dtype.names}
-        with np.load(folder / "pressure.npz") as record:
-            t_s, p_pa, fs = record["t_s"], record["p_pa"], float(record["fs_hz"])
-    except (ValueError, OSError, KeyError) as error:
-        raise RunError(f"{folder}: {error}") from None
-    absent = [c for c in HISTORY_COLUMNS if c not in history]
-    if absent:
-        raise RunError(f"{folder}/history.csv: no column {', '.join(absent)}")
-    return Run(folder, info, breaks, history, t_s, p_pa, fs)
+        run = read_run(folder, needs=("floe_size_m", "seed", "ice_thickness_m",
+                                      "hydrophone_xyz_m", "results", "stages_s"))
+    except ValueError as error:
+        raise RunError(str(error)) from None
+    record = run.record
+    return Run(run.folder, run.info, run.breaks, run.history, record.t_s, record.p_pa,
+               record.fs_hz)
 
 
 def build_report(root, out_dir=None, rms_window_s=0.012, expected=(), folders=None,

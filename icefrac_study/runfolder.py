@@ -1,46 +1,19 @@
-"""Run folders: when one is complete, and how one travels from a worker.
+"""Run folders: how one travels from a worker.
 
-A floe run is complete when its ``run.json`` says ``"status": "complete"``
-(the floe writes it last, by an atomic rename, after every other output) and
-the outputs it names are there. A folder left by a killed run says
-``"running"``, or has no ``run.json`` yet; it is never taken as a result.
-
-A run folder travels from a worker to the client as a gzip-compressed tar
+Whether a run folder is complete is :func:`icefrac_acoustics.floerun.completion`'s
+to say (docs/formats.md). A run folder travels from a worker to the client as a gzip-compressed tar
 archive with ``run.json`` last; the client unpacks it beside its target and
 swaps it in by renames, so the target is at every moment either absent, the
 old folder, or the new complete one.
 """
 import io
-import json
 import os
 import pathlib
 import shutil
 import tarfile
 import uuid
 
-REQUIRED_FILES = ("breaks.csv", "history.csv")
-RECORD_FILE = "pressure.npz"
-
-
-def completion(folder):
-    """``(run.json's record, "")`` for a complete run, else ``(None, reason)``."""
-    folder = pathlib.Path(folder)
-    path = folder / "run.json"
-    if not path.is_file():
-        return None, (f"{folder}: no run.json" if folder.is_dir() else f"{folder}: no folder")
-    try:
-        info = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as error:
-        return None, f"{path}: unreadable ({error})"
-    if info.get("status") != "complete":
-        return None, f"{path}: status {info.get('status')!r}, not 'complete' (killed run?)"
-    wanted = list(REQUIRED_FILES)
-    if (info.get("acoustics") or {}).get("status") == "done":
-        wanted.append(RECORD_FILE)
-    missing = [name for name in wanted if not (folder / name).is_file()]
-    if missing:
-        return None, f"{folder}: complete in run.json but {', '.join(missing)} missing"
-    return info, ""
+from icefrac_acoustics.floerun import RUN_FILE, completion
 
 
 def is_staging(path, root):
@@ -53,10 +26,10 @@ def is_staging(path, root):
 def pack(folder):
     """The folder's files as tar.gz bytes, paths relative to it, ``run.json`` last."""
     folder = pathlib.Path(folder)
-    files = sorted(p for p in folder.rglob("*") if p.is_file() and p.name != "run.json")
+    files = sorted(p for p in folder.rglob("*") if p.is_file() and p.name != RUN_FILE)
     buffer = io.BytesIO()
     with tarfile.open(fileobj=buffer, mode="w:gz", compresslevel=6) as archive:
-        for path in files + [folder / "run.json"]:
+        for path in files + [folder / RUN_FILE]:
             archive.add(path, arcname=path.relative_to(folder).as_posix(), recursive=False)
     return buffer.getvalue()
 

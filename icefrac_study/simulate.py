@@ -24,11 +24,11 @@ import time
 import numpy as np
 
 from icefrac_acoustics import CrackSource, read_breaks
+from icefrac_acoustics.floerun import completion, read_run_json
 
 from .features import channel_features
 from .observation import Setup
 from .recording import Listening, farthest_range_m, recorder
-from .runfolder import completion
 
 FEATURES_FILE = "features.json"
 #: What :class:`RecordAndFeatures` writes; a features.json of another version is made again.
@@ -163,7 +163,8 @@ def run_record(folder, setup):
     """The record at ``setup`` of the floe run in ``folder``, radiated from
     :data:`SOURCE`; returns (record, the run's ``run.json``, the number of
     its jumps inside the record, the number after its end, left out)."""
-    run = json.loads((pathlib.Path(folder) / "run.json").read_text())
+    run = read_run_json(pathlib.Path(folder) / "run.json", complete=True,
+                        needs=("model", "results", "stages_s", "crack_path"))
     events = read_breaks(pathlib.Path(folder) / "breaks.csv")
     # the floe's loop can end a step past the duration; the record cannot hold that
     inside = events["t_s"] < setup.samples / setup.fs_hz

@@ -1,4 +1,5 @@
 """``python3 -m icefrac_acoustics synth``: files written, run.json honoured, errors clear."""
+import gzip
 import json
 import os
 import pathlib
@@ -75,6 +76,17 @@ def test_corrupt_breaks_file_names_the_line(run_folder):
         cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(run_folder / "o")])
 
 
+@pytest.mark.parametrize("binary", [lambda text: bytes(range(256)) * 4, gzip.compress],
+                         ids=["bytes", "gzip"])
+def test_a_binary_breaks_file_is_refused_by_name(run_folder, binary):
+    path = run_folder / "breaks.csv"
+    path.write_bytes(binary(path.read_bytes()))
+    with pytest.raises(SystemExit, match=r"breaks.csv: not a text file \(byte \d+ is not "
+                                         r"utf-8\): expected a CSV table of crack jumps"):
+        cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(run_folder / "o")])
+    assert not (run_folder / "o").exists()
+
+
 def test_module_runs_as_a_program(run_folder):
     root = pathlib.Path(__file__).resolve().parents[2]
     env = dict(os.environ, PYTHONPATH=str(root))
@@ -125,6 +137,8 @@ def test_repeated_hydrophone_option_makes_an_array(run_folder):
     ("x_m,y_m\n1,2\n", "missing column.*z_m"),
     ("x_m,y_m,z_m\n1,2,abc\n", r"array.csv:2: could not convert"),
     ("x_m,y_m,z_m\n", "no hydrophones"),
+    ("x_m,y_m,z_m\n31.75,15,5\n0,nan,5\n", r"array.csv:3: x_m,y_m,z_m must be finite, got "
+                                           r"\[0.0, nan, 5.0\]"),
     ("x_m,y_m,z_m\n31.75,15,5\n0,15,40\n", "hydrophone 1: receiver depth 40.0 m is not in "
                                             "the water")])
 def test_bad_array_files_are_refused_naming_the_problem(run_folder, content, message):

@@ -135,7 +135,7 @@ def test_a_folder_without_an_observation_is_refused(tmp_path):
         read_observation(tmp_path)
 
 
-def floe_run_folder(folder, record_seconds, extended):
+def floe_run_folder(folder, record_seconds):
     """A finished floe run's folder as the floe writes it, one hydrophone."""
     folder.mkdir()
     run = {"status": "complete", "floe_size_m": 4.0, "notch_m": 4.0 / 3,
@@ -145,29 +145,29 @@ def floe_run_folder(folder, record_seconds, extended):
     (folder / "run.json").write_text(json.dumps(run))
     n = int(round(record_seconds * FS))
     np.savez(folder / "pressure.npz", t_s=np.arange(n) / FS, p_pa=np.ones(n),
-             fs_hz=np.float64(FS), meta_json=np.array(json.dumps(
-                 {"duration_extended": extended})))
+             fs_hz=np.float64(FS))
     return folder
 
 
-def test_a_floe_runs_folder_is_an_observation_padded_past_its_last_jump(tmp_path):
-    observation = read_observation(floe_run_folder(tmp_path / "run", 0.3, extended=True))
+def test_a_floe_runs_folder_is_an_observation_as_it_stands(tmp_path):
+    """The floe's record covers its whole test and beyond: it is cut, never padded."""
+    observation = read_observation(floe_run_folder(tmp_path / "run", 0.6))
     assert observation.source == "floe run"
     assert observation.parameters["strength"] == 4e5
     assert observation.setup.hydrophones_xyz_m == ((5.75, 2.0, 5.0),)
     assert observation.setup.duration_s == 0.5 and observation.setup.ice_density_kg_m3 == 900
     p = observation.p_pa
-    assert p.shape == (1, 4000) and p[0, :2400].min() == 1.0 and p[0, 2400:].max() == 0.0
+    assert p.shape == (1, 4000) and p.min() == 1.0
 
 
 def test_a_floe_runs_record_cut_short_is_refused(tmp_path):
-    folder = floe_run_folder(tmp_path / "run", 0.3, extended=False)
+    folder = floe_run_folder(tmp_path / "run", 0.3)
     with pytest.raises(ValueError, match="shorter than duration_s = 0.5 s in run.json"):
         read_observation(folder)
 
 
 def test_an_unfinished_floe_run_is_refused(tmp_path):
-    folder = floe_run_folder(tmp_path / "run", 0.5, extended=False)
+    folder = floe_run_folder(tmp_path / "run", 0.5)
     (folder / "run.json").write_text(json.dumps({"status": "running"}))
     with pytest.raises(ValueError, match="status 'running', not 'complete'"):
         read_observation(folder)

@@ -69,7 +69,7 @@ def test_unfinished_run_is_refused(runs, tmp_path):
     info = json.loads((folder / "run.json").read_text())
     info["status"] = "running"
     (folder / "run.json").write_text(json.dumps(info))
-    with pytest.raises(RunError, match="status is 'running'"):
+    with pytest.raises(RunError, match="status 'running', not 'complete'"):
         load_run(folder)
 
 

@@ -5,8 +5,9 @@ import tarfile
 
 import pytest
 
+from icefrac_acoustics.floerun import completion
 from icefrac_study.report import build_report
-from icefrac_study.runfolder import completion, is_staging, pack, unpack
+from icefrac_study.runfolder import is_staging, pack, unpack
 
 
 def make_run(folder, status="complete", acoustics="done", files=("breaks.csv", "history.csv",
