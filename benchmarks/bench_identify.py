@@ -44,16 +44,15 @@ import warnings
 import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-from icefrac_acoustics import read_breaks, synthesize  # noqa: E402
-from icefrac_study.features import NAMES, channel_features  # noqa: E402
-from icefrac_study.identify import Simulations, cost_shares, fit_observations  # noqa: E402
-from icefrac_study.misfit import fit, pooled_variance, seed_means  # noqa: E402
-from icefrac_study.misfitplot import misfit_figure  # noqa: E402
-from icefrac_study.observation import Setup, read_observation  # noqa: E402
-from icefrac_study.recording import Recorder  # noqa: E402
-from icefrac_study.simulate import SOURCE, listening, parse_vary, plan_runs, simulate  # noqa: E402
-from icefrac_study.synthetic import TRUTH_FILE, make_observation  # noqa: E402
+from icefrac_acoustics import read_breaks, synthesize
+from icefrac_study.features import NAMES, channel_features
+from icefrac_study.identify import Simulations, cost_shares, fit_observations
+from icefrac_study.misfit import fit, pooled_variance, seed_means
+from icefrac_study.misfitplot import misfit_figure
+from icefrac_study.observation import Setup, read_observation
+from icefrac_study.recording import Recorder
+from icefrac_study.simulate import SOURCE, listening, parse_vary, plan_runs, simulate
+from icefrac_study.synthetic import TRUTH_FILE, make_observation
 
 QUANTITIES = (("strength_pa", "ft"), ("lmin_m", "lmin"),
               ("micro_fracture_energy_j_m2", "G_f^m"), ("mean_spacing_m", "L̄"))

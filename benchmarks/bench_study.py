@@ -25,8 +25,7 @@ import tempfile
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-from icefrac_study.table import output_folders, read_table  # noqa: E402
+from icefrac_study.table import output_folders, read_table
 
 FLOE = ROOT / "yade_scripts" / "floe.py"
 ENV = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))

@@ -10,16 +10,14 @@ slightly, is stepped in alternating blocks of STEPS (default 1500) with the
 tracker off and on, three times each; printed: each block's time and the
 ratio of the fastest blocks, on and off, measured in this one run.
 """
-import os
 import sys
 import time
 
-sys.path[:0] = [os.path.join(os.path.dirname(os.path.abspath(sys.argv[0])), "..", "yade_scripts")]
-import numpy as np                                       # noqa: E402
-from yade import O                                       # noqa: E402
+import numpy as np
+from yade import O
 
-from icefloe import lattice, links, packing, scenario   # noqa: E402
-from icefloe.spec import FloeSpec                        # noqa: E402
+from icefloe import lattice, links, packing, scene
+from icefloe.spec import FloeSpec
 
 steps = int(sys.argv[1]) if len(sys.argv) > 1 else 1500
 spec = FloeSpec().check()
@@ -29,7 +27,7 @@ ls = links.for_packing(spec, pk, rng)
 mass = spec.density * spec.thickness * pk.area
 omega = lattice.max_angular_frequency(lattice.stiffness_matrix(pk.pos, pk.links,
                                                                ls.stiffness(pk.length)), mass)
-scenario.build_scene(O, pk.pos, pk.links, mass, ls, spec,
+scene.build_scene(O, pk.pos, pk.links, mass, ls, spec,
                      spec.dt_safety * lattice.stable_time_step(omega, spec.damping))
 for body in O.bodies:
     if body.dynamic:

@@ -10,16 +10,14 @@ every step; the damping ratio comes from the decay of its successive peaks,
 ``ξ = ln(q_k / q_{k+1}) / √(4π² + ln²)``, averaged over the first cycles.
 """
 import json
-import os
 import sys
 
-sys.path[:0] = [os.path.join(os.path.dirname(os.path.abspath(sys.argv[0])), "..", "yade_scripts")]
-import numpy as np                                       # noqa: E402
-import scipy.sparse as sp                                # noqa: E402
-import scipy.sparse.linalg as spla                       # noqa: E402
-from yade import O                                       # noqa: E402
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from yade import O
 
-from icefloe import cli, lattice, links, packing, scenario   # noqa: E402
+from icefloe import cli, lattice, links, packing, scene
 
 
 def modes(pos, pairs, k, mass):
@@ -37,7 +35,7 @@ def modes(pos, pairs, k, mass):
 
 
 def ring(spec, pk, ls, mass, dt, omega, phi, cycles):
-    scenario.build_scene(O, pk.pos, pk.links, mass, ls, spec, dt)
+    scene.build_scene(O, pk.pos, pk.links, mass, ls, spec, dt)
     n = len(pk.pos)
     amp = 1e-6 / np.abs(phi).max()
     shape = phi.reshape(n, 2)

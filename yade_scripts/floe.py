@@ -5,13 +5,6 @@
 
 Writes breaks.csv, history.csv, run.json, figures/ and the acoustic record in --out.
 """
-import os
-import sys
-
-# YADE runs scripts with __file__ set to its own launcher; argv[0] is the script.
-# The checkout's packages (icefloe here, icefrac_acoustics one level up) come first.
-HERE = os.path.dirname(os.path.abspath(sys.argv[0]))
-sys.path[:0] = [HERE, os.path.dirname(HERE)]
-from icefloe.cli import main   # noqa: E402
+from icefloe.cli import main
 
 main()

@@ -14,8 +14,7 @@ TABLE = ROOT / "yade_scripts" / "sizes.table"
 # In YADE, for each table line as yade-batch would pass it (YADE_BATCH=table:line):
 # the checked FloeSpec that yade_scripts/floe.py would run.
 READER = """
-import json, os, sys
-sys.path[:0] = [{scripts!r}, {root!r}]
+import json, os
 from yade import utils
 from icefloe.cli import spec_from_args
 specs = []
@@ -30,8 +29,7 @@ open({out!r}, "w").write(json.dumps(specs))
 def specs(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("table")
     script = tmp / "read.py"
-    script.write_text(READER.format(scripts=str(ROOT / "yade_scripts"), root=str(ROOT),
-                                    table=str(TABLE), out=str(tmp / "specs.json")))
+    script.write_text(READER.format(table=str(TABLE), out=str(tmp / "specs.json")))
     p = subprocess.run(["yade", "-n", "-x", str(script)], capture_output=True, text=True,
                        timeout=120, cwd=tmp)
     assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]

@@ -2,6 +2,7 @@
 import numpy as np
 
 from icefloe import breaklog
+from icefrac_acoustics.events import COLUMNS, DIRECTION_COLUMNS, read_breaks
 
 
 def test_columns_are_the_contract(tmp_path):
@@ -15,7 +16,7 @@ def test_columns_are_the_contract(tmp_path):
     rows = path.read_text().splitlines()
     assert len(rows) == 2
     log.close()
-    data = breaklog.read_breaks(str(path))
+    data = read_breaks(path)
     assert data["iter"][0] == 12 and data["id2"][0] == 4
     assert data["tx"][0] == 1.0 and data["ty"][0] == 0.0
 
@@ -37,5 +38,5 @@ def test_jump_direction_points_away_from_the_tip():
 def test_empty_log_reads_as_empty_arrays(tmp_path):
     path = tmp_path / "breaks.csv"
     breaklog.BreakLog(str(path)).close()
-    data = breaklog.read_breaks(str(path))
-    assert set(data) == set(breaklog.COLUMNS) and all(len(v) == 0 for v in data.values())
+    data = read_breaks(path)
+    assert set(data) == set(COLUMNS + DIRECTION_COLUMNS) and all(len(v) == 0 for v in data.values())

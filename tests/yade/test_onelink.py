@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from conftest import HERE
-from icefloe import breaklog, links
+from icefloe import links
+from icefrac_acoustics.events import read_breaks
 
 
 @pytest.fixture(scope="module")
@@ -17,7 +18,7 @@ def onelink(tmp_path_factory):
     run_yade(os.path.join(HERE, "yade_onelink.py"), d / "rec.json", d / "breaks.csv", cwd=d)
     rec = json.loads((d / "rec.json").read_text())
     rec = {k: np.asarray(v) if isinstance(v, list) else v for k, v in rec.items()}
-    return rec, breaklog.read_breaks(str(d / "breaks.csv"))
+    return rec, read_breaks(d / "breaks.csv")
 
 
 def test_tension_traces_the_triangle(onelink):

@@ -85,20 +85,22 @@ def test_too_dense_is_refused():
 
 
 def test_the_papers_lattice_has_the_papers_links():
-    """Relaxed random positions: the paper's 1,024 particles and 3,980 links
-    (after the notch cut) within 3 % on the mean of five 30 m floes, all
-    centres at least lmin apart, and no particle on fewer than two links."""
+    """Relaxed random positions: the paper's 1,024 particles for every seed
+    (4711 lost six in corners when loose particles were dropped, not drawn
+    again), and 3,980 links (after the notch cut) within 3 % on the mean of
+    five 30 m floes; all centres at least lmin apart, and no particle on
+    fewer than two links."""
     spec = FloeSpec(lattice="paper")
     counts = []
-    for seed in range(1, 6):
+    for seed in (1, 2, 3, 4, 5, 4711):
         pk = packing.square_floe(spec.size, spec.notch, spec.particles, spec.lmin, spec.lmax,
                                  np.random.default_rng(seed), "paper")
         d = np.linalg.norm(pk.pos[:, None, :] - pk.pos[None, :, :], axis=2)
         np.fill_diagonal(d, np.inf)
         assert d.min() >= spec.lmin * (1 - 1e-9)
         assert np.bincount(pk.links.ravel(), minlength=len(pk.pos)).min() >= 2
-        assert abs(len(pk.pos) - 1024) <= 10
+        assert len(pk.pos) == 1024
         counts.append(len(pk.links))
-    assert np.mean(counts) == pytest.approx(3980, rel=0.03)
+    assert np.mean(counts[:5]) == pytest.approx(3980, rel=0.03)
     # random sequential addition, for comparison: 18 % fewer
     assert np.mean(counts) > 1.12 * 3300

@@ -13,7 +13,13 @@ import numpy as np
 import pytest
 
 from conftest import ROOT, run_yade
-from icefloe import breaklog
+from icefrac_acoustics.events import COLUMNS, DIRECTION_COLUMNS, read_breaks
+from icefrac_acoustics.floerun import read_run_json
+from icefrac_acoustics.medium import medium_for_run
+from icefrac_acoustics.output import read_record
+from icefrac_acoustics.source import source_for_run
+from icefrac_acoustics.synthesis import Record, synthesize
+from icefloe import sound
 
 ARGS = ["--size", "12", "--lmin", "0.5", "--lmax", "1.0", "--duration", "0.8",
         "--cod-rate", "5e-3", "--strength-cov", "0", "--no-acoustics", "--progress-every", "0.2",
@@ -56,7 +62,7 @@ def test_outputs_and_run_record(run):
     assert rec["peak_memory_mib"] > 10
     assert rec["acoustics"]["status"] == "skipped"
     header = (out / "breaks.csv").read_text().splitlines()[0]
-    assert header == ",".join(breaklog.COLUMNS)
+    assert header == ",".join(COLUMNS + DIRECTION_COLUMNS)
     h = _history(out)
     assert set(h) >= {"t_s", "jack_force_n", "cod_m", "cmod_m", "broken_links"}
     # progress lines: simulated time, breaks so far, time left
@@ -78,7 +84,7 @@ def test_breaks_start_at_the_tip_and_run_along_the_symmetry_line(run):
     out, _ = run
     rec = json.loads((out / "run.json").read_text())
     L, a0 = rec["floe_size_m"], rec["notch_m"]
-    b = breaklog.read_breaks(str(out / "breaks.csv"))
+    b = read_breaks(out / "breaks.csv")
     assert len(b["t_s"]) >= 10
     assert np.all(np.diff(b["t_s"]) >= 0)
     # the first crack jumps are at the tip
@@ -101,7 +107,7 @@ def test_energy_balances(run):
     """Jack work = elastic + kinetic + link dissipation + damping, each term on its own."""
     out, _ = run
     e = json.loads((out / "run.json").read_text())["energy"]
-    b = breaklog.read_breaks(str(out / "breaks.csv"))
+    b = read_breaks(out / "breaks.csv")
     assert e["dissipated_broken_j"] == pytest.approx(b["energy_j"].sum())
     for name in ("jack_work_j", "elastic_j", "kinetic_j", "dissipated_by_links_j", "damping_j"):
         assert e[name] >= 0, name
@@ -112,7 +118,7 @@ def test_energy_balances(run):
 def test_crack_path_record(run):
     out, _ = run
     rec = json.loads((out / "run.json").read_text())
-    b = breaklog.read_breaks(str(out / "breaks.csv"))
+    b = read_breaks(out / "breaks.csv")
     whole = rec["crack_path"]["whole_record"]
     assert whole["breaks"] == len(b["t_s"]) and whole["band_m"] == pytest.approx(1.2)
     assert whole["fraction_in_band"] == pytest.approx(np.mean(np.abs(b["y_m"] - 6.0) <= 1.2))
@@ -125,7 +131,7 @@ def test_vtk_frames_show_the_broken_links(run):
     """Frames every 0.25 s, listed with their times; each marks the links broken by then."""
     out, _ = run
     rec = json.loads((out / "run.json").read_text())
-    b = breaklog.read_breaks(str(out / "breaks.csv"))
+    b = read_breaks(out / "breaks.csv")
     pvd = (out / "vtk" / "frames.pvd").read_text()
     times = [float(v) for v in re.findall(r'timestep="([^"]+)"', pvd)]
     assert len(times) == 4 and np.allclose(np.diff(times), 0.25, atol=2e-3)
@@ -144,7 +150,7 @@ def test_viscous_links_break_with_their_dashpots(run, tmp_path_factory):
     out, _ = _run(tmp_path_factory, "viscous", "--damping", "0", "--viscous-time", "8e-5")
     rec = json.loads((out / "run.json").read_text())
     plain = json.loads((run[0] / "run.json").read_text())
-    b = breaklog.read_breaks(str(out / "breaks.csv"))
+    b = read_breaks(out / "breaks.csv")
     assert rec["status"] == "complete" and len(b["t_s"]) >= 10
     assert rec["results"]["break_scans"] == len(np.unique(b["iter"]))
     assert rec["damping"]["viscous_ratio_highest_mode"] > 0.05
@@ -153,22 +159,43 @@ def test_viscous_links_break_with_their_dashpots(run, tmp_path_factory):
     assert "not_counted" in rec["energy"]
 
 
-def test_same_seed_same_breaks_and_the_acoustics_step(run, tmp_path_factory):
-    """The repeat also runs the acoustics step: it is made, or skipped with a reason."""
+def test_same_seed_same_breaks_and_a_record_of_the_whole_test(run, tmp_path_factory):
+    """The repeat also makes the record: from t = 0 to the end of the test,
+    and every jump's window whole (what the acoustics make alone, in its
+    first samples, then silence)."""
     out, _ = run
     d = tmp_path_factory.mktemp("again")
     args = [a for a in ARGS if a != "--no-acoustics"]
-    p = run_yade(SCRIPT, *args, "--out", d / "out", cwd=d)
+    run_yade(SCRIPT, *args, "--out", d / "out", cwd=d)
     again = d / "out"
     assert (again / "breaks.csv").read_bytes() == (out / "breaks.csv").read_bytes()
-    rec = json.loads((again / "run.json").read_text())
-    if rec["acoustics"]["status"] == "done":
-        for name in ("pressure.npz", "pressure.wav", "rms.csv"):
-            assert (again / name).is_file(), name
-    else:
-        assert rec["acoustics"]["status"] == "skipped"
-        assert "icefrac_acoustics" in rec["acoustics"]["reason"]
-        assert "acoustics step SKIPPED" in p.stdout
+    info = read_run_json(again / "run.json", complete=True)
+    assert info["acoustics"]["status"] == "done"
+    for name in ("pressure.npz", "pressure.wav", "rms.csv", "synth.json"):
+        assert (again / name).is_file(), name
+    record = read_record(again)
+    breaks = read_breaks(again / "breaks.csv")
+    alone = synthesize(breaks, medium_for_run(info), info["hydrophone_xyz_m"],
+                       source=source_for_run(info)[0], progress=False)
+    duration = info["parameters"]["duration"]
+    assert alone.t_s.size < round(duration * record.fs_hz)   # the last window ends before
+    assert record.t_s.size == round(duration * record.fs_hz)
+    assert record.t_s.size / record.fs_hz == info["acoustics"]["record_s"]
+    n = alone.t_s.size
+    # equal up to the FFTs' round-off (their plans may differ with alignment)
+    assert np.max(np.abs(record.p_pa[:n] - alone.p_pa)) <= 1e-9 * np.max(np.abs(alone.p_pa))
+    assert not record.p_pa[n:].any()
+
+
+def test_without_the_energy_tracker_the_same_breaks_and_no_balance(run, tmp_path_factory):
+    out, _ = run
+    d = tmp_path_factory.mktemp("no_energy")
+    run_yade(SCRIPT, *ARGS, "--no-energy", "--out", d / "out", cwd=d)
+    assert (d / "out" / "breaks.csv").read_bytes() == (out / "breaks.csv").read_bytes()
+    assert (d / "out" / "history.csv").read_bytes() == (out / "history.csv").read_bytes()
+    e = read_run_json(d / "out" / "run.json", complete=True)["energy"]
+    assert e["damping_j"] is e["sum_of_terms_j"] is e["relative_imbalance"] is None
+    assert "--no-energy" in e["not_computed"] and e["jack_work_j"] > 0
 
 
 def test_yade_batch_table(tmp_path):
@@ -184,3 +211,14 @@ def test_yade_batch_table(tmp_path):
     assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
     seeds = [json.loads((tmp_path / r / "run.json").read_text())["seed"] for r in "ab"]
     assert seeds == [3, 4]
+
+
+def test_a_record_is_lengthened_to_the_test_and_never_cut():
+    record = Record(t_s=np.arange(5) / 10.0, p_pa=np.arange(1.0, 6.0), fs_hz=10.0,
+                    meta={"duration_s": 0.5})
+    longer = sound.whole_test(record, 0.8)
+    assert longer.t_s.tolist() == (np.arange(8) / 10.0).tolist()
+    assert longer.p_pa.tolist() == [1, 2, 3, 4, 5, 0, 0, 0] and longer.meta["duration_s"] == 0.8
+    assert sound.whole_test(record, 0.3) is record   # the last windows' tails are kept
+    channels = Record(t_s=record.t_s, p_pa=np.ones((2, 5)), fs_hz=10.0)
+    assert sound.whole_test(channels, 0.7).p_pa.shape == (2, 7)

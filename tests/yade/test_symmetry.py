@@ -19,7 +19,7 @@ import os
 import numpy as np
 
 from conftest import HERE, run_yade
-from icefloe import breaklog
+from icefrac_acoustics.events import read_breaks
 
 # The paper's brittle links at this spacing (softening by strain): many mirrored
 # pairs break before the peak, where round-off has not yet tipped the balance.
@@ -31,7 +31,7 @@ ARGS = ["--size", "12", "--lmin", "0.5", "--lmax", "1.0", "--duration", "0.8",
 def test_mirrored_floe_breaks_in_mirrored_pairs(tmp_path):
     out = tmp_path / "out"
     run_yade(os.path.join(HERE, "yade_mirror.py"), out, *ARGS, cwd=tmp_path)
-    b = breaklog.read_breaks(str(out / "breaks.csv"))
+    b = read_breaks(out / "breaks.csv")
     h = np.genfromtxt(out / "history.csv", delimiter=",", names=True)
     L = 12.0
     t_peak = h["t_s"][np.argmax(h["jack_force_n"])]

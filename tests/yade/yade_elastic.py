@@ -3,20 +3,17 @@
     yade -n -x yade_elastic.py uniaxial OUT.json     quasi-static tension
     yade -n -x yade_elastic.py wave OUT.json         plane pulse across the floe
 
-Both use the floe's link law and masses (icefloe.scenario.build_scene) and write
+Both use the floe's link law and masses (icefloe.scene.build_scene) and write
 the YADE result with the static lattice's prediction for the same packing.
 """
 import json
-import os
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(sys.argv[0])), "..", "..",
-                                "yade_scripts"))
-import numpy as np                                   # noqa: E402
-from yade import O                                   # noqa: E402
+import numpy as np
+from yade import O
 
-from icefloe import lattice, links, packing, scenario    # noqa: E402
-from icefloe.spec import FloeSpec                    # noqa: E402
+from icefloe import lattice, links, packing, scene
+from icefloe.spec import FloeSpec
 
 mode, out_json = sys.argv[1], sys.argv[2]
 size = 15.0 if mode == "uniaxial" else 30.0
@@ -31,7 +28,7 @@ k = ls.stiffness(length)
 E, nu = lattice.uniaxial_moduli(pos, pairs, k, size, spec.thickness)
 omega = lattice.max_angular_frequency(lattice.stiffness_matrix(pos, pairs, k), mass)
 dt = 0.9 * 2 / omega
-scenario.build_scene(O, pos, pairs, mass, ls, spec, dt)
+scene.build_scene(O, pos, pairs, mass, ls, spec, dt)
 band = float(length.max())
 left = np.flatnonzero(pos[:, 0] < band)
 right = np.flatnonzero(pos[:, 0] > size - band)

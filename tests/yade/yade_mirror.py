@@ -9,15 +9,12 @@ strengths (``--strength-cov 0``) the model is then mirror symmetric, and so
 must be everything the code adds: masses, jack, gauges, servo, damping.  The
 run is the ordinary one (icefloe.cli), only the packing is replaced.
 """
-import os
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(sys.argv[0])), "..", "..",
-                                "yade_scripts"))
-import numpy as np                                   # noqa: E402
+import numpy as np
 
-from icefloe import packing                          # noqa: E402
-from icefloe.cli import main                         # noqa: E402
+from icefloe import packing
+from icefloe.cli import main
 
 
 def mirrored_positions(size, height, n, lmin, rng):

@@ -6,16 +6,13 @@ pushed one (3 moves at constant −x velocity).  Writes, per step, the links'
 strains and forces as YADE computed them, and the break log.
 """
 import json
-import os
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(sys.argv[0])), "..", "..",
-                                "yade_scripts"))
-import numpy as np                                   # noqa: E402
-from yade import O                                   # noqa: E402
+import numpy as np
+from yade import O
 
-from icefloe import breaklog, links, scenario        # noqa: E402
-from icefloe.spec import FloeSpec                    # noqa: E402
+from icefloe import breaklog, links, scene
+from icefloe.spec import FloeSpec
 
 out_json, breaks_csv = sys.argv[1], sys.argv[2]
 spec = FloeSpec(damping=0.0)
@@ -26,7 +23,7 @@ ft = np.array([spec.strength, spec.strength])
 ls = links.LinkSet(area=np.array([1.0, 1.0]), strength=ft, eps_peak=ft / spec.young,
                    eps_break=spec.ductility * ft / spec.young, young=spec.young)
 dt = 1.0e-4
-scenario.build_scene(O, pos, pairs, np.full(4, 1000.0), ls, spec, dt)
+scene.build_scene(O, pos, pairs, np.full(4, 1000.0), ls, spec, dt)
 # Steps of 1/300 of the breaking strain: the pulled link breaks in step ~360.
 speed = ls.eps_break[0] * length / 300.0 / dt
 for b, v in ((O.bodies[0], 0.0), (O.bodies[1], speed), (O.bodies[2], 0.0), (O.bodies[3], -speed)):

@@ -11,16 +11,13 @@ y; the rest is free.  Recorded per square: the peak of the pulling force over
 the cross-section (the tensile strength, Pa) and the broken links' midpoints.
 """
 import json
-import os
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(sys.argv[0])), "..", "..",
-                                "yade_scripts"))
-import numpy as np                                   # noqa: E402
-from yade import O                                   # noqa: E402
+import numpy as np
+from yade import O
 
-from icefloe import lattice, links, packing, scenario    # noqa: E402
-from icefloe.spec import FloeSpec                    # noqa: E402
+from icefloe import lattice, links, packing, scene
+from icefloe.spec import FloeSpec
 
 SIDE, LMIN = 15.0, 0.5
 
@@ -34,7 +31,7 @@ def pull(generator, seed, angle):
     k = ls.stiffness(pk.length)
     omega = lattice.max_angular_frequency(lattice.stiffness_matrix(pk.pos, pk.links, k), mass)
     dt = spec.dt_safety * lattice.stable_time_step(omega, spec.damping)
-    scenario.build_scene(O, pk.pos, pk.links, mass, ls, spec, dt)
+    scene.build_scene(O, pk.pos, pk.links, mass, ls, spec, dt)
     band = 2 * LMIN
     left = np.flatnonzero(pk.pos[:, 0] < band)
     right = np.flatnonzero(pk.pos[:, 0] > SIDE - band)

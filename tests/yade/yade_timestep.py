@@ -9,16 +9,13 @@ particle speed over 300 steps started from tiny random velocities, for
 dt = 0.95 and 1.05 x that step, with YADE's local damping DAMPING.
 """
 import json
-import os
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(sys.argv[0])), "..", "..",
-                                "yade_scripts"))
-import numpy as np                                   # noqa: E402
-from yade import O                                   # noqa: E402
+import numpy as np
+from yade import O
 
-from icefloe import lattice, links, packing, scenario    # noqa: E402
-from icefloe.spec import FloeSpec                    # noqa: E402
+from icefloe import lattice, links, packing, scene
+from icefloe.spec import FloeSpec
 
 damping = float(sys.argv[2]) if len(sys.argv) > 2 else 0.0
 spec = FloeSpec(size=15.0, lmin=0.75, damping=damping)
@@ -33,7 +30,7 @@ omega = lattice.max_angular_frequency(lattice.stiffness_matrix(pos, pairs, ls.st
 limit = lattice.stable_time_step(omega, damping)
 growth = {}
 for factor in (0.95, 1.05):
-    scenario.build_scene(O, pos, pairs, mass, ls, spec, factor * limit)
+    scene.build_scene(O, pos, pairs, mass, ls, spec, factor * limit)
     v0 = 1e-9
     for b, (vx, vy) in zip(O.bodies, rng.uniform(-v0, v0, (len(pos), 2))):
         b.state.vel = (vx, vy, 0.0)

@@ -1,15 +1,10 @@
 """The record of link breaks: each broken link is one crack jump.
 
-``breaks.csv`` (the contract with the acoustics side, docs/formats.md): one row per
-break, in time order, written and flushed in the step it is found, columns
-
-    t_s, iter, id1, id2, x_m, y_m, length_m, nx, ny, opening_m, energy_j, tx, ty
-
-``(x_m, y_m)`` the link midpoint, ``length_m`` the initial link length (the
-crack-jump length), ``(nx, ny)`` the link's unit direction, ``opening_m`` the
-normal opening at break (the source displacement D0), ``energy_j`` the energy the
-link dissipated, ``(tx, ty)`` the unit crack-jump direction: perpendicular to the
-link, pointing away from the notch tip (``+x`` side for breaks behind the tip).
+``breaks.csv`` (docs/formats.md; its columns and reader are the acoustics',
+:mod:`icefrac_acoustics.events`): one row per break, in time order, written and
+flushed in the step it is found, with the jump's direction ``(tx, ty)``:
+perpendicular to the link, pointing away from the notch tip (``+x`` side for
+breaks behind the tip).
 
 Detection (:class:`BreakDetector`): YADE's CPM law removes a link in the step
 its strain passes εb and leaves a non-real interaction behind.  After every
@@ -26,8 +21,7 @@ import csv
 
 import numpy as np
 
-COLUMNS = ("t_s", "iter", "id1", "id2", "x_m", "y_m", "length_m", "nx", "ny",
-           "opening_m", "energy_j", "tx", "ty")
+from icefrac_acoustics.events import COLUMNS, DIRECTION_COLUMNS
 
 
 def jump_direction(mid, normal, tip):
@@ -50,7 +44,7 @@ class BreakLog:
         self.path = path
         self._file = open(path, "w", newline="")
         self._csv = csv.writer(self._file)
-        self._csv.writerow(COLUMNS)
+        self._csv.writerow(COLUMNS + DIRECTION_COLUMNS)
         self._file.flush()
         self.count = 0
         self.energy_j = 0.0
@@ -71,14 +65,6 @@ class BreakLog:
 
     def close(self):
         self._file.close()
-
-
-def read_breaks(path):
-    """``breaks.csv`` as a dict of numpy arrays keyed by column name."""
-    with open(path) as f:
-        rows = list(csv.reader(f))
-    values = np.array(rows[1:], dtype=float).reshape(len(rows) - 1, len(COLUMNS))
-    return {name: values[:, k] for k, name in enumerate(rows[0])}
 
 
 class BreakDetector:

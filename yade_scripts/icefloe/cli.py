@@ -35,6 +35,9 @@ def parser():
         elif name == "acoustics":
             p.add_argument("--no-acoustics", dest="acoustics", action="store_false",
                            default=None, help="skip the hydrophone record")
+        elif name == "energy":
+            p.add_argument("--no-energy", dest="energy", action="store_false", default=None,
+                           help="YADE's energy tracker off: a cheaper step, no energy balance")
         else:
             p.add_argument(flag, dest=name, type=_value, default=None)
     return p
@@ -68,7 +71,8 @@ def main(argv=None, **defaults):
     Bad input includes what only the packing reveals (too many particles for
     the spacing, a jack with no face particle); nothing is written then.
     """
-    from .scenario import prepare, run
+    from .model import prepare
+    from .scenario import run
     argv = sys.argv[1:] if argv is None else argv
     t0 = time.perf_counter()
     try:

@@ -15,10 +15,11 @@ Each term is computed on its own, none as what is left over:
 - dissipation by the links: the area of the triangle (Fig. 2) for every broken
   link, :func:`damage_dissipation` for a damaged one still standing, and the
   plastic work on the compression cap;
-- damping: YADE's energy tracker (``O.energy['nonviscDamp']``) for its local damping.
+- damping: YADE's energy tracker (``O.energy['nonviscDamp']``) for its local damping
+  (with the tracker off, ``--no-energy``, this term and so the balance are not known).
 
 Pure numpy below; the YADE side reads the state into these functions
-(:func:`icefloe.scenario.energy_balance`).
+(:func:`icefloe.loop.energy_balance`).
 """
 import numpy as np
 
@@ -107,12 +108,16 @@ class JackWork:
 def balance(jack_work, elastic, kinetic, dissipated, damping):
     """The ``energy`` record: each term (J) and |work − their sum| / work.
 
-    ``dissipated`` maps the ways links dissipate (broken, damaged, crushed) to J.
+    ``dissipated`` maps the ways links dissipate (broken, damaged, crushed) to J;
+    ``damping`` None (not known) leaves the sum and the imbalance None too.
     """
     terms = {"jack_work_j": jack_work, "elastic_j": elastic, "kinetic_j": kinetic,
              "dissipated_by_links_j": sum(dissipated.values()),
              **{f"dissipated_{name}_j": value for name, value in dissipated.items()},
              "damping_j": damping}
+    if damping is None:
+        terms["sum_of_terms_j"] = terms["relative_imbalance"] = None
+        return terms
     total = elastic + kinetic + terms["dissipated_by_links_j"] + damping
     terms["sum_of_terms_j"] = total
     terms["relative_imbalance"] = abs(jack_work - total) / jack_work if jack_work > 0 else None

@@ -35,6 +35,15 @@ from scipy.spatial import cKDTree
 PAPER_DENSITY_PER_M2 = 1024 / 30.0**2
 #: The paper's minimum particle distance, m.
 PAPER_LMIN = 0.75
+#: Disk coverage at which random sequential addition jams (Feder 1980: 0.547).
+RSA_JAMMING_COVERAGE = 0.547
+#: How far above that :func:`max_particles` puts its bound for ``"rsa"``: the
+#: generator reached 0.52-0.54 on squares of 3 m at 0.375 and 0.1875 m
+#: (five seeds each, 3,000 tries per particle), 1 % below the jamming
+#: coverage, so that a bound 5 % above it refuses nothing that could fit.
+RSA_BOUND_MARGIN = 1.05
+#: The densest packing of disks, hexagonal: π/(2√3).
+CLOSE_PACKED_COVERAGE = np.pi / (2.0 * np.sqrt(3.0))
 
 
 @dataclass
@@ -125,7 +134,13 @@ def relaxed_random(width, height, n, lmin, rng, step=0.5, max_sweeps=20000):
     did not suffice (the density is too close to a jammed packing of disks
     of diameter ``lmin``).
     """
-    pos = rng.random((n, 2)) * (width, height)
+    return relax(rng.random((n, 2)) * (width, height), width, height, lmin, step, max_sweeps)
+
+
+def relax(pos, width, height, lmin, step=0.5, max_sweeps=20000):
+    """The centres ``pos`` pushed apart until no two are closer than ``lmin``
+    (see :func:`relaxed_random`)."""
+    n = len(pos)
     # a hair beyond the overlap, so a pair pushed apart is not found again from round-off
     margin = 1e-7 * lmin
     for _ in range(max_sweeps):
@@ -145,6 +160,19 @@ def relaxed_random(width, height, n, lmin, rng, step=0.5, max_sweeps=20000):
 
 #: The particle generators by name (see the module docstring).
 GENERATORS = {"rsa": random_sequential, "paper": relaxed_random}
+
+
+def max_particles(width, height, lmin, generator):
+    """About the most particles ``generator`` can place ``lmin`` apart on
+    ``width`` x ``height``: disks of diameter ``lmin`` on the rectangle grown
+    by ``lmin/2`` all round, at the coverage where random sequential addition
+    jams (``"rsa"``) or disks pack closest (``"paper"``, whose relaxation
+    never ends above it).  A count above it cannot be placed (refused at
+    once); one just below it may still fail, after the generator's tries.
+    """
+    coverage = (RSA_BOUND_MARGIN * RSA_JAMMING_COVERAGE if generator == "rsa"
+                else CLOSE_PACKED_COVERAGE)
+    return int(coverage * (width + lmin) * (height + lmin) / (0.25 * np.pi * lmin**2))
 
 
 def find_links(pos, lmax):
@@ -188,10 +216,31 @@ def square_floe(size, notch, n, lmin, lmax, rng, generator="rsa"):
     """The paper's specimen: a square floe of side ``size`` with a notch ``notch``.
 
     ``generator`` names the particle generator (:data:`GENERATORS`).  Returns a
-    :class:`Packing` with the links across the notch removed.
+    :class:`Packing` with the links across the notch removed.  The paper's
+    lattice keeps all ``n`` particles: one that would be left on fewer than
+    two links (in a corner, or at the notch) is drawn again elsewhere and the
+    pattern relaxed again, until none is; random sequential addition drops it.
     """
     pos = GENERATORS[generator](size, size, n, lmin, rng)
+    if generator == "paper":
+        pos = _redraw_loose(pos, size, notch, lmin, lmax, rng)
     return _finish(pos, size, notch, lmax)
+
+
+def _redraw_loose(pos, size, notch, lmin, lmax, rng, max_rounds=100):
+    """``pos`` with every particle :func:`_finish` would drop drawn again
+    uniformly and the whole pattern relaxed, until none would be."""
+    for _ in range(max_rounds):
+        links, _ = find_links(pos, lmax)
+        cut = _notch_cut(pos, links, size, notch)
+        loose = ~_held(len(pos), links, cut)
+        if not loose.any():
+            return pos
+        pos = pos.copy()
+        pos[loose] = rng.random((int(loose.sum()), 2)) * size
+        pos = relax(pos, size, size, lmin)
+    raise ValueError(f"particles: {len(pos)} particles {lmin} m apart leave some on fewer "
+                     f"than two links on {size} m x {size} m")
 
 
 def rotated_floe(size, n, lmin, lmax, angle, rng, generator="rsa"):
@@ -227,24 +276,34 @@ def z_order(pos, size, bits=16):
     return np.argsort(code, kind="stable")
 
 
+def _notch_cut(pos, links, size, notch):
+    return crosses_notch(pos, links, notch, size / 2) if notch > 0 else np.zeros(len(links), bool)
+
+
+def _held(n, links, cut):
+    """Which of ``n`` particles stay when those on fewer than two of the
+    ``links`` not ``cut`` are dropped, again and again until none is."""
+    keep = np.ones(n, bool)
+    while True:
+        standing = keep[links].all(axis=1) & ~cut
+        weak = keep & (np.bincount(links[standing].ravel(), minlength=n) < 2)
+        if not weak.any():
+            return keep
+        keep &= ~weak
+
+
 def _finish(pos, size, notch, lmax):
     pos = pos[z_order(pos, size)]
     links, length = find_links(pos, lmax)
-    cut = crosses_notch(pos, links, notch, size / 2) if notch > 0 else np.zeros(len(links), bool)
+    cut = _notch_cut(pos, links, size, notch)
     # A particle held by a single normal-only link is a mechanism (it swings
     # freely about it) and one held by none floats off: drop them, until every
     # particle left has at least two links.
-    while True:
-        degree = np.bincount(links[~cut].ravel(), minlength=len(pos))
-        weak = degree < 2
-        if not weak.any():
-            break
-        keep = np.flatnonzero(~weak)
-        index = -np.ones(len(pos), dtype=np.int64)
-        index[keep] = np.arange(len(keep))
-        pos = pos[keep]
-        both = ~weak[links].any(axis=1)
-        links, length, cut = index[links[both]], length[both], cut[both]
+    keep = _held(len(pos), links, cut)
+    index = -np.ones(len(pos), dtype=np.int64)
+    index[keep] = np.arange(int(keep.sum()))
+    both = keep[links].all(axis=1)
+    pos, links, length, cut = pos[keep], index[links[both]], length[both], cut[both]
     return Packing(pos=pos, links=links[~cut], length=length[~cut],
                    area=area_shares(pos, size, size), size=size, notch=notch,
                    cut=links[cut])

@@ -15,7 +15,6 @@ import matplotlib.pyplot as plt                        # noqa: E402
 from matplotlib.collections import LineCollection      # noqa: E402
 import numpy as np                                     # noqa: E402
 
-from . import breaklog                                 # noqa: E402
 
 
 def _floe_axes(ax, size, notch):
@@ -86,10 +85,11 @@ def load_cod(history, results, path):
     plt.close(fig)
 
 
-def all_figures(model, breaks_path, history, results, folder):
+def all_figures(model, breaks, history, results, folder):
+    """The run's figures in ``folder``; ``breaks`` and ``history`` as their
+    readers give them (:mod:`icefrac_acoustics.events`, ``.floerun``)."""
     os.makedirs(folder, exist_ok=True)
     particle_system(model, os.path.join(folder, "particle_system.png"))
-    breaks = breaklog.read_breaks(breaks_path)
     t_end = float(history["t_s"][-1])
     t50 = results["half_post_peak_time_s"]
     cuts = [(t_end, f"end of the record (t = {t_end:.2f} s)")]

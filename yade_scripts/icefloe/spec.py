@@ -2,13 +2,17 @@
 
 :class:`FloeSpec` holds every input of a run in SI units; :meth:`FloeSpec.check`
 rejects bad input with a ``ValueError`` naming the parameter, before anything is
-built or written.  Defaults are the paper's 30 m test, at half its particle spacing.
+built or written: numbers that are not finite, an output folder that cannot be
+made, a particle count that cannot fit, a hydrophone outside the water of the
+stack its record will be made in.  Defaults are the paper's 30 m test, at half its particle spacing.
 """
 from dataclasses import asdict, dataclass, fields
+import math
 import numbers
 import os
 
-from .packing import GENERATORS, PAPER_DENSITY_PER_M2, PAPER_LMIN
+from .packing import GENERATORS, PAPER_DENSITY_PER_M2, PAPER_LMIN, max_particles
+from .sound import check_hydrophone
 
 #: The minimum particle distance of the model, m: half the paper's PAPER_LMIN, the
 #: coarsest at which the 30 m floe's crack runs along its ligament (docs/floe.md).
@@ -72,7 +76,9 @@ class FloeSpec:
     Output: ``out`` folder (history rows at every servo update),
     ``hydrophone`` position (None: on the symmetry line 1.75 m beyond the far
     edge, 5 m deep), ``acoustics`` whether to synthesise the pressure record,
-    ``vtk`` the interval (s of simulated time) between ParaView frames of the
+    ``energy`` whether YADE tracks the energy its local damping takes (the
+    energy balance needs it; off, the step is 5-14 % cheaper and ``run.json``
+    says the balance was not computed), ``vtk`` the interval (s of simulated time) between ParaView frames of the
     particles and links (0: none; :mod:`icefloe.vtk`).
     """
     size: float = 30.0
@@ -105,6 +111,7 @@ class FloeSpec:
     out: str = "out/floe30m"
     hydrophone: list = None
     acoustics: bool = True
+    energy: bool = True
     vtk: float = 0.0
     progress_every: float = 2.0
 
@@ -117,8 +124,8 @@ class FloeSpec:
             self.notch = self.size / 3.0 if _is_real(self.size) else self.size
         if self.particles is None and _is_real(self.size) and _is_real(self.lmin) and self.lmin > 0:
             # the paper's density, scaled with the spacing: (0.75 m / lmin)² more
-            self.particles = int(round(PAPER_DENSITY_PER_M2 * self.size**2
-                                       * (PAPER_LMIN / self.lmin)**2))
+            count = PAPER_DENSITY_PER_M2 * self.size**2 * (PAPER_LMIN / self.lmin)**2
+            self.particles = int(round(count)) if math.isfinite(count) else count
         if self.jack_length is None and _is_real(self.notch):
             self.jack_length = 0.4 * self.notch
         if self.hydrophone is None and _is_real(self.size):
@@ -138,6 +145,10 @@ class FloeSpec:
             value = getattr(self, name)
             if not _is_real(value) or value < 0:
                 raise ValueError(f"{name}: must be a number >= 0, got {value!r}")
+        for name in ("acoustics", "energy"):
+            value = getattr(self, name)
+            if not isinstance(value, bool):
+                raise ValueError(f"{name}: must be True or False, got {value!r}")
         for name in ("seed", "particles", "servo_every", "gauge_particles"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Integral):
@@ -154,6 +165,12 @@ class FloeSpec:
             raise ValueError(f"lmin: {self.lmin} m must be less than lmax = {self.lmax} m")
         if self.lattice not in GENERATORS:
             raise ValueError(f"lattice: must be one of {', '.join(GENERATORS)}, got {self.lattice!r}")
+        most = max_particles(self.size, self.size, self.lmin, self.lattice)
+        if self.particles > most:
+            raise ValueError(f"particles: {self.particles} particles {self.lmin:g} m apart do not "
+                             f"fit on {self.size:g} m x {self.size:g} m; the {self.lattice!r} "
+                             f"lattice holds at most about {most} there (docs/floe.md); lower "
+                             "particles or lmin")
         if self.softening not in SOFTENING_RULES:
             raise ValueError(f"softening: must be one of {', '.join(SOFTENING_RULES)}, "
                              f"got {self.softening!r}")
@@ -170,12 +187,12 @@ class FloeSpec:
         if self.jack_length > self.notch:
             raise ValueError(f"jack_length: {self.jack_length} m exceeds the notch "
                              f"({self.notch} m)")
-        if len(self.hydrophone) != 3 or not all(_is_real(v) for v in self.hydrophone):
+        if (not isinstance(self.hydrophone, (list, tuple)) or len(self.hydrophone) != 3
+                or not all(_is_real(v) for v in self.hydrophone)):
             raise ValueError(f"hydrophone: must be three numbers x, y, z, got {self.hydrophone!r}")
-        if not isinstance(self.out, str) or not self.out:
-            raise ValueError(f"out: must be a folder name, got {self.out!r}")
-        if os.path.exists(self.out) and not os.path.isdir(self.out):
-            raise ValueError(f"out: {self.out!r} exists and is not a folder")
+        _check_folder(self.out)
+        if self.acoustics:
+            check_hydrophone(self)
         return self
 
     @property
@@ -195,7 +212,26 @@ class FloeSpec:
 
 
 def _is_real(value):
-    return isinstance(value, numbers.Real) and not isinstance(value, bool) and value == value
+    """A finite number (not a bool, a NaN or an infinity)."""
+    return (isinstance(value, numbers.Real) and not isinstance(value, bool)
+            and math.isfinite(value))
+
+
+def _check_folder(out):
+    """Raise ``ValueError("out: ...")`` unless ``out`` is a folder, or one that
+    can be made, that this process may write into."""
+    if not isinstance(out, str) or not out:
+        raise ValueError(f"out: must be a folder name, got {out!r}")
+    path = os.path.abspath(out)
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise ValueError(f"out: {out!r} exists and is not a folder")
+    existing = path
+    while not os.path.exists(existing):
+        existing = os.path.dirname(existing)
+    if not os.path.isdir(existing):
+        raise ValueError(f"out: cannot make {out!r}: {existing} is a file, not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise ValueError(f"out: cannot write into {existing} (to make {out!r})")
 
 
 def spec_field_names():

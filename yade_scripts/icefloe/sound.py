@@ -1,0 +1,62 @@
+"""The run's hydrophone record, made with icefrac_acoustics' API (docs/acoustics.md).
+
+The sound crosses the default ice-water-seafloor stack with the floe's own
+ice (:func:`icefrac_acoustics.medium.medium_for_run`), from a crack source
+that runs at the speed the floe's crack ran
+(:func:`icefrac_acoustics.source.source_for_run`).  The record covers the
+whole test, from t = 0 to the run's ``duration``, and every jump's window to
+its end, so the last jumps' tails are kept: a hydrophone records the whole
+test, and a record copied out of a run folder is an observation as it stands.
+"""
+import numpy as np
+
+from icefrac_acoustics.hydrophones import check_in_water
+from icefrac_acoustics.medium import medium_for_run
+from icefrac_acoustics.output import write_record
+from icefrac_acoustics.source import source_for_run
+from icefrac_acoustics.synthesis import Record, synthesize
+
+
+def medium(spec):
+    """The stack the run's sound crosses: the default one with the floe's ice."""
+    return medium_for_run({"ice_thickness_m": spec.thickness, "ice_density_kg_m3": spec.density})
+
+
+def check_hydrophone(spec):
+    """Raise ``ValueError("hydrophone: ...")`` unless the run's hydrophone is in
+    the water of the stack its record will be made in."""
+    try:
+        check_in_water(np.array([spec.hydrophone], dtype=float), medium(spec), one_channel=True)
+    except ValueError as error:
+        raise ValueError(f"hydrophone: {error}") from None
+
+
+def whole_test(record, duration_s):
+    """``record`` lengthened with silence to ``duration_s`` when its last
+    window ends sooner (beyond its windows a record is silent)."""
+    wanted = int(round(duration_s * record.fs_hz))
+    have = record.t_s.size
+    if have >= wanted:
+        return record
+    p = np.pad(record.p_pa, [(0, 0)] * (record.p_pa.ndim - 1) + [(0, wanted - have)])
+    meta = dict(record.meta, duration_s=wanted / record.fs_hz, covers_test_s=duration_s)
+    return Record(t_s=np.arange(wanted) / record.fs_hz, p_pa=p, fs_hz=record.fs_hz, meta=meta,
+                  hydrophones_xyz_m=record.hydrophones_xyz_m)
+
+
+def make_record(breaks, info, out, progress=print):
+    """The record of the run whose ``breaks`` (the table) and ``run.json``
+    (``info``) are given, written into ``out``; returns ``run.json``'s
+    ``acoustics``."""
+    source, speed_from = source_for_run(info)
+    record = synthesize(breaks, medium_for_run(info), info["hydrophone_xyz_m"], source=source)
+    record.meta["source"]["crack_speed_from"] = speed_from
+    record = whole_test(record, info["parameters"]["duration"])
+    paths = write_record(record, out)
+    timings = record.meta["timings_s"]
+    progress(f"icefloe: {record.meta['events']} crack jumps -> {record.t_s.size} samples at "
+             f"{record.fs_hz:g} Hz ({record.t_s.size / record.fs_hz:.3f} s), crack speed "
+             f"{source.crack_speed_m_s:.0f} m/s ({speed_from}); transfer function "
+             f"{timings['transfer_function']:.2f} s, synthesis {timings['synthesis']:.2f} s; "
+             f"wrote {', '.join(p.name for p in paths[:4])}")
+    return {"status": "done", "record_s": record.t_s.size / record.fs_hz}
