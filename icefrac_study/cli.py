@@ -95,8 +95,9 @@ def _run(args):
                           script=args.script, report=args.report)
     except (ValueError, RuntimeError, OSError) as error:
         raise SystemExit(f"icefrac_study run: {error}") from None
-    except KeyboardInterrupt:
-        raise SystemExit("icefrac_study run: interrupted; run again with --resume") from None
+    except KeyboardInterrupt as stop:
+        raise SystemExit(f"icefrac_study run: stopped by {str(stop) or 'SIGINT'}; run "
+                         "again with --resume") from None
     return 0 if study.count("complete") == len(study.rows) else 1
 
 
@@ -126,9 +127,9 @@ def _identify(args):
                  overwrite=args.overwrite, retries=args.retries)
     except (ValueError, RuntimeError, OSError) as error:
         raise SystemExit(f"icefrac_study identify: {error}") from None
-    except KeyboardInterrupt:
-        raise SystemExit("icefrac_study identify: interrupted; run again with --resume") \
-            from None
+    except KeyboardInterrupt as stop:
+        raise SystemExit(f"icefrac_study identify: stopped by {str(stop) or 'SIGINT'}; "
+                         "run again with --resume") from None
     return 0
 
 

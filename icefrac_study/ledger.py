@@ -1,8 +1,9 @@
 """``study.csv``: one line per table row, rewritten (atomically) as rows finish.
 
 Columns: ``description``, ``line``, the table's parameters (as written in the
-table), ``status`` (``complete``, ``failed``, ``not run``), ``attempts`` (YADE
-starts in this study run; 0 for a row kept by ``--resume``), ``host``,
+table), ``status`` (``complete``, ``failed``, ``stopped``: started, then the
+study stopped; ``not run``), ``attempts`` (the row's starts, one whose worker
+died included; a row kept by ``--resume`` keeps its earlier count), ``host``,
 ``worker``, ``wall_time_s`` (the attempt that finished, YADE's start
 included), ``peak_memory_mib`` (YADE's peak resident memory), ``peak_load_n``
 and ``breaks`` (from the run's ``run.json``), ``folder``, ``message`` (why a

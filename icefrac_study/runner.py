@@ -7,19 +7,33 @@ the run folders the tasks send back, retries rows whose YADE failed, keeps
 runs. Without a scheduler address it starts a ``LocalCluster`` of
 single-threaded worker processes, one per core.
 
+Every row is checked before the cluster starts, as the floe would check it
+(:func:`icefrac_study.table.check_rows`), so that bad input costs no run.
+
 A worker process that dies mid-row (killed, out of memory) is Dask's to
 handle: the scheduler gives the row to another worker, up to
 ``distributed.scheduler.allowed-failures`` deaths (3 by default); past that
 the row is reported failed. A row whose YADE fails is this module's to retry
-(``retries`` more attempts), so that its log and the attempt count are known.
+(``retries`` more attempts), unless YADE refused its input (exit status 2),
+which no retry cures. Every start of a row counts as an attempt, a start
+whose worker died included (the worker announces each start), and the row's
+log holds each.
+
+SIGTERM stops a study as Ctrl-C does: the client says so, closes the cluster
+(removing the scratch folders of the rows that were running) and leaves
+``study.csv`` true of every row: ``complete``, ``failed``, ``stopped`` (it
+had started) or ``not run``.
 """
 from dataclasses import dataclass, field
 import asyncio
+import contextlib
 import glob
 import os
 import pathlib
 import shutil
+import signal
 import sys
+import threading
 import uuid
 
 import dask
@@ -28,9 +42,15 @@ from distributed.scheduler import KilledWorker
 
 from .ledger import read_ledger, write_ledger
 from .progress import StudyProgress
-from .runfolder import completion, unpack
-from .table import output_folders, read_table
-from .task import IgnoreInterrupt, RowJob, run_row, worker_check
+from icefrac_acoustics.floerun import completion
+
+from .runfolder import unpack
+from .table import check_rows, output_folders, read_table
+from .task import (START_TOPIC, CleanScratch, IgnoreInterrupt, RowJob, clean_scratch, run_row,
+                   worker_check)
+
+#: YADE's exit status for input it refuses before it writes anything.
+BAD_INPUT = 2
 
 # Dask's statistical profiler and monitors cost about 5 % of a core for an idle
 # local cluster of two workers (measured: 0.046 CPU-s/s, 0.009 with these); a
@@ -53,6 +73,8 @@ class RowRun:
     result: object = None
     message: str = ""
     kept: dict = field(default_factory=dict)
+    starts: dict = field(default_factory=dict)   # start id -> its announcement
+    logged: bool = False
 
     def record(self):
         result, info = self.result, self.info or {}
@@ -118,6 +140,8 @@ def run_study(table_path, out_root=".", *, scheduler=None, workers=None, retries
     table = read_table(table_path)
     out_root = pathlib.Path(out_root)
     folders = output_folders(table, out_root)
+    if script is None:  # another script's defaults are not known here; its YADE checks
+        check_rows(table, folders)
     runs = [RowRun(row, folders[row.line]) for row in table.rows]
     study_dir = pathlib.Path(os.path.commonpath([r.folder.resolve().parent for r in runs]))
     ledger_path = study_dir / "study.csv"
@@ -128,11 +152,19 @@ def run_study(table_path, out_root=".", *, scheduler=None, workers=None, retries
           f"{len(todo)} to run; results in {study_dir}", file=stream)
     write_ledger(ledger_path, table.columns, [r.record() for r in runs])
     try:
-        if todo:
-            with dask.config.set(QUIET_WORKERS):
-                _run_rows(todo, table, out_root, runs, ledger_path, scheduler=scheduler,
-                          workers=workers, retries=retries, shared_fs=shared_fs, yade=yade,
-                          script=script, dashboard=dashboard, stream=stream, after=after)
+        with _sigterm_as_interrupt():
+            if todo:
+                with dask.config.set(QUIET_WORKERS):
+                    _run_rows(todo, table, out_root, runs, ledger_path, scheduler=scheduler,
+                              workers=workers, retries=retries, shared_fs=shared_fs,
+                              yade=yade, script=script, dashboard=dashboard, stream=stream,
+                              after=after)
+    except KeyboardInterrupt as stop:
+        print(f"study: stopped by {str(stop) or 'SIGINT'}: "
+              f"{study.count('complete')} complete, {study.count('failed')} failed, "
+              f"{study.count('stopped')} stopped, {study.count('not run')} not run; "
+              f"run again with --resume", file=stream)
+        raise
     finally:  # also when interrupted: the ledger says which rows are done
         write_ledger(ledger_path, table.columns, [r.record() for r in runs])
     print(f"study: {study.count('complete')} complete, {study.count('failed')} failed; "
@@ -159,6 +191,7 @@ def _prepare_folders(runs, ledger_path, resume, overwrite, stream):
         if resume:
             run.status, run.info = "complete", info
             run.kept = earlier.get((run.row.description, str(run.row.line)), {})
+            run.attempts = int(run.kept.get("attempts") or 0)
             run.message = "complete before this study run (kept by --resume)"
         else:
             shutil.rmtree(run.folder)
@@ -185,6 +218,7 @@ def _connect(scheduler, workers, dashboard, stream):
                                dashboard_address=None if problem else ":8787")
         client = Client(cluster)
         client.register_worker_plugin(IgnoreInterrupt())
+    client.register_worker_plugin(CleanScratch())
     if not problem:
         print(f"study: Dask dashboard at {client.dashboard_link}", file=stream)
     elif dashboard:
@@ -209,17 +243,28 @@ def _run_rows(todo, table, out_root, runs, ledger_path, *, scheduler, workers, r
     root = out_root.resolve()
     logs = ledger_path.parent / "logs"
     logs.mkdir(parents=True, exist_ok=True)
+    by_line = {run.row.line: run for run in todo}
+    seen_events = 0
 
     def submit(run):
-        run.attempts += 1
         run.status = "queued"
         target = run.folder.resolve()
         folder = str(target) if shared_fs else _relative_folder(target, root)
         job = RowJob(run.row.line, run.row.description, table.path.name, table.text, folder,
-                     shared_fs, yade, None if script is None else str(script), run.attempts,
-                     None if after is None else after(run.row))
-        key = f"icefrac-row-{token}-{run.row.line}-{run.attempts}"
+                     shared_fs, yade, None if script is None else str(script),
+                     None if after is None else after(run.row), token)
+        key = f"icefrac-row-{token}-{run.row.line}-{uuid.uuid4().hex[:6]}"
         return client.submit(run_row, job, key=key, pure=False)
+
+    def note_starts():
+        """Count the starts the workers announced since the last call."""
+        nonlocal seen_events
+        events = client.get_events(START_TOPIC)
+        for _, start in events[seen_events:]:
+            run = by_line.get(start.get("line")) if start.get("study") == token else None
+            if run is not None and start["start"] not in run.starts:
+                _note_start(run, start, logs)
+        seen_events = len(events)
 
     pending = {}
     try:
@@ -231,6 +276,7 @@ def _run_rows(todo, table, out_root, runs, ledger_path, *, scheduler, workers, r
                 done, _ = wait(list(pending), timeout=1.0, return_when="FIRST_COMPLETED")
             except (TimeoutError, asyncio.TimeoutError):
                 done = ()
+            note_starts()
             for future in done:
                 run = pending.pop(future)
                 retry = _take(run, future, shared_fs, logs)
@@ -252,11 +298,33 @@ def _run_rows(todo, table, out_root, runs, ledger_path, *, scheduler, workers, r
                             _time_left(walls, len(pending), client), force=bool(done))
     finally:
         progress.close()
+        try:
+            note_starts()
+        except Exception:  # the scheduler is gone: the counts are what they were
+            pass
         for run in pending.values():
-            run.status, run.message = "not run", "the study stopped before it finished"
+            if run.status in ("queued", "running"):
+                started = run.status == "running"
+                run.status = "stopped" if started else "not run"
+                run.message = ("started, then the study stopped before it finished" if started
+                               else "the study stopped before it started")
         client.close()
         if cluster is not None:
             cluster.close()
+            clean_scratch()  # what the closed cluster's rows were writing
+
+
+def _note_start(run, start, logs):
+    """A start of ``run`` announced by its worker: one more attempt; a start
+    before it that gave no result had its worker die under it."""
+    unfinished = [s for s in run.starts.values() if not s.get("ended")]
+    for earlier in unfinished:
+        earlier["ended"] = True
+        _write_log(logs, run, earlier, "its worker died while running it (killed, or out of "
+                                       "memory?); Dask gave the row to a worker again\n")
+    run.attempts += 1
+    run.starts[start["start"]] = dict(start, attempt=run.attempts)
+    run.status = "running"
 
 
 def _take(run, future, shared_fs, logs):
@@ -264,6 +332,10 @@ def _take(run, future, shared_fs, logs):
     try:
         result = future.result()
     except KilledWorker as error:
+        for start in run.starts.values():
+            if not start.get("ended"):
+                start["ended"] = True
+                _write_log(logs, run, start, "its worker died while running it\n")
         run.status = "failed"
         run.message = ("its worker died while running it more often than the scheduler allows "
                        f"(distributed.scheduler.allowed-failures): killed, or out of memory? "
@@ -273,10 +345,15 @@ def _take(run, future, shared_fs, logs):
         run.status, run.message = "failed", f"task error: {type(error).__name__}: {error}"
         return True
     run.result = result
-    _write_log(logs, run, result)
+    if result.start not in run.starts:  # its announcement not seen yet
+        _note_start(run, {"start": result.start, "host": result.host, "worker": result.worker,
+                          "pid": result.pid}, logs)
+    start = run.starts[result.start]
+    start["ended"] = True
+    _write_log(logs, run, start, result.log(), result)
     if not result.complete:
         run.status, run.message = "failed", result.message
-        return True
+        return result.returncode != BAD_INPUT
     try:
         if shared_fs:
             info, reason = completion(run.folder)
@@ -293,13 +370,34 @@ def _take(run, future, shared_fs, logs):
     return False
 
 
-def _write_log(logs, run, result):
+def _write_log(logs, run, start, text, result=None):
+    """One attempt in the row's log: a line saying which, then ``text``."""
     name = run.row.description.replace(os.sep, "_") + ".log"
-    with open(logs / name, "w" if result.attempt == 1 else "a") as f:
-        f.write(f"=== line {run.row.line}, attempt {result.attempt}, {result.host} "
-                f"{result.worker}, exit status {result.returncode}, "
-                f"{result.wall_s:.1f} s ===\n")
-        f.write(result.log())
+    how = ("its worker died" if result is None else
+           f"exit status {result.returncode}, {result.wall_s:.1f} s")
+    with open(logs / name, "a" if run.logged else "w") as f:
+        f.write(f"=== line {run.row.line}, attempt {start['attempt']}, {start.get('host')} "
+                f"{start.get('worker')}, {how} ===\n")
+        f.write(text)
+    run.logged = True
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    """SIGTERM raises KeyboardInterrupt("SIGTERM") in the main thread while
+    the study runs, so that it stops as Ctrl-C stops it."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum, frame):
+        raise KeyboardInterrupt("SIGTERM")
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def _event_line(run):

@@ -53,6 +53,7 @@ class BatchTable:
     text: str
     columns: tuple
     rows: tuple
+    header_line: int = 1
 
 
 def evaluate(text):
@@ -134,7 +135,7 @@ def parse_table(text, path="<table>"):
             seen.add(description)
         rows.append(TableRow(number, description, values))
     return BatchTable(path, text, tuple(c for c in columns if c != "description"),
-                      tuple(rows))
+                      tuple(rows), usable[0][0])
 
 
 def output_folders(table, out_root):
@@ -168,3 +169,34 @@ def output_folders(table, out_root):
             raise ValueError(f"{table.path}: lines {', '.join(map(str, lines))} would all "
                              f"write {folders[lines[0]]}")
     return folders
+
+
+def check_rows(table, folders):
+    """Check every row as ``yade_scripts/floe.py`` would before its run starts
+    (:meth:`icefloe.spec.FloeSpec.check`, the table's values over FloeSpec's
+    defaults, ``folders`` the rows' output folders, :func:`output_folders`);
+    raise ``ValueError`` naming ``path:line`` of the first row it would refuse.
+
+    What only a row's packing reveals (a jack with no face particle) is left
+    to the row's YADE, which refuses it at once with exit status 2.
+    """
+    from icefloe.spec import FloeSpec, spec_field_names
+    known = set(spec_field_names())
+    unknown = [name for name in table.columns if name not in known]
+    if unknown:
+        raise ValueError(f"{table.path}:{table.header_line}: column(s) {', '.join(unknown)} "
+                         "name no floe parameter (a FloeSpec field, see "
+                         "yade_scripts/icefloe/spec.py)")
+    for row in table.rows:
+        values = {}
+        for name in table.columns:
+            try:
+                values[name] = row.value(name)
+            except Exception as error:  # whatever YADE's eval would raise, it would fail
+                raise ValueError(f"{table.path}:{row.line}: {name} {row.values[name]!r} is not "
+                                 f"a Python value ({type(error).__name__}: {error})") from None
+        values["out"] = str(folders[row.line])
+        try:
+            FloeSpec(**values).check()
+        except (ValueError, TypeError) as error:
+            raise ValueError(f"{table.path}:{row.line}: {error}") from None

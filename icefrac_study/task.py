@@ -10,12 +10,21 @@ The task is idempotent: every attempt starts from nothing in a scratch folder
 of its own (or, with a shared file system, in the emptied target), so a task
 that Dask starts again after its worker died repeats the run from the start.
 YADE dies with the thread that started it (Linux's parent-death signal), so a
-killed worker leaves no YADE behind writing a folder.
+killed worker leaves no YADE behind writing a folder.  A scratch folder's name
+holds its worker's process id (``icefrac-line<N>-pid<P>-…`` in the temporary
+folder); one whose worker is gone is removed by :func:`clean_scratch`, which
+every worker calls when it starts (:class:`CleanScratch`) and a study's
+client calls when it has closed its local cluster.
+
+Each start of a row is announced to the client (an event of topic
+:data:`START_TOPIC`, with a start id that the row's :class:`RowResult` carries
+too), so that the client counts every start, also one whose worker died.
 """
 from dataclasses import dataclass
 import ctypes
 import os
 import pathlib
+import re
 import shutil
 import signal
 import socket
@@ -24,13 +33,20 @@ import sys
 import tempfile
 import threading
 import time
+import uuid
 import zlib
 
 from distributed.diagnostics.plugin import WorkerPlugin
 
-from .runfolder import completion, pack
+from icefrac_acoustics.floerun import completion
+
+from .runfolder import pack
 
 LOG_TAIL_LINES = 15
+#: The topic of the events that announce each start of a row.
+START_TOPIC = "icefrac-row-start"
+SCRATCH_PREFIX = "icefrac-line"
+_SCRATCH = re.compile(re.escape(SCRATCH_PREFIX) + r"\d+-pid(\d+)-")
 _PR_SET_PDEATHSIG = 1
 _LIBC = ctypes.CDLL(None, use_errno=True) if sys.platform.startswith("linux") else None
 
@@ -46,7 +62,8 @@ class RowJob:
     ``after``, if given, is called with the run's folder once the run is
     complete, before the folder is sent back (a picklable callable: what a
     study does with each run on the worker, e.g. a record and its features);
-    if it raises, the attempt fails with its message.
+    if it raises, the attempt fails with its message.  ``study`` names the
+    study run, in the row's start events.
     """
 
     line: int
@@ -57,19 +74,20 @@ class RowJob:
     shared_fs: bool = False
     yade: str = "yade"
     script: str = None
-    attempt: int = 1
     after: object = None
+    study: str = ""
 
 
 @dataclass(frozen=True)
 class RowResult:
-    """What came of one attempt. ``archive`` holds the run folder as tar.gz
-    bytes (None with a shared file system or when the run failed); ``log_z``
-    YADE's whole output, zlib-compressed; ``after_s`` the wall time of the
-    job's ``after`` (included in ``wall_s``)."""
+    """What came of one attempt. ``start`` is the id of its start (as
+    announced); ``archive`` holds the run folder as tar.gz bytes (None with a
+    shared file system or when the run failed); ``log_z`` YADE's whole
+    output, zlib-compressed; ``after_s`` the wall time of the job's ``after``
+    (included in ``wall_s``)."""
 
     line: int
-    attempt: int
+    start: str
     complete: bool
     returncode: int
     message: str
@@ -102,6 +120,39 @@ def worker_check(yade="yade", script=None):
     return "; ".join(problems)
 
 
+def clean_scratch(folder=None):
+    """Remove the scratch folders in ``folder`` (the temporary folder) whose
+    worker process is gone; return how many."""
+    folder = pathlib.Path(folder or tempfile.gettempdir())
+    removed = 0
+    for path in folder.glob(SCRATCH_PREFIX + "*"):
+        match = _SCRATCH.match(path.name)
+        if match and path.is_dir() and not _alive(int(match.group(1))):
+            shutil.rmtree(path, ignore_errors=True)
+            removed += 1
+    return removed
+
+
+def _alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True   # someone else's process
+    return True
+
+
+class CleanScratch(WorkerPlugin):
+    """Removes, when a worker starts, the scratch folders that workers gone
+    (killed, or stopped with their cluster) left on its machine."""
+
+    name = "icefrac-clean-scratch"
+
+    def setup(self, worker):
+        clean_scratch()
+
+
 class IgnoreInterrupt(WorkerPlugin):
     """Makes a local worker process deaf to Ctrl-C, which the terminal sends to
     the client's whole process group: the client then closes the cluster in
@@ -117,7 +168,9 @@ class IgnoreInterrupt(WorkerPlugin):
 def run_row(job):
     """Run one row; return a :class:`RowResult` (failures are results too)."""
     start = time.perf_counter()
-    scratch = pathlib.Path(tempfile.mkdtemp(prefix=f"icefrac-line{job.line}-"))
+    start_id = uuid.uuid4().hex
+    _announce(job, start_id)
+    scratch = pathlib.Path(tempfile.mkdtemp(prefix=f"{SCRATCH_PREFIX}{job.line}-pid{os.getpid()}-"))
     try:
         table = scratch / job.table_name
         table.write_text(job.table_text)
@@ -154,7 +207,7 @@ def run_row(job):
             message = f"YADE exited {_exit(returncode)}:\n{_tail(log)}"
         else:
             message = f"YADE exited 0 but the run is not complete ({reason}):\n{_tail(log)}"
-        return RowResult(job.line, job.attempt, info is not None, returncode, message,
+        return RowResult(job.line, start_id, info is not None, returncode, message,
                          socket.gethostname(), _worker_address(), os.getpid(),
                          time.perf_counter() - start, peak_mib, zlib.compress(log), archive,
                          after_s)
@@ -201,6 +254,18 @@ def _exit(returncode):
 def _tail(log):
     lines = log.decode(errors="replace").rstrip().splitlines()
     return "\n".join(lines[-LOG_TAIL_LINES:])
+
+
+def _announce(job, start_id):
+    """Tell the client that this row starts here now (nothing off a Dask worker)."""
+    try:
+        from distributed import get_worker
+        worker = get_worker()
+    except (ImportError, ValueError):
+        return
+    worker.log_event(START_TOPIC, {"study": job.study, "line": job.line, "start": start_id,
+                                   "host": socket.gethostname(), "worker": worker.address,
+                                   "pid": os.getpid()})
 
 
 def _worker_address():

@@ -9,6 +9,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 
@@ -16,8 +17,9 @@ import psutil
 import pytest
 
 from icefrac_study.report import RunError, load_run
-from icefrac_study.runfolder import completion
+from icefrac_acoustics.floerun import completion
 from icefrac_study.runner import run_study
+from icefrac_study.task import clean_scratch
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FLOE = ROOT / "yade_scripts" / "floe.py"
@@ -26,15 +28,20 @@ SEEDS = (1, 2, 3)
 ENV = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
 
 
-def write_table(path, seeds, bad=False):
+def write_table(path, seeds, bad=None):
     """A table of the small floe at ``seeds`` (row ``s<seed>``, folder ``runs/s<seed>``),
-    and with ``bad`` a row whose lmin YADE refuses."""
+    and with ``bad`` (values over ROW's) a row ``bad`` after them."""
     lines = ["# small floes", "description " + " ".join(ROW) + " seed out"]
     lines += [f"s{seed} " + " ".join(ROW.values()) + f" {seed} 'runs/s{seed}'" for seed in seeds]
     if bad:
-        lines.append("bad " + " ".join({**ROW, "lmin": "-0.5"}.values()) + " 4 'runs/bad'")
+        lines.append("bad " + " ".join({**ROW, **bad}.values()) + " 4 'runs/bad'")
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+#: A row that passes the spec's check but whose packing YADE refuses (exit 2):
+#: a 3 m floe at 0.5 m has no particle on the notch faces for the jack.
+NO_JACK = {"size": "3"}
 
 
 def floe_command(seed, out):
@@ -86,7 +93,7 @@ def references(tmp_path_factory):
 def study(tmp_path_factory):
     """Three good rows and a bad one, one retry, on two local workers."""
     tmp = tmp_path_factory.mktemp("study")
-    table = write_table(tmp / "small.table", SEEDS, bad=True)
+    table = write_table(tmp / "small.table", SEEDS, bad=NO_JACK)
     stream = io.StringIO()
     result = run_study(table, tmp / "root", workers=2, retries=1, yade=str(counting_yade(tmp)),
                        stream=stream)
@@ -111,21 +118,46 @@ def test_every_row_completes_and_equals_the_row_run_alone(study, references):
     assert sorted(s for s in starts(tmp) if s != "runs/bad") == [f"runs/s{seed}" for seed in SEEDS]
 
 
-def test_a_bad_row_fails_with_yades_message_and_the_others_complete(study):
+def test_a_row_yade_refuses_fails_at_once_and_the_others_complete(study):
+    """Exit status 2, bad input: no retry can cure it, so none is made."""
     tmp, _, result, output = study
     row = ledger(tmp / "root" / "runs" / "study.csv")["bad"]
-    assert (row["status"], row["attempts"]) == ("failed", "2")  # one retry
+    assert (row["status"], row["attempts"]) == ("failed", "1")
     assert "YADE exited with status 2" in row["message"]
-    assert "floe: bad input: lmin" in row["message"]
-    assert starts(tmp).count("runs/bad") == 2
+    assert "floe: bad input: jack_length" in row["message"]
+    assert starts(tmp).count("runs/bad") == 1
     assert not (tmp / "root" / "runs" / "bad").exists()
-    assert "floe: bad input: lmin" in (tmp / "root" / "runs" / "logs" / "bad.log").read_text()
+    log = (tmp / "root" / "runs" / "logs" / "bad.log").read_text()
+    assert log.count("=== line 6, attempt 1, ") == 1 and "floe: bad input: jack_length" in log
     assert (result.count("complete"), result.count("failed")) == (3, 1)
     report = result.report.read_text()
     assert "| 6 | 3 |" in report  # three seeds of the 6 m floe in the table by size
-    assert "runs/bad`: failed after 2 attempts: YADE exited with status 2: floe: bad input" in report
+    assert ("runs/bad`: failed after 1 attempt: YADE exited with status 2: floe: bad input"
+            in report)
     assert "3/4 rows done, 0 running, 1 failed" in output
     assert "Dask dashboard at" in output or "no Dask dashboard: it needs bokeh" in output
+
+
+@pytest.mark.parametrize("bad, message", [
+    ({"lmin": "-0.5"}, r"bad.table:4: lmin: must be a positive number, got -0.5"),
+    ({"duration": "1e400"}, r"bad.table:4: duration: must be a positive number, got inf"),
+    ({"lmax": "0.4"}, r"bad.table:4: lmin: 0.5 m must be less than lmax = 0.4 m"),
+    ({"size": "'3'"}, r"bad.table:4: size: must be a positive number, got '3'")])
+def test_every_row_is_checked_before_the_cluster_starts(tmp_path, bad, message):
+    table = write_table(tmp_path / "bad.table", SEEDS[:1], bad=bad)
+    with pytest.raises(ValueError, match=message):
+        run_study(table, tmp_path / "root", workers=1, yade=str(counting_yade(tmp_path)),
+                  stream=io.StringIO())
+    assert starts(tmp_path) == [] and not (tmp_path / "root").exists()
+
+
+def test_a_column_that_names_no_parameter_is_refused_naming_the_header_line(tmp_path):
+    table = tmp_path / "typo.table"
+    table.write_text("# sizes\n\nsize seeed\n6 1\n")
+    with pytest.raises(ValueError, match=r"typo.table:3: column\(s\) seeed name no floe "
+                                         r"parameter"):
+        run_study(table, tmp_path / "root", workers=1, stream=io.StringIO())
+    assert not (tmp_path / "root").exists()
 
 
 def test_a_complete_row_stops_a_study_without_resume_before_any_yade(study):
@@ -136,7 +168,13 @@ def test_a_complete_row_stops_a_study_without_resume_before_any_yade(study):
     assert starts(tmp) == before
 
 
-def test_a_worker_killed_during_a_row_still_yields_the_row(references, tmp_path):
+def test_a_worker_killed_during_a_row_still_yields_the_row(references, tmp_path, monkeypatch):
+    """Dask gives the row to a worker again: a second attempt, both in the log;
+    the killed attempt's scratch folder does not stay behind."""
+    scratch = tmp_path / "scratch"
+    scratch.mkdir()
+    monkeypatch.setenv("TMPDIR", str(scratch))    # the workers' temporary folder
+    monkeypatch.setattr(tempfile, "tempdir", None)  # and the client's, found again
     table = write_table(tmp_path / "two.table", SEEDS[:2])
     killed = {}
 
@@ -146,7 +184,8 @@ def test_a_worker_killed_during_a_row_still_yields_the_row(references, tmp_path)
             for p in psutil.Process().children(recursive=True):
                 try:
                     if "runs/s1" in p.cmdline() and p.create_time() < time.time() - 0.5:
-                        killed.update(worker=p.parent().pid, yade=p)
+                        killed.update(worker=p.parent().pid, yade=p,
+                                      scratch=list(scratch.glob("icefrac-line3-*")))
                         os.kill(killed["worker"], signal.SIGKILL)
                         break
                 except psutil.NoSuchProcess:
@@ -161,11 +200,61 @@ def test_a_worker_killed_during_a_row_still_yields_the_row(references, tmp_path)
     assert killed, "no YADE of row s1 was seen running"
     killed["yade"].wait(timeout=10)  # YADE died with its worker, it did not run on
     s1 = next(r for r in result.rows if r.row.description == "s1")
-    assert s1.status == "complete" and s1.attempts == 1  # Dask's rescheduling, not a retry
+    assert s1.status == "complete" and s1.attempts == 2  # Dask's rescheduling, no retry
     assert s1.result.pid != killed["worker"]
     assert starts(tmp_path).count("runs/s1") == 2
+    log = (tmp_path / "runs" / "logs" / "s1.log").read_text()
+    assert "=== line 3, attempt 1, " in log and "its worker died ===" in log
+    assert "=== line 3, attempt 2, " in log and "exit status 0" in log
+    assert killed["scratch"] and list(scratch.glob("icefrac-line*")) == []
     for seed in SEEDS[:2]:
         assert (tmp_path / "runs" / f"s{seed}" / "breaks.csv").read_bytes() == references[seed]
+
+
+@pytest.mark.parametrize("stop", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+def test_a_signal_stops_a_study_leaving_every_row_told_and_no_scratch(tmp_path, stop):
+    """The client says so; study.csv has the running row stopped after one
+    attempt and the queued one not run; no scratch folder and no YADE stay."""
+    scratch = tmp_path / "scratch"
+    scratch.mkdir()
+    table = write_table(tmp_path / "two.table", SEEDS[:2])
+    p = subprocess.Popen([sys.executable, "-m", "icefrac_study", "run", str(table),
+                          "--workers", "1", "--yade", str(counting_yade(tmp_path)),
+                          "--out-root", str(tmp_path / "root"), "--no-report"],
+                         env=dict(ENV, TMPDIR=str(scratch)), stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True,
+                         # a test runner's worker may ignore SIGINT, and its children with it
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    deadline = time.monotonic() + 120
+    yades = []
+    while not yades and time.monotonic() < deadline and p.poll() is None:
+        time.sleep(0.1)
+        yades = [c for c in psutil.Process(p.pid).children(recursive=True)
+                 if "runs/s1" in " ".join(c.cmdline())]
+    assert yades, "no YADE of row s1 was seen running"
+    time.sleep(1.0)
+    assert list(scratch.glob("icefrac-line3-*"))
+    p.send_signal(stop)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 1 and f"study: stopped by {stop.name}" in err
+    rows = ledger(tmp_path / "root" / "runs" / "study.csv")
+    assert (rows["s1"]["status"], rows["s1"]["attempts"]) == ("stopped", "1")
+    assert (rows["s2"]["status"], rows["s2"]["attempts"]) == ("not run", "0")
+    _, alive = psutil.wait_procs(yades, timeout=30)
+    assert alive == []
+    assert list(scratch.glob("icefrac-line*")) == []
+
+
+def test_scratch_folders_of_workers_gone_are_cleaned(tmp_path):
+    gone = subprocess.Popen(["true"])
+    gone.wait()
+    stale = tmp_path / f"icefrac-line3-pid{gone.pid}-abc"
+    mine = tmp_path / f"icefrac-line4-pid{os.getpid()}-def"
+    other = tmp_path / "icefrac-line5-xyz"   # not named by a worker of a study
+    for folder in (stale, mine, other):
+        (folder / "runs").mkdir(parents=True)
+    assert clean_scratch(tmp_path) == 1
+    assert not stale.exists() and mine.exists() and other.exists()
 
 
 def test_resume_runs_no_yade_for_complete_rows_and_redoes_a_killed_one(study, references,
@@ -185,7 +274,7 @@ def test_resume_runs_no_yade_for_complete_rows_and_redoes_a_killed_one(study, re
     p.wait()
     info, reason = completion(runs / "s2")
     assert info is None and "status 'running'" in reason
-    with pytest.raises(RunError, match="status is 'running'"):
+    with pytest.raises(RunError, match="status 'running', not 'complete'"):
         load_run(runs / "s2")
 
     yade = counting_yade(tmp_path)
@@ -195,8 +284,8 @@ def test_resume_runs_no_yade_for_complete_rows_and_redoes_a_killed_one(study, re
                                         for name in ("bad", "s2", "s3")]
     assert {name: (runs / "s1" / name).stat().st_mtime_ns for name in kept} == kept
     rows = ledger(runs / "study.csv")
-    assert (rows["s1"]["status"], rows["s1"]["attempts"]) == ("complete", "0")
-    assert rows["s1"]["host"]  # kept from the earlier study.csv
+    assert (rows["s1"]["status"], rows["s1"]["attempts"]) == ("complete", "1")
+    assert rows["s1"]["host"]  # kept from the earlier study.csv, as its attempts
     for seed in (2, 3):
         assert (rows[f"s{seed}"]["status"], rows[f"s{seed}"]["attempts"]) == ("complete", "1")
         assert (runs / f"s{seed}" / "breaks.csv").read_bytes() == references[seed]
