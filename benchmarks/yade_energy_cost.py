@@ -1,45 +1,76 @@
-"""What YADE's energy tracker costs inside its own step, on the default 30 m floe.
+"""What a floe run's step costs against YADE's bare step, on the default 30 m floe.
 
     yade -n -x benchmarks/yade_energy_cost.py [STEPS]
 
-The run's energy balance takes the local damping's dissipation from YADE's
-tracker (``O.trackEnergy``), which books every interaction's and every
-body's energy terms inside the step, beyond the reach of icefrac's own
-engine timings.  The un-notched, unloaded floe, its particles set moving
-slightly, is stepped in alternating blocks of STEPS (default 1500) with the
-tracker off and on, three times each; printed: each block's time and the
-ratio of the fastest blocks, on and off, measured in this one run.
+One scene, the notched floe of the default run with its jack, stepped in
+blocks of STEPS (default 1500), three rounds of four blocks each:
+
+- YADE's bare step, ``O.run(STEPS, True)`` with the energy tracker off: the
+  floor (CPM's interaction loop and the integrator, in C++);
+- the same with the tracker on (``O.trackEnergy``), which the energy
+  balance needs for the local damping's share;
+- the floe's whole time loop (:func:`icefloe.loop.simulate`: the jack's
+  ramp, the servo and the history every ``servo_every`` steps, one
+  ``countReal()`` per step and the break scans), as a default run makes it,
+  tracker on;
+- the same loop with ``--no-energy``.
+
+The loop blocks go on loading the floe where the last one left it.  Printed:
+each block's time per step and, from the fastest block of each kind, the
+ratios to the bare step, measured in this one run.
 """
 import sys
+import tempfile
 import time
 
-import numpy as np
 from yade import O
 
-from icefloe import lattice, links, packing, scene
+from icefloe import breaklog, loop, scene
+from icefloe.model import prepare
+from icefloe.record import History
 from icefloe.spec import FloeSpec
 
 steps = int(sys.argv[1]) if len(sys.argv) > 1 else 1500
-spec = FloeSpec().check()
-rng = np.random.default_rng(spec.seed)
-pk = packing.square_floe(spec.size, 0.0, spec.particles, spec.lmin, spec.lmax, rng, spec.lattice)
-ls = links.for_packing(spec, pk, rng)
-mass = spec.density * spec.thickness * pk.area
-omega = lattice.max_angular_frequency(lattice.stiffness_matrix(pk.pos, pk.links,
-                                                               ls.stiffness(pk.length)), mass)
-scene.build_scene(O, pk.pos, pk.links, mass, ls, spec,
-                     spec.dt_safety * lattice.stable_time_step(omega, spec.damping))
-for body in O.bodies:
-    if body.dynamic:
-        body.state.vel = (*(1e-3 * rng.standard_normal(2)), 0.0)
-blocks = {False: [], True: []}
+folder = tempfile.mkdtemp(prefix="yade_energy_cost_")
+spec = FloeSpec(out=folder, acoustics=False).check()
+model = prepare(spec)
+scene.build_scene(O, model.packing.pos, model.packing.links, model.mass, model.links, spec,
+                  model.dt, model.jack_pairs, model.jack_area)
+# the loop's blocks of servo updates round its steps up to whole blocks
+spec.duration = steps * model.dt
+spec.progress_every = 1e9
+
+
+def bare(tracked):
+    O.trackEnergy = tracked
+    t0 = time.perf_counter()
+    O.run(steps, True)
+    return (time.perf_counter() - t0) / steps
+
+
+def whole_loop(energy):
+    spec.energy = energy
+    log = breaklog.BreakLog(f"{folder}/breaks.csv")
+    history = History(f"{folder}/history.csv")
+    try:
+        counts = loop.simulate(O, model, log, history, progress=lambda line: None)
+    finally:
+        log.close()
+        history.close()
+    return counts["wall_s"] / counts["steps"]
+
+
+kinds = {"bare, tracker off": lambda: bare(False), "bare, tracker on": lambda: bare(True),
+         "floe loop, tracker on": lambda: whole_loop(True),
+         "floe loop, --no-energy": lambda: whole_loop(False)}
+times = {name: [] for name in kinds}
 for _ in range(3):
-    for tracked in (False, True):
-        O.trackEnergy = tracked
-        t0 = time.perf_counter()
-        O.run(steps, True)
-        blocks[tracked].append(time.perf_counter() - t0)
-print(f"{len(pk.pos)} particles, {len(pk.links)} links, blocks of {steps} steps (s):")
-print(f"  energy tracker off: {', '.join(f'{t:.2f}' for t in blocks[False])}")
-print(f"  energy tracker on:  {', '.join(f'{t:.2f}' for t in blocks[True])}")
-print(f"  on / off, fastest blocks: {min(blocks[True]) / min(blocks[False]):.3f}")
+    for name, block in kinds.items():
+        times[name].append(block())
+floor = min(times["bare, tracker off"])
+print(f"{len(model.packing.pos)} particles, {len(model.packing.links)} links, blocks of "
+      f"{steps} steps; time per step (us), three blocks each, and the fastest against "
+      "YADE's bare step:")
+for name, values in times.items():
+    print(f"  {name:24s} {', '.join(f'{1e6 * t:7.1f}' for t in values)}   "
+          f"{min(values) / floor:.3f}x")

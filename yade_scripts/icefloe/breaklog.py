@@ -12,9 +12,11 @@ step the time loop compares ``O.interactions.countReal()`` (about 15 µs on the
 30 m floe) with the detector's count and calls :meth:`BreakDetector.check`,
 which scans the links' ``isReal`` (about 1 ms), only when it changed; so the
 record is step-exact at the cost of one cheap call per step.  The detector
-looks each link's interaction up once and keeps it: every lookup
-``O.interactions[i, j]`` keeps about 60 bytes that YADE 2023.02 never frees,
-so a scan by lookups grew the 80 m floe (10⁵ links) by 6 MiB per break.  Positions and time are taken back to the start of the step, which is what
+looks each link's interaction up once and keeps it: YADE 2023.02's
+``O.interactions[i, j]`` keeps a reference to each id it is given, so ids
+made afresh at each look-up (``int(links[k, 0])``) are never freed, 60 bytes
+a look-up, and a scan by look-ups grew the 80 m floe (10⁵ links) by 6 MiB
+per break (``benchmarks/yade_interaction_lookup.py``).  Positions and time are taken back to the start of the step, which is what
 the law saw when it broke the link (leap-frog: ``x_n = x_{n+1} − v_{n+½} Δt``).
 """
 import csv
