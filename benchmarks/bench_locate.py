@@ -34,7 +34,6 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
-import json  # noqa: E402
 import pathlib  # noqa: E402
 import time  # noqa: E402
 import warnings  # noqa: E402
@@ -49,7 +48,7 @@ from icefrac_acoustics.detect import pick_record  # noqa: E402
 from icefrac_acoustics.locate import locate  # noqa: E402
 from icefrac_acoustics.medium import medium_for_run  # noqa: E402
 from icefrac_acoustics.noise import AmbientNoise, add_noise  # noqa: E402
-from icefrac_acoustics.output import read_history  # noqa: E402
+from icefrac_acoustics.floerun import read_history, read_run_json  # noqa: E402
 from icefrac_acoustics.sizes import SizeModel  # noqa: E402
 from icefrac_acoustics.traveltime import first_arrival  # noqa: E402
 
@@ -83,7 +82,7 @@ class Floe:
 
     def __init__(self, folder):
         self.folder = pathlib.Path(folder)
-        self.run = json.loads((self.folder / "run.json").read_text())
+        self.run = read_run_json(self.folder / "run.json", complete=True)
         self.breaks = read_breaks(self.folder / "breaks.csv")
         self.history = read_history(self.folder / "history.csv")
         self.medium = medium_for_run(self.run)

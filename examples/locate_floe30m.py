@@ -18,7 +18,6 @@ synthetic source, (α₁/c)·L/2 behind the link's midpoint, see
 against that point.
 """
 import argparse
-import json
 import pathlib
 import shutil
 
@@ -28,9 +27,10 @@ from icefrac_acoustics import read_breaks, source_for_run, synthesize
 from icefrac_acoustics.catalogue import catalogue
 from icefrac_acoustics.compare import jump_snr_db
 from icefrac_acoustics.detect import pick_record
+from icefrac_acoustics.floerun import read_history, read_run_json
 from icefrac_acoustics.medium import medium_for_run
 from icefrac_acoustics.noise import AmbientNoise, add_noise
-from icefrac_acoustics.output import read_history, write_catalogue, write_record
+from icefrac_acoustics.output import write_catalogue, write_record
 from icefrac_acoustics.sizes import SizeModel
 
 ARRAY = np.array([[31.75, 15.0, 5.0], [-1.75, 15.0, 5.0], [15.0, 31.75, 5.0],
@@ -47,7 +47,7 @@ def main(argv=None):
                         default=pathlib.Path("out/floe30m_array4"),
                         help="output folder (default out/floe30m_array4)")
     args = parser.parse_args(argv)
-    run = json.loads((args.run / "run.json").read_text())
+    run = read_run_json(args.run / "run.json", complete=True)
     breaks = read_breaks(args.run / "breaks.csv")
     history = read_history(args.run / "history.csv")
     medium = medium_for_run(run)

@@ -2,19 +2,18 @@
 ``python3 -m icefrac_acoustics locate RECORD_DIR --out DIR``."""
 import argparse
 from dataclasses import asdict
-import json
 import pathlib
 import sys
 
 from .events import read_breaks
-from .floerun import read_run_json, run_json_beside
+from .floerun import read_history, read_run_json, run_json_beside
 from .green import MODELS
 from .hydrophones import read_array
 from .catalogue import catalogue
 from .locate import check_array
 from .medium import Medium, medium_for_run
 from .noise import SPECTRA, AmbientNoise, add_noise
-from .output import read_history, read_record, write_catalogue, write_record
+from .output import read_record, write_catalogue, write_record
 from .sizes import SizeModel
 from .source import source_for_run
 from .synthesis import synthesize
@@ -162,7 +161,8 @@ def _locate(args):
     try:
         record = read_record(args.record)
         breaks = read_breaks(breaks_path) if breaks_path.is_file() else None
-        history = read_history(history_path) if history_path is not None else None
+        history = (read_history(history_path, needs=("t_s", "jack_force_n"))
+                   if history_path is not None else None)
     except ValueError as error:
         raise SystemExit(f"icefrac_acoustics locate: {error}") from None
     floe = ((run["floe_size_m"], run.get("notch_m", 0.0))

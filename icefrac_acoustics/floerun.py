@@ -115,11 +115,12 @@ def files_of(info):
     return (BREAKS_FILE, HISTORY_FILE) + ((RECORD_FILE,) if done else ())
 
 
-def read_history(path):
-    """``history.csv`` as a dict of float arrays keyed by :data:`HISTORY_COLUMNS`.
+def read_history(path, needs=HISTORY_COLUMNS):
+    """``history.csv`` as a dict of float arrays, one per column of its header.
 
-    Raises ValueError naming the file, and the line of a row that is not
-    numbers.
+    ``needs`` names the columns the caller reads. Raises ValueError naming
+    the file when one is missing or there are no rows, and the line of a row
+    that is not numbers.
     """
     path = pathlib.Path(path)
     try:
@@ -129,9 +130,9 @@ def read_history(path):
     if not lines:
         raise ValueError(f"{path}: empty file, expected the header {','.join(HISTORY_COLUMNS)}")
     header = [name.strip() for name in lines[0].split(",")]
-    missing = [c for c in HISTORY_COLUMNS if c not in header]
+    missing = [c for c in needs if c not in header]
     if missing:
-        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}")
+        raise ValueError(f"{path}: not a load history, no column(s) {', '.join(missing)}")
     rows = []
     for number, line in enumerate(lines[1:], start=2):
         if not line.strip():
@@ -143,8 +144,10 @@ def read_history(path):
             rows.append([float(v) for v in fields])
         except ValueError as error:
             raise ValueError(f"{path}:{number}: {error}") from None
-    data = np.array(rows, dtype=float).reshape(len(rows), len(header))
-    return {name: data[:, header.index(name)] for name in HISTORY_COLUMNS}
+    if not rows:
+        raise ValueError(f"{path}: no rows after the header")
+    data = np.array(rows, dtype=float)
+    return {name: data[:, k] for k, name in enumerate(header)}
 
 
 @dataclass

@@ -86,21 +86,6 @@ def read_record(path):
         raise ValueError(f"{npz}: cannot read it ({error})") from None
 
 
-def read_history(path):
-    """``history.csv`` of a floe run as a dict of columns (``t_s``,
-    ``jack_force_n``, …); ValueError naming the file when it has neither."""
-    try:
-        data = np.genfromtxt(path, delimiter=",", names=True)
-    except (OSError, ValueError) as error:
-        raise ValueError(f"{path}: cannot read it ({error})") from None
-    missing = [name for name in ("t_s", "jack_force_n")
-               if data.dtype.names is None or name not in data.dtype.names]
-    if missing or data.size < 2:
-        raise ValueError(f"{path}: not a load history (needs columns t_s, jack_force_n "
-                         "and rows)")
-    return {name: np.atleast_1d(data[name]) for name in data.dtype.names}
-
-
 def write_catalogue(found, out_dir, floe=None, breaks=None, inputs=None):
     """Write a :class:`.catalogue.Catalogue` into ``out_dir``; return the paths.
 
