@@ -227,6 +227,11 @@ def plot_b_against_time(rows, true_rows=None, history=None, windows=None, ax=Non
                         for column in zip(*data))
         ax.plot(t, b, "o-", color=colour, ms=3, lw=1, label=f"b, {label}")
         ax.fill_between(t, lo, hi, color=colour, alpha=0.2, lw=0)
+    if not any(row[1] is not None for data in (rows, true_rows) if data for row in data):
+        ax.text(0.5, 0.5, "no window has a b-value: too few events above Mc, or their\n"
+                "magnitudes fill fewer than three bins (locate.json says which)",
+                transform=ax.transAxes, ha="center", va="center", fontsize=9)
+        ax.set_ylim(0.0, 2.0)
     ax.set_xlabel("time t (s)")
     ax.set_ylabel("b-value")
     ax.grid(alpha=0.3)
