@@ -15,9 +15,12 @@ blocks of STEPS (default 1500), three rounds of four blocks each:
   tracker on;
 - the same loop with ``--no-energy``.
 
-The loop blocks go on loading the floe where the last one left it.  Printed:
-each block's time per step and, from the fastest block of each kind, the
-ratios to the bare step, measured in this one run.
+The loop blocks go on loading the floe where the last one left it, and
+include the energy balance at their end (one step and one pass over the
+links, about 1 % of a block).  Times are this process's CPU time (YADE runs
+on one thread here), which other users of the machine disturb far less than
+the wall time.  Printed: each block's time per step and, from the fastest
+block of each kind, the ratios to the bare step, measured in this one run.
 """
 import sys
 import tempfile
@@ -43,21 +46,22 @@ spec.progress_every = 1e9
 
 def bare(tracked):
     O.trackEnergy = tracked
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     O.run(steps, True)
-    return (time.perf_counter() - t0) / steps
+    return (time.process_time() - t0) / steps
 
 
 def whole_loop(energy):
     spec.energy = energy
     log = breaklog.BreakLog(f"{folder}/breaks.csv")
     history = History(f"{folder}/history.csv")
+    t0 = time.process_time()
     try:
         counts = loop.simulate(O, model, log, history, progress=lambda line: None)
     finally:
         log.close()
         history.close()
-    return counts["wall_s"] / counts["steps"]
+    return (time.process_time() - t0) / counts["steps"]
 
 
 kinds = {"bare, tracker off": lambda: bare(False), "bare, tracker on": lambda: bare(True),
@@ -69,7 +73,7 @@ for _ in range(3):
         times[name].append(block())
 floor = min(times["bare, tracker off"])
 print(f"{len(model.packing.pos)} particles, {len(model.packing.links)} links, blocks of "
-      f"{steps} steps; time per step (us), three blocks each, and the fastest against "
+      f"{steps} steps; CPU time per step (us), three blocks each, and the fastest against "
       "YADE's bare step:")
 for name, values in times.items():
     print(f"  {name:24s} {', '.join(f'{1e6 * t:7.1f}' for t in values)}   "

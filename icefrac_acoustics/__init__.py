@@ -15,7 +15,9 @@ simulated by particle system", with its formulas derived again:
 - :mod:`.analysis`: RMS history (Fig. 13), spectrum, spectrogram;
 - :mod:`.traveltime`: first arrivals from the ice at a hydrophone;
 - :mod:`.detect`, :mod:`.locate`, :mod:`.compare`: crack jumps picked,
-  located from a multichannel record, and set against the true ones.
+  located from a multichannel record, and set against the true ones;
+- :mod:`.events`, :mod:`.floerun`: a floe run's files read (``breaks.csv``;
+  ``run.json``, ``history.csv``, when a run is complete; docs/formats.md).
 """
 from .analysis import rms_history, spectrogram_db, spectrum
 from .events import COLUMNS, read_breaks, validate_breaks
