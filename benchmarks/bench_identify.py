@@ -54,18 +54,16 @@ import time
 
 import numpy as np
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT), str(ROOT / "yade_scripts")]
-from icefrac_study.features import NAMES, channel_features, combine  # noqa: E402
-from icefrac_study.identify import Simulations, fit_observations, identify  # noqa: E402
-from icefrac_study.misfit import UnsupportedFit, fit  # noqa: E402
-from icefrac_study.misfitplot import misfit_figure  # noqa: E402
-from icefrac_study.observation import Setup, read_observation  # noqa: E402
-from icefrac_study.runfolder import completion  # noqa: E402
-from icefrac_study.runner import run_study  # noqa: E402
-from icefrac_study.simulate import (SPEEDS_M_S, Hearing, features_of, floe_name,  # noqa: E402
-                                    make_grid, plan_runs, write_table)
-from icefrac_study.synthetic import TRUTH_FILE, make_observation  # noqa: E402
+from icefrac_acoustics.floerun import completion
+from icefrac_study.features import NAMES, channel_features, combine
+from icefrac_study.identify import Simulations, fit_observations, identify
+from icefrac_study.misfit import UnsupportedFit, fit
+from icefrac_study.misfitplot import misfit_figure
+from icefrac_study.observation import Setup, read_observation
+from icefrac_study.runner import run_study
+from icefrac_study.simulate import (SPEEDS_M_S, Hearing, features_of, floe_name, make_grid,
+                                    plan_runs, write_table)
+from icefrac_study.synthetic import TRUTH_FILE, make_observation
 
 CASES = {
     "coverage": {"sizes": (12.0, 36.0), "duration": 6.0, "cod_rate": 2e-3,

@@ -1,6 +1,6 @@
 """The crack-jump table: ``breaks.csv`` as written by the YADE side.
 
-Columns (DESIGN.md): ``t_s, iter, id1, id2, x_m, y_m, length_m, nx, ny,
+Columns (docs/formats.md): ``t_s, iter, id1, id2, x_m, y_m, length_m, nx, ny,
 opening_m, energy_j``, one row per broken link in time order; optional extra
 columns ``tx, ty`` give the jump's direction in the floe plane.
 """
@@ -17,25 +17,34 @@ DIRECTION_COLUMNS = ("tx", "ty")
 def read_breaks(path):
     """Read ``breaks.csv`` into a dict of float arrays, validated.
 
-    Raises ValueError naming the file, line and column of anything unreadable.
+    Raises ValueError naming the file, line and column of anything unreadable,
+    and the file of one that is not text.
     """
     path = pathlib.Path(path)
     with path.open(newline="") as stream:
         reader = csv.reader(stream)
         try:
             header = [name.strip() for name in next(reader)]
+            rows = []
+            for row in reader:
+                if not row:
+                    continue
+                line = reader.line_num
+                if len(row) != len(header):
+                    raise ValueError(f"{path}:{line}: {len(row)} fields, header has "
+                                     f"{len(header)}")
+                try:
+                    rows.append([float(value) for value in row])
+                except ValueError as error:
+                    raise ValueError(f"{path}:{line}: {error}") from None
         except StopIteration:
             raise ValueError(f"{path}: empty file, expected a header line") from None
-        rows = []
-        for line, row in enumerate(reader, start=2):
-            if not row:
-                continue
-            if len(row) != len(header):
-                raise ValueError(f"{path}:{line}: {len(row)} fields, header has {len(header)}")
-            try:
-                rows.append([float(value) for value in row])
-            except ValueError as error:
-                raise ValueError(f"{path}:{line}: {error}") from None
+        except UnicodeDecodeError as error:
+            raise ValueError(f"{path}: not a text file (byte {error.start} is not "
+                             f"{error.encoding}): expected a CSV table of crack jumps") from None
+        except csv.Error as error:
+            raise ValueError(f"{path}:{reader.line_num}: not a CSV table of crack jumps "
+                             f"({error})") from None
     data = np.array(rows, dtype=float).reshape(len(rows), len(header))
     return validate_breaks({name: data[:, j] for j, name in enumerate(header)}, source=path)
 
@@ -94,7 +103,7 @@ def jump_directions(table):
     From the table's tx, ty when present; otherwise perpendicular to the
     link (a jump opens the link, so it runs across it), turned to point in
     +x, the direction in which the project's floes crack away from their
-    notch (DESIGN.md: the notch runs in from the left edge).
+    notch (docs/formats.md: the notch runs in from the left edge).
     """
     if "tx" in table:
         return table["tx"], table["ty"]

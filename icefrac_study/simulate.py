@@ -27,19 +27,20 @@ import json
 import os
 import pathlib
 import re
+import tempfile
 import time
 
 import numpy as np
 
 from icefrac_acoustics import AmbientNoise, CrackSource, add_noise, read_breaks
+from icefrac_acoustics.floerun import completion, read_run_json
 
 from .features import NAMES, channel_features
 from .observation import Setup
 from .recording import Listening, farthest_range_m, recorder
-from .runfolder import completion
 
 #: What :class:`RecordAndFeatures` writes; features of another version are made again.
-FEATURES_VERSION = 3
+FEATURES_VERSION = 4
 #: The crack speeds every simulated record is made at, m/s: from a crack seven
 #: times slower than the field records' 430 m/s (Xie 1994; the model's 8 m
 #: floes measure 130 m/s and less) to one near the ice's Rayleigh-wave speed.
@@ -144,10 +145,11 @@ def parse_vary(texts):
 
 
 def floe_spec(setup, strength_pa, lmin_m, seed=1):
-    """The FloeSpec of a run of ``setup`` at a parameter point (unchecked)."""
+    """The FloeSpec of a run of ``setup`` at a parameter point (unchecked; its
+    folder one that exists)."""
     from icefloe.spec import FloeSpec
     return FloeSpec(**setup.floe_options(), strength=strength_pa, lmin=lmin_m, seed=seed,
-                    acoustics=False, out="out")
+                    acoustics=False, out=tempfile.gettempdir())
 
 
 def allowed_range(name):
@@ -170,6 +172,11 @@ def check_points(points, setups):
     of ``setups`` ({name: :class:`Setup`}), naming the parameter, the point
     and the range the model allows."""
     default = floe_spec(next(iter(setups.values())), 4e5, None)
+    for name, setup in setups.items():
+        try:   # what is wrong at the model's own point is not the grid's doing
+            floe_spec(setup, default.strength, default.lmin).check()
+        except ValueError as error:
+            raise ValueError(f"{name}: the floe model refuses this test: {error}") from None
     for (strength, lmin), (name, setup) in itertools.product(points, setups.items()):
         try:
             floe_spec(setup, strength, lmin).check()
@@ -302,7 +309,8 @@ class RecordAndFeatures:
 def run_events(folder, setup):
     """The crack jumps of the run in ``folder`` inside ``setup``'s record, its
     ``run.json``, and how many jumps came after the record's end (left out)."""
-    run = json.loads((pathlib.Path(folder) / "run.json").read_text())
+    run = read_run_json(pathlib.Path(folder) / "run.json", complete=True,
+                        needs=("model", "results", "stages_s", "crack_path"))
     events = read_breaks(pathlib.Path(folder) / "breaks.csv")
     # the floe's loop can end a step past the duration; the record cannot hold that
     inside = events["t_s"] < setup.samples / setup.fs_hz

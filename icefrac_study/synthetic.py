@@ -17,9 +17,9 @@ import pathlib
 import subprocess
 
 from icefrac_acoustics import AmbientNoise, source_for_run
+from icefrac_acoustics.floerun import completion
 
 from .observation import write_observation
-from .runfolder import completion
 from .simulate import run_record
 from .task import default_script
 
