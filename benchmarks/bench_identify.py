@@ -192,6 +192,8 @@ def goal_table(by_variant, crossed, names):
             in95 = sum(c["found"][quantity][3] <= c["truth"][quantity] <= c["found"][quantity][4]
                        for c in cases)
             n = len(cases)
+            if not n:
+                continue
             lines.append(f"| {noise_name(noise)} | {label} | {n} | {in68} ({100 * in68 / n:.0f} %"
                          f"{'' if 0.55 <= in68 / n <= 0.80 else ', off the goal'}) | {in95} "
                          f"({100 * in95 / n:.0f} %{'' if in95 / n >= 0.85 else ', off the goal'}) |")
@@ -274,7 +276,10 @@ def record_case(fitted, truth, own_speeds, names):
 
 def leave_one_seed_out(simulations, grid, names, derived):
     """Each interior grid point's runs, one seed at a time, as the observation heard at
-    the speed nearest its floe's own, identified from the other seeds."""
+    the speed nearest its floe's own, identified from the other seeds (none with two
+    seeds: one seed left has no scatter to weigh the features by)."""
+    if simulations.seeds < 3:
+        return []
     points = simulations.points.tolist()
     cases = []
     inner = itertools.product(grid.strength_pa[1:-1], grid.lmin_m[1:-1],
