@@ -12,7 +12,7 @@ import time
 import numpy as np
 
 from .compare import catalogue_comparison
-from .crackfront import compare_fronts, crack_front, front_speed
+from .crackfront import compare_fronts, crack_front, crack_speed
 from .detect import Picker
 from .gutenberg import (GutenbergRichter, loading_windows, sliding_b, statistics,
                         windowed_statistics)
@@ -101,7 +101,7 @@ def catalogue(record, medium, region=None, breaks=None, history=None, notch_tip_
               else (float(located["x_m"][0]), float(located["y_m"][0])))
     front = crack_front(located["t0_s"], located["x_m"], located["y_m"], origin,
                         np.hypot(located["sx_m"], located["sy_m"]))
-    speed = front_speed(located["t0_s"], located["x_m"], located["y_m"])
+    speed = crack_speed(located["t0_s"], located["x_m"], located["y_m"])
     front_summary = dict(speed, origin_m=list(origin), tip_rows=int(front["t_s"].size))
     summary = {"statistics": {"record": stats}, "crack_front": front_summary}
     plot = {"magnitudes": events["magnitude"], "stats": stats,
@@ -113,7 +113,7 @@ def catalogue(record, medium, region=None, breaks=None, history=None, notch_tip_
         summary["statistics"]["breaks"] = true_stats
         true_front = crack_front(breaks["t_s"], breaks["x_m"], breaks["y_m"], origin)
         front_summary["against_breaks"] = compare_fronts(
-            front, true_front, speed, front_speed(breaks["t_s"], breaks["x_m"], breaks["y_m"]))
+            front, true_front, speed, crack_speed(breaks["t_s"], breaks["x_m"], breaks["y_m"]))
         summary["comparison_with_breaks"] = catalogue_comparison(
             located, breaks, medium, snr_db, unlocated_s=location.unlocated["t_first_s"])
         plot.update(true_magnitudes=true_magnitudes, true_stats=true_stats,

@@ -5,19 +5,41 @@
   behind its tip, on its faces or on branches, do not move it back). Only
   jumps located to within ``max_sigma_m`` (√(sx² + sy²)) count, so that one
   badly placed jump does not run the tip ahead.
-- **Speed**: the floe's own measure of ``run.json`` → ``crack_path``
-  (:func:`icefloe.crackpath.crack_speed`: the median of distance over time
-  between consecutive jumps less than 10 ms apart), applied to the located
-  jumps, so that it compares with the break log's.
+- **Speed**: :func:`crack_speed`, the median of distance over time between
+  consecutive jumps less than 10 ms apart. It is defined here, on the
+  columns of ``breaks.csv``, for both sides: the floe's ``run.json`` →
+  ``crack_path`` gives it of the breaks (``icefloe.crackpath`` imports it),
+  and the catalogue of the located jumps, so that the two compare.
 
 The break log gives the same two (:func:`crack_front` on its breaks), and
 :func:`compare_fronts` sets one against the other at the located jumps' times.
 """
 import numpy as np
 
-from icefloe.crackpath import crack_speed  # pure numpy: the floe's own definition
-
 FRONT_COLUMNS = ("t_s", "tip_x_m", "tip_y_m")
+#: Consecutive jumps further apart in time than this belong to different
+#: stretches of running crack, s.
+MAX_GAP_S = 0.010
+
+
+def crack_speed(t_s, x_m, y_m, max_gap_s=MAX_GAP_S):
+    """Median and quartiles of distance / time between consecutive close jumps, m/s.
+
+    Jumps at times ``t_s`` (s, ascending) and positions ``x_m, y_m`` (m).
+    Pairs less than ``max_gap_s`` apart count; those broken in the same step
+    (no time between them) are reported as ``same_step_pairs`` instead.
+    Returns a dict of plain floats and ints (None where there is no pair).
+    """
+    t, x, y = (np.asarray(a, dtype=float) for a in (t_s, x_m, y_m))
+    dt = np.diff(t)
+    dist = np.hypot(np.diff(x), np.diff(y))
+    close = dt < max_gap_s
+    timed = close & (dt > 0)
+    speeds = dist[timed] / dt[timed]
+    q = np.percentile(speeds, [25, 50, 75]) if speeds.size else (None, None, None)
+    return {"speed_m_s": _float(q[1]), "speed_q1_m_s": _float(q[0]),
+            "speed_q3_m_s": _float(q[2]), "speed_pairs": int(timed.sum()),
+            "same_step_pairs": int((close & (dt == 0)).sum()), "max_gap_s": max_gap_s}
 
 
 def crack_front(t_s, x_m, y_m, origin_xy, sigma_m=None, max_sigma_m=1.0):
@@ -48,11 +70,6 @@ def crack_front(t_s, x_m, y_m, origin_xy, sigma_m=None, max_sigma_m=1.0):
     return {"t_s": t[started], "tip_x_m": x[tip[started]], "tip_y_m": y[tip[started]]}
 
 
-def front_speed(t_s, x_m, y_m):
-    """The crack speed of :func:`icefloe.crackpath.crack_speed` (a dict)."""
-    return crack_speed(np.asarray(t_s, float), np.asarray(x_m, float), np.asarray(y_m, float))
-
-
 def compare_fronts(front, true_front, speed, true_speed, tip_tolerance_m=1.5):
     """The located front against the break log's, JSON-ready.
 
@@ -75,3 +92,7 @@ def compare_fronts(front, true_front, speed, true_speed, tip_tolerance_m=1.5):
                     "tip_error_m_max": float(error.max()),
                     "tip_within_fraction": float(np.mean(error <= tip_tolerance_m))})
     return out
+
+
+def _float(value):
+    return None if value is None else float(value)

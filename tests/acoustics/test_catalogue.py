@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from icefrac_acoustics.crackfront import compare_fronts, crack_front, front_speed
+from icefrac_acoustics.crackfront import compare_fronts, crack_front, crack_speed
 from icefrac_acoustics.gutenberg import (GutenbergRichter, completeness, loading_windows,
                                          sliding_b, statistics, windowed_statistics)
 
@@ -78,7 +78,7 @@ def test_the_crack_tip_runs_ahead_and_is_not_moved_back():
     sigma = np.array([0.2, 0.2, 0.2, 0.2, 0.2, 5.0, 0.2])
     front = crack_front(t, x, y, (10.0, 15.0), sigma)
     np.testing.assert_allclose(front["tip_x_m"], [10.5, 11.0, 11.6, 11.6, 12.4, 12.4, 13.0])
-    speed = front_speed(t, x, y)
+    speed = crack_speed(t, x, y)
     # pairs less than 10 ms apart: 0.5 m, 0.6 m, 1.2 m and 15.6 m over 2, 2, 2 and 8 ms
     assert speed["speed_m_s"] == pytest.approx(np.median([250.0, 300.0, 600.0, 1950.0]))
     assert speed["speed_pairs"] == 4
@@ -86,3 +86,24 @@ def test_the_crack_tip_runs_ahead_and_is_not_moved_back():
     assert c["tip_error_m_max"] == 0.0 and c["speed_ratio"] == 1.0
     shifted = dict(front, tip_x_m=front["tip_x_m"] + 2.0)
     assert compare_fronts(shifted, front, speed, speed)["tip_within_fraction"] == 0.0
+
+
+def test_the_acoustics_package_stands_alone_and_defines_the_floes_crack_speed():
+    """Every module of icefrac_acoustics imports without the YADE plug-in's
+    package (icefloe) on the path, and the floe's crack_path speed is the
+    acoustics' own definition, not a copy of it."""
+    import pathlib
+    import subprocess
+    import sys
+
+    import icefrac_acoustics
+    package = pathlib.Path(icefrac_acoustics.__file__).parent
+    names = sorted(p.stem for p in package.glob("*.py") if p.stem != "__main__")
+    code = ("import importlib, sys\n"
+            "sys.modules['icefloe'] = None  # any import of it fails\n"
+            f"for name in {names!r}:\n"
+            "    importlib.import_module('icefrac_acoustics.' + name)\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    from icefloe import crackpath
+    assert crackpath.crack_speed is crack_speed

@@ -12,12 +12,13 @@ closely a run's breaks follow it:
   consecutive breaks less than ``max_gap_s`` (10 ms) apart; pairs broken in the
   same step have no measurable speed and are counted apart (``same_step_pairs``).
 
-Pure numpy: it reads ``breaks.csv``'s columns, nothing of YADE.
+Pure numpy: it reads ``breaks.csv``'s columns, nothing of YADE. The speed is
+:func:`icefrac_acoustics.crackfront.crack_speed`, where ``breaks.csv`` is
+defined, so that the catalogue read from a record measures it the same way.
 """
 import numpy as np
 
-#: Consecutive breaks further apart in time than this belong to different jumps.
-MAX_GAP_S = 0.010
+from icefrac_acoustics.crackfront import MAX_GAP_S, crack_speed
 
 
 def path_measures(t_s, x_m, y_m, size_m, band_m=None, max_gap_s=MAX_GAP_S):
@@ -42,23 +43,6 @@ def path_measures(t_s, x_m, y_m, size_m, band_m=None, max_gap_s=MAX_GAP_S):
     return out
 
 
-def crack_speed(t_s, x_m, y_m, max_gap_s=MAX_GAP_S):
-    """Median and quartiles of distance / time between consecutive close breaks, m/s.
-
-    Pairs less than ``max_gap_s`` apart count; those broken in the same step
-    (no time between them) are reported as ``same_step_pairs`` instead.
-    """
-    dt = np.diff(t_s)
-    dist = np.hypot(np.diff(x_m), np.diff(y_m))
-    close = dt < max_gap_s
-    timed = close & (dt > 0)
-    speeds = dist[timed] / dt[timed]
-    q = np.percentile(speeds, [25, 50, 75]) if speeds.size else (None, None, None)
-    return {"speed_m_s": _float(q[1]), "speed_q1_m_s": _float(q[0]),
-            "speed_q3_m_s": _float(q[2]), "speed_pairs": int(timed.sum()),
-            "same_step_pairs": int((close & (dt == 0)).sum()), "max_gap_s": max_gap_s}
-
-
 def run_measures(breaks, size_m, half_post_peak_time_s):
     """``crack_path`` of ``run.json``: the measures over the whole record and up
     to the 50 % post-peak point (``None`` there when the load never fell so far).
@@ -73,6 +57,3 @@ def run_measures(breaks, size_m, half_post_peak_time_s):
                                            t_end_s=half_post_peak_time_s)
     return record
 
-
-def _float(value):
-    return None if value is None else float(value)
