@@ -17,11 +17,13 @@ shared machine the wall time measures the other users too), the fastest of
 ``--repeat`` alternating runs, and prints each as a ratio to the one
 hydrophone (and that to the reference), the split of each call (kernel and tables, then the per-jump
 synthesis), and how far channel 0 of the arrays is from the one-hydrophone
-record. ``--profile`` adds cProfile's top lines for the one-hydrophone call;
+record. ``--ice elastic`` times the elastic plate (the jumps as cracks),
+``--ice both`` each stack and the elastic record's time over the fluid's.
+``--profile`` adds cProfile's top lines for the one-hydrophone call;
 ``--naive`` the time of one full-length transform per jump, from a few
 jumps, scaled to all. Pinned to one thread, as on one core.
 
-    OPENBLAS_NUM_THREADS=1 /usr/bin/python3 benchmarks/bench_synthesis.py [--profile] [--naive]
+    OPENBLAS_NUM_THREADS=1 /usr/bin/python3 benchmarks/bench_synthesis.py [--ice fluid|elastic|both] [--profile] [--naive]
 """
 import os
 
@@ -109,28 +111,12 @@ def profile_lines(events, medium, lines=12):
     return out.getvalue()
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=3, help="alternating runs of each")
-    parser.add_argument("--profile", action="store_true", help="cProfile the one hydrophone")
-    parser.add_argument("--naive", action="store_true", help="time the naive way too")
-    args = parser.parse_args(argv)
-    medium = Medium.default()
-    events = random_jumps(N_JUMPS)
-    # the compiled loops are compiled (or loaded from numba's cache) on first use
-    synthesize(random_jumps(3), medium, HYDROPHONE, fs_hz=FS, duration_s=DURATION, progress=False)
-    runs = {name: [] for name in ARRAYS}
-    reference = []
-    for _ in range(args.repeat):
-        reference.append(fft_reference())
-        for name, xyz in ARRAYS.items():
-            runs[name].append(timed_synthesis(events, medium, xyz))
+def report(ice, runs, reference):
+    """Print one stack's times; return the best (seconds, record) of each array."""
     best = {name: min(r, key=lambda run: run[0]) for name, r in runs.items()}
     one_s, one = best["one hydrophone"]
     print(f"{N_JUMPS} jumps, {DURATION} s at {FS:g} Hz, window {one.meta['window_s']} s, "
-          f"model exact, fluid ice, one thread")
-    print(f"  reference, 100 forward + inverse FFTs of 2^18: {min(reference):6.2f} s "
-          f"(runs {', '.join(f'{t:.2f}' for t in reference)})")
+          f"model exact, {ice} ice, one thread")
     for name, (seconds, record) in best.items():
         timings = record.meta["timings_s"]
         evaluation = sorted(set(record.meta["field_evaluation"].values()))
@@ -141,15 +127,51 @@ def main(argv=None):
         if record.p_pa.ndim == 2:
             error = np.abs(record.p_pa[0] - one.p_pa).max() / np.abs(one.p_pa).max()
             print(f"    channel 0 against the one-hydrophone record: {error:.1e} of its peak")
-    print(f"  one hydrophone / reference: {one_s / min(reference):.2f}")
+    print(f"  one hydrophone / reference: {one_s / reference:.2f}")
+    return best
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--ice", choices=("fluid", "elastic", "both"), default="fluid",
+                        help="the stack's ice (both: each, and their ratio; default fluid)")
+    parser.add_argument("--repeat", type=int, default=3, help="alternating runs of each")
+    parser.add_argument("--profile", action="store_true", help="cProfile the one hydrophone")
+    parser.add_argument("--naive", action="store_true", help="time the naive way too")
+    args = parser.parse_args(argv)
+    ices = ("fluid", "elastic") if args.ice == "both" else (args.ice,)
+    media = {ice: Medium.default(ice=ice) for ice in ices}
+    events = random_jumps(N_JUMPS)
+    # the compiled loops are compiled (or loaded from numba's cache) on first use
+    for medium in media.values():
+        synthesize(random_jumps(3), medium, HYDROPHONE, fs_hz=FS, duration_s=DURATION,
+                   progress=False)
+    runs = {ice: {name: [] for name in ARRAYS} for ice in ices}
+    reference = []
+    for _ in range(args.repeat):
+        reference.append(fft_reference())
+        for name, xyz in ARRAYS.items():
+            for ice, medium in media.items():
+                runs[ice][name].append(timed_synthesis(events, medium, xyz))
+    print(f"reference, 100 forward + inverse FFTs of 2^18: {min(reference):6.2f} s "
+          f"(runs {', '.join(f'{t:.2f}' for t in reference)})")
+    best = {ice: report(ice, runs[ice], min(reference)) for ice in ices}
+    if len(ices) == 2:
+        print("elastic / fluid, the same record:")
+        for name in ARRAYS:
+            print(f"  {name}: {best['elastic'][name][0] / best['fluid'][name][0]:.2f}")
+    medium = media[ices[0]]
     if args.naive:
         start = time.process_time()
         naive(events, medium, NAIVE_SUBSET)
         naive_all = (time.process_time() - start) * N_JUMPS / NAIVE_SUBSET
+        one_s = best[ices[0]]["one hydrophone"][0]
         print(f"  naive, one full-length transform per jump (from {NAIVE_SUBSET} jumps, "
               f"scaled): {naive_all:7.1f} s = {naive_all / one_s:.0f} x the one-hydrophone call")
     if args.profile:
-        print(profile_lines(events, medium))
+        for ice, medium in media.items():
+            print(f"cProfile of the one-hydrophone call, {ice} ice:")
+            print(profile_lines(events, medium))
 
 
 if __name__ == "__main__":
