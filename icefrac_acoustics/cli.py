@@ -11,7 +11,7 @@ from .green import MODELS
 from .hydrophones import read_array
 from .catalogue import catalogue
 from .locate import check_array
-from .medium import Medium, medium_for_run
+from .medium import DEFAULT_ICE, ICE_MODELS, Medium, medium_for_run
 from .noise import SPECTRA, AmbientNoise, add_noise
 from .output import read_record, write_catalogue, write_record
 from .sizes import SizeModel
@@ -51,6 +51,11 @@ def _parser():
                        help="record length, s (default: long enough for every jump)")
     synth.add_argument("--model", choices=MODELS, default="exact",
                        help="field model (default exact)")
+    synth.add_argument("--ice", choices=ICE_MODELS,
+                       help="the ice: elastic (a solid plate, each jump a tensile crack) or "
+                            "fluid (the paper's) (default: fluid with the paper's models "
+                            "asymptotic and two-layer; else the run's own, parameters.ice in "
+                            f"run.json, else {DEFAULT_ICE})")
     synth.add_argument("--window", type=float, default=0.2, metavar="S",
                        help="window per jump, s (default 0.2)")
     synth.add_argument("--crack-speed", type=float, metavar="M_S",
@@ -116,7 +121,8 @@ def _hydrophones(args, run):
 def _synth(args):
     run = _run_json(args.breaks)
     hydrophones = _hydrophones(args, run)
-    medium = medium_for_run(run)
+    ice = args.ice or ("fluid" if args.model != "exact" else None)
+    medium = medium_for_run(run, ice)
     try:
         source, speed_from = source_for_run(run, args.crack_speed)
         noise = (None if args.noise is None else
@@ -136,7 +142,8 @@ def _synth(args):
     print(f"{record.meta['events']} crack jumps → {record.t_s.size} samples at "
           f"{record.fs_hz:g} Hz ({record.meta['duration_s']:.3f} s)"
           + (f", {channels} channels" if channels > 1 else "")
-          + f", model {args.model}, crack speed {source.crack_speed_m_s:.0f} m/s ({speed_from})"
+          + f", model {args.model}, {record.meta['ice']} ice, crack speed "
+          f"{source.crack_speed_m_s:.0f} m/s ({speed_from})"
           + f"; transfer function {timings['transfer_function']:.2f} s, "
           f"synthesis {timings['synthesis']:.2f} s"
           + ("" if noise is None else

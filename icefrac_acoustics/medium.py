@@ -14,6 +14,12 @@ import numbers
 # tangent of the complex wavenumber, k = (ω/c)(1 + i α/(40 π log10 e)).
 DB_PER_WAVELENGTH_TO_LOSS = 40.0 * math.pi * math.log10(math.e)
 ICE_MODELS = ("fluid", "elastic")
+#: The ice of a floe run's sound unless told otherwise (``--ice``): the plate
+#: as the solid it is; the paper's fluid ice is ``ice="fluid"``. Chosen from
+#: the measurements of docs/acoustics.md ("Elastic ice"): the solid changes the
+#: record by 7-14 dB in half its octave bands and by up to 10 dB with the
+#: crack's orientation, at a cost of seconds a record.
+DEFAULT_ICE = "elastic"
 
 
 def _is_real(value):
@@ -249,13 +255,17 @@ class Medium:
                              f"({self.ice_bottom_m} m < z < {self.seabed_m} m)")
 
 
-def medium_for_run(run):
+def medium_for_run(run, ice=None):
     """The default stack with the ice of a floe run (its ``run.json`` as a dict).
 
     Takes ``ice_thickness_m`` and ``ice_density_kg_m3`` when the run gives
-    them, so that the sound travels in the ice the floe was made of.
+    them, so that the sound travels in the ice the floe was made of. ``ice``
+    ("fluid": the paper's, or "elastic"): None takes the run's own choice,
+    ``parameters.ice``, else :data:`DEFAULT_ICE`.
     """
-    medium = Medium.default(ice_thickness_m=run.get("ice_thickness_m", 1.75))
+    if ice is None:
+        ice = (run.get("parameters") or {}).get("ice", DEFAULT_ICE)
+    medium = Medium.default(ice_thickness_m=run.get("ice_thickness_m", 1.75), ice=ice)
     if "ice_density_kg_m3" in run:
         medium = replace(medium, ice=replace(medium.ice,
                                              density_kg_m3=run["ice_density_kg_m3"]))

@@ -251,14 +251,16 @@ def directivity_times(length_m, cos_angle, medium, source=CrackSource(), delay_s
 
 
 def crack_normals(nx, ny, source="events"):
-    """The crack normals (nx, ny) of a jump table, checked: horizontal unit
-    vectors (to 1e-6), each row that is not named (rows from 1)."""
+    """The crack normals (nx, ny) of a jump table, checked to be unit vectors
+    (to 1e-3: a table's rounding), the first that is not named by its row
+    (rows from 1); returned normalised."""
     nx, ny = np.asarray(nx, dtype=float), np.asarray(ny, dtype=float)
-    bad = np.flatnonzero(~(np.abs(np.hypot(nx, ny) - 1.0) < 1e-6))
+    norm = np.hypot(nx, ny)
+    bad = np.flatnonzero(~(np.abs(norm - 1.0) < 1e-3))
     if bad.size:
         raise ValueError(f"{source}: the crack normal (nx, ny) of row {bad[0] + 1} is not a unit "
                          f"vector: ({nx[bad[0]]!r}, {ny[bad[0]]!r})")
-    return nx, ny
+    return nx / norm, ny / norm
 
 
 def crack_moment_tensor(normal, volume_m3, ice):

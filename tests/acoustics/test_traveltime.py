@@ -20,18 +20,19 @@ def short_jumps(ranges, spacing_s):
             "tx": np.zeros(n), "ty": np.ones(n)}
 
 
-@pytest.mark.parametrize("depth", [5.0, 15.0])
-def test_first_arrival_is_the_onset_of_the_exact_field(depth):
-    """The exact wavenumber-integral field (green.py), sampled at 40 kHz: its
-    onset (1 % of each jump's peak) comes within 0.07 ms (under three
-    samples, the band limit's smear) of the refracted ray's time, at every
-    range. The straight line from source to receiver (ice part at the ice's
-    speed, water part at the water's) is never earlier (Fermat) and is late
-    by milliseconds at 20 m and more."""
-    medium, spacing = Medium.default(), 0.08
+@pytest.mark.parametrize("depth, ice", [(5.0, "fluid"), (15.0, "fluid"), (5.0, "elastic")])
+def test_first_arrival_is_the_onset_of_the_exact_field(depth, ice):
+    """The exact wavenumber-integral field (green.py; plate.py for the elastic
+    plate, a crack at mid-thickness, whose first sound is its P wave at the
+    same speed), sampled at 40 kHz: its onset (1 % of each jump's peak) comes
+    within 0.07 ms (under three samples, the band limit's smear) of the
+    refracted ray's time, at every range. The straight line from source to
+    receiver (ice part at the ice's speed, water part at the water's) is
+    never earlier (Fermat) and is late by milliseconds at 20 m and more."""
+    medium, spacing = Medium.default(ice=ice), 0.08
     events = short_jumps(RANGES, spacing)
     record = synthesize(events, medium, (0.0, 0.0, depth), fs_hz=40000.0, window_s=0.05,
-                        progress=False)
+                        progress=False, source_depth_m=0.875)
     expected, _ = first_arrival(medium, RANGES, depth)
     onsets = []
     for t0 in events["t_s"]:

@@ -1,7 +1,8 @@
 """The run's hydrophone record, made with icefrac_acoustics' API (docs/acoustics.md).
 
 The sound crosses the default ice-water-seafloor stack with the floe's own
-ice (:func:`icefrac_acoustics.medium.medium_for_run`), from a crack source
+ice, elastic or fluid as the run's ``ice`` says
+(:func:`icefrac_acoustics.medium.medium_for_run`), from a crack source
 that runs at the speed the floe's crack ran
 (:func:`icefrac_acoustics.source.source_for_run`).  The record covers the
 whole test, from t = 0 to the run's ``duration``, and every jump's window to
@@ -19,7 +20,8 @@ from icefrac_acoustics.synthesis import Record, synthesize
 
 def medium(spec):
     """The stack the run's sound crosses: the default one with the floe's ice."""
-    return medium_for_run({"ice_thickness_m": spec.thickness, "ice_density_kg_m3": spec.density})
+    return medium_for_run({"ice_thickness_m": spec.thickness, "ice_density_kg_m3": spec.density},
+                          spec.ice)
 
 
 def check_hydrophone(spec):
@@ -56,7 +58,9 @@ def make_record(breaks, info, out, progress=print):
     timings = record.meta["timings_s"]
     progress(f"icefloe: {record.meta['events']} crack jumps -> {record.t_s.size} samples at "
              f"{record.fs_hz:g} Hz ({record.t_s.size / record.fs_hz:.3f} s), crack speed "
-             f"{source.crack_speed_m_s:.0f} m/s ({speed_from}); transfer function "
+             f"{source.crack_speed_m_s:.0f} m/s ({speed_from}), {record.meta['ice']} ice; "
+             "transfer function "
              f"{timings['transfer_function']:.2f} s, synthesis {timings['synthesis']:.2f} s; "
              f"wrote {', '.join(p.name for p in paths[:4])}")
-    return {"status": "done", "record_s": record.t_s.size / record.fs_hz}
+    return {"status": "done", "record_s": record.t_s.size / record.fs_hz,
+            "ice": record.meta["ice"]}

@@ -11,6 +11,8 @@ import math
 import numbers
 import os
 
+from icefrac_acoustics.medium import DEFAULT_ICE, ICE_MODELS
+
 from .packing import GENERATORS, PAPER_DENSITY_PER_M2, PAPER_LMIN, max_particles
 from .sound import check_hydrophone
 
@@ -76,6 +78,8 @@ class FloeSpec:
     Output: ``out`` folder (history rows at every servo update),
     ``hydrophone`` position (None: on the symmetry line 1.75 m beyond the far
     edge, 5 m deep), ``acoustics`` whether to synthesise the pressure record,
+    ``ice`` the ice its sound crosses ("elastic": a solid plate, each jump a
+    tensile crack; "fluid": the paper's; docs/acoustics.md),
     ``energy`` whether YADE tracks the energy its local damping takes (the
     energy balance needs it; off, the step is 5-14 % cheaper and ``run.json``
     says the balance was not computed), ``vtk`` the interval (s of simulated time) between ParaView frames of the
@@ -111,6 +115,7 @@ class FloeSpec:
     out: str = "out/floe30m"
     hydrophone: list = None
     acoustics: bool = True
+    ice: str = DEFAULT_ICE
     energy: bool = True
     vtk: float = 0.0
     progress_every: float = 2.0
@@ -171,6 +176,8 @@ class FloeSpec:
                              f"fit on {self.size:g} m x {self.size:g} m; the {self.lattice!r} "
                              f"lattice holds at most about {most} there (docs/floe.md); lower "
                              "particles or lmin")
+        if self.ice not in ICE_MODELS:
+            raise ValueError(f"ice: must be one of {', '.join(ICE_MODELS)}, got {self.ice!r}")
         if self.softening not in SOFTENING_RULES:
             raise ValueError(f"softening: must be one of {', '.join(SOFTENING_RULES)}, "
                              f"got {self.softening!r}")
