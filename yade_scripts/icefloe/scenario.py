@@ -58,7 +58,7 @@ def run(spec, model=None, model_s=None, progress=print):
         plots.all_figures(model, breaks, rows, results, os.path.join(spec.out, "figures"))
     if spec.acoustics:
         with record.stage("acoustics"):
-            acoustics = sound.make_record(breaks, record.info, spec.out, progress)
+            acoustics = sound.make_record(spec, breaks, record.info, progress)
     else:
         acoustics = {"status": "skipped", "reason": "acoustics disabled (--no-acoustics)"}
     record.finish(acoustics)

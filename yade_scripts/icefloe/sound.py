@@ -18,7 +18,8 @@ from icefrac_acoustics.synthesis import Record, synthesize
 
 
 def medium(spec):
-    """The stack the run's sound crosses: the default one with the floe's ice."""
+    """The stack the run's sound crosses: the default one with the floe's ice
+    (the one the hydrophone is checked in and the record made in)."""
     return medium_for_run({"ice_thickness_m": spec.thickness, "ice_density_kg_m3": spec.density})
 
 
@@ -44,15 +45,15 @@ def whole_test(record, duration_s):
                   hydrophones_xyz_m=record.hydrophones_xyz_m)
 
 
-def make_record(breaks, info, out, progress=print):
-    """The record of the run whose ``breaks`` (the table) and ``run.json``
-    (``info``) are given, written into ``out``; returns ``run.json``'s
-    ``acoustics``."""
+def make_record(spec, breaks, info, progress=print):
+    """The record of the run of ``spec`` whose ``breaks`` (the table) and
+    ``run.json`` (``info``, for the crack's speed) are given, written into its
+    folder; returns ``run.json``'s ``acoustics``."""
     source, speed_from = source_for_run(info)
-    record = synthesize(breaks, medium_for_run(info), info["hydrophone_xyz_m"], source=source)
+    record = synthesize(breaks, medium(spec), spec.hydrophone, source=source)
     record.meta["source"]["crack_speed_from"] = speed_from
-    record = whole_test(record, info["parameters"]["duration"])
-    paths = write_record(record, out)
+    record = whole_test(record, spec.duration)
+    paths = write_record(record, spec.out)
     timings = record.meta["timings_s"]
     progress(f"icefloe: {record.meta['events']} crack jumps -> {record.t_s.size} samples at "
              f"{record.fs_hz:g} Hz ({record.t_s.size / record.fs_hz:.3f} s), crack speed "
