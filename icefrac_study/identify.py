@@ -65,16 +65,19 @@ class Simulations:
         """(P, 2) every (strength, lmin) run, sorted."""
         return np.array(sorted({run.point for run in self.runs}))
 
-    def samples(self, observation, channels=None):
+    def samples(self, observation, channels=None, silent=False):
         """(points, seeds, speeds, features) transformed features of an
         observation's runs over ``channels`` (None: all); NaN for a run that
-        failed."""
+        failed and, unless ``silent``, for a run whose record holds no crack
+        jump (:meth:`silent`)."""
         hearing = self.hearings[observation]
         index = {tuple(p): i for i, p in enumerate(self.points.tolist())}
         out = np.full((len(index), self.seeds, len(hearing.speeds_m_s), len(NAMES)), np.nan)
         for run in self.runs:
             record = (self.results.get(run.description) or {}).get(hearing.key())
             if run.floe != self.floes[observation] or record is None:
+                continue
+            if not silent and record["jumps"] == 0:
                 continue
             for s, per_speed in enumerate(record["channels"]):
                 combined = combine(per_speed, channels)
@@ -97,11 +100,22 @@ class Simulations:
         with np.errstate(invalid="ignore", divide="ignore"):
             return {key: value / counts for key, value in sums.items()}
 
+    def silent(self):
+        """The runs whose floe did not crack within the record (no crack jump
+        in it): their features are the floors a silent record makes, or the
+        noise's, not a measurement of the ice, and they are left out of the
+        means and the scatter. The observed floes did crack, so the fit is
+        that of floes which crack within the record."""
+        return sorted(run.description for run in self.runs
+                      if any(record["jumps"] == 0
+                             for record in (self.results.get(run.description) or {}).values()))
+
     def missing(self):
         """The points at which some observation has no complete run."""
         out = set()
         for observation in self.hearings:
-            complete = np.isfinite(self.samples(observation)).all(axis=(2, 3)).any(axis=1)
+            complete = np.isfinite(self.samples(observation, silent=True)).all(
+                axis=(2, 3)).any(axis=1)
             out |= {tuple(p) for p, ok in zip(self.points.tolist(), complete) if not ok}
         return sorted(out)
 
@@ -202,6 +216,10 @@ def identify(folders, out, grid, seeds=3, *, refine=0, noise_db=None, scheduler=
     print(f"identify: {len(observations)} observed test(s) ({tests})", file=stream)
     clock = time.perf_counter()
     observed = {o.name: channel_features(o.record, o.setup) for o in observations}
+    for o in observations:
+        if not np.any(observed[o.name]["jumps"] > 0):
+            raise ValueError(f"{o.folder}: no crack jump is picked in the record, on any "
+                             "channel; there is nothing to identify from")
     observed_s = time.perf_counter() - clock
 
     grids, fits, rounds, runs = [grid], [], [], {}
@@ -238,6 +256,10 @@ def identify(folders, out, grid, seeds=3, *, refine=0, noise_db=None, scheduler=
                 f"final grid's edge ({grids[-1].axes[name][0]:.6g}-"
                 f"{grids[-1].axes[name][-1]:.6g} {UNITS[name]}): the truth may lie beyond; "
                 "widen --vary or add --refine" for name in edge]
+    silent = simulations.silent()
+    if silent:
+        warnings.append(f"{len(silent)} run(s) did not crack within the record, left out "
+                        "of the means and the scatter: " + ", ".join(silent))
     missing = simulations.missing()
     if missing:
         warnings.append(f"{len(missing)} grid point(s) have no complete run, the fit does "

@@ -123,12 +123,32 @@ def test_resume_keeps_every_run_and_gives_the_same_result(identified, identify_c
 def test_missing_points_are_those_without_a_complete_run():
     hearing = Hearing(SETUP, speeds_m_s=(430.0,))
     runs = [Run("4m-x", s, m, k) for s in (3e5, 5e5) for m in (0.2, 0.25) for k in (1, 2)]
-    record = {hearing.key(): {"channels": [{n: [1.0] for n in NAMES}], "model": {}}}
+    record = {hearing.key(): {"channels": [{n: [1.0] for n in NAMES}], "model": {},
+                              "jumps": 3}}
     results = {r.description: record for r in runs}
     results[runs[0].description] = None          # one seed of (3e5, 0.2) failed: still run
     results[runs[6].description] = results[runs[7].description] = None   # (5e5, 0.25): none
     simulations = Simulations(runs, results, 2, {"obs": hearing}, {"obs": "4m-x"})
     assert simulations.missing() == [(5e5, 0.25)]
+
+
+def test_runs_that_did_not_crack_within_the_record_are_left_out_and_named():
+    hearing = Hearing(SETUP, speeds_m_s=(430.0,))
+    runs = [Run("4m-x", s, m, k) for s in (3e5, 5e5) for m in (0.2, 0.25) for k in (1, 2)]
+    cracked = {hearing.key(): {"channels": [{n: [2.0] for n in NAMES}], "model": {},
+                               "jumps": 3}}
+    # a floe that has not cracked by the record's end: the floors of a silent record
+    floors = {n: [1e-6] for n in NAMES}
+    quiet = {hearing.key(): {"channels": [floors], "model": {}, "jumps": 0}}
+    results = {r.description: cracked for r in runs}
+    results[runs[7].description] = quiet        # seed 2 of (5e5, 0.25)
+    simulations = Simulations(runs, results, 2, {"obs": hearing}, {"obs": "4m-x"})
+    samples = simulations.samples("obs")
+    assert np.isnan(samples[3, 1]).all() and np.isfinite(samples[3, 0]).all()
+    assert np.isfinite(samples[:3]).all()
+    assert simulations.silent() == [runs[7].description]
+    assert simulations.missing() == []          # a silent run ran: nothing to run again
+    assert np.isfinite(simulations.samples("obs", silent=True)).all()
 
 
 @pytest.mark.parametrize("argv, message", [
@@ -169,4 +189,14 @@ def test_a_bad_observation_is_refused_by_name_before_any_run(tmp_path, identify_
              fs_hz=np.float64(1e4))
     status, _ = identify_cli(folder, "--out", tmp_path / "out", *GRID)
     assert "observation.json: missing key(s) notch_m, thickness_m" in str(status)
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_record_without_a_crack_jump_is_refused_before_any_run(tmp_path, identify_cli):
+    from icefrac_study.observation import write_observation
+    rng = np.random.default_rng(3)
+    quiet = rng.normal(0.0, 0.05, (2, SETUP.samples))     # ambient noise and nothing else
+    write_observation(tmp_path / "obs", SETUP, quiet)
+    status, _ = identify_cli(tmp_path / "obs", "--out", tmp_path / "out", *GRID)
+    assert "no crack jump is picked in the record" in str(status)
     assert not (tmp_path / "out").exists()
