@@ -17,18 +17,22 @@
    the picks no longer change. A fit that fails the χ² test at ``confidence``
    drops its worst pick while it keeps ``min_channels``. Each pick explains
    at most one jump: the picks of a located jump are used up.
-4. Heard again: a located jump is heard again along the paths that have been
-   down to the seafloor (:func:`.traveltime.water_leg_times`, 35–45 ms and
-   more later in 30 m of water, at tens of metres louder than the grazing
-   first arrival). A candidate whose picks, all but at most one, fall within
-   ``multiple_tolerance_s`` of such a path of an earlier located jump is that
-   jump heard again, and so is a lone pick that falls on one.
-5. What is not located is said, not guessed: a candidate whose picks fit no
+4. Heard again: a jump is heard again along the paths that have been down
+   to the seafloor (:func:`.traveltime.water_leg_times`, 35–45 ms and more
+   later in 30 m of water, at tens of metres louder than the grazing first
+   arrival). A candidate whose picks fit such a path of a source heard
+   before, and are no louder against its first arrivals than the field lets
+   them be, is that source heard again (:class:`_HeardAgain`), and so is a
+   lone pick that falls on one.
+5. What is not located is said, not guessed. A candidate whose picks fit no
    single source at ``confidence`` (overlapping jumps), or whose position
-   falls outside the region, is listed as unlocated with the reason, and its
-   picks are used up; lone picks that no source explains on enough channels
-   are gathered into detections (picks less than the array's spread apart)
-   with their best count.
+   falls outside the region, gives way to the window's next (another seed's
+   group may hold the right pick where its own took a wrong one), up to
+   ``candidates`` of them; when none locates, the earliest pick of the first
+   is let go as unlocated, with that candidate's reason, and the window is
+   tried again without it. Lone picks that no source explains on enough
+   channels are gathered into detections (picks less than the array's
+   spread apart) with their best count, and so are the picks let go.
 
 Which point of a jump is located: the point its first sound comes from. A
 jump is a moving source, and its first sound leaves where it starts; the
@@ -111,6 +115,10 @@ class Locator:
     evidence_channels : int
         On how many channels the first arrivals of a source must have been
         heard for a later group of picks to be taken for its seafloor paths.
+    candidates : int
+        How many candidates of a window (distinct groups of picks, most
+        channels and earliest first) are tried before its earliest pick is
+        let go as not located.
     """
 
     min_channels: int = 4
@@ -124,6 +132,7 @@ class Locator:
     burst_s: float = 0.01
     excess_margin_db: float = 8.0
     evidence_channels: int = 2
+    candidates: int = 4
 
     def __post_init__(self):
         if int(self.min_channels) != self.min_channels or self.min_channels < 3:
@@ -135,9 +144,10 @@ class Locator:
                      "burst_s"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"Locator.{name} must be positive, got {getattr(self, name)!r}")
-        if int(self.multiple_orders) != self.multiple_orders or self.multiple_orders < 1:
-            raise ValueError(f"Locator.multiple_orders must be a whole number >= 1, "
-                             f"got {self.multiple_orders!r}")
+        for name in ("multiple_orders", "candidates"):
+            value = getattr(self, name)
+            if int(value) != value or value < 1:
+                raise ValueError(f"Locator.{name} must be a whole number >= 1, got {value!r}")
 
 
 @dataclass
@@ -236,6 +246,7 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
     sigma = np.hypot(picks.sigma_s, locator.model_sigma_s)
     state = np.full(len(picks), _FREE)
     lone_best = np.zeros(len(picks), dtype=int)
+    failure = {}
     found, members_of = [], []
     unlocated = {name: [] for name in UNLOCATED_COLUMNS}
     later = _HeardAgain(medium, xyz, grid, locator, source_depth_m, picks, sigma,
@@ -257,44 +268,52 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
         if count[0] < need:
             # No source explains the earliest free pick on enough channels.
             taken = (state != _HEARD_AGAIN) & (state != _FREE)
-            state[first] = _HEARD_AGAIN if later.explains([first], taken, 0.0) else _LONE
+            state[first] = _HEARD_AGAIN if later.explains([first], taken) else _LONE
             lone_best[first] = count[0]
             continue
-        # The candidate that explains the most channels; of those, the
+        # The candidates that explain the most channels first; of those, the
         # earliest: a jump's later sound can mimic a source only after it.
-        most = np.flatnonzero(count == count.max())
-        best = int(most[np.argmin(origin[most])])
-        group = members[best]
-        solution = fitter.fit(group, grid.x_m[node[best]], grid.y_m[node[best]], pool)
-        taken = (state != _HEARD_AGAIN) & (state != _FREE)
-        fitted, misfit = ((group, np.inf) if isinstance(solution, str)
-                          else (solution[0], solution[1][-1]))
-        if later.explains(fitted, taken, misfit):
-            state[fitted] = _HEARD_AGAIN
-            state[group] = np.where(state[group] == _FREE, _HEARD_AGAIN, state[group])
-            continue
-        if isinstance(solution, str):
-            state[group] = _UNLOCATED
-            unlocated["t_first_s"].append(float(t[group].min()))
-            unlocated["channels"].append(int(np.unique(picks.channel[group]).size))
-            unlocated["reason"].append(solution)
-            continue
-        group, (x, y, t0, covariance, residual, _) = solution
-        if not (x_lo <= x <= x_hi and y_lo <= y <= y_hi):
-            state[group] = _UNLOCATED
-            unlocated["t_first_s"].append(float(t[group].min()))
-            unlocated["channels"].append(len(group))
-            unlocated["reason"].append(f"located at ({x:.1f}, {y:.1f}) m, outside the "
-                                       "search region")
-            continue
-        state[group] = _JUMP
-        later.add(t0, model(x, y))
-        found.append((t0, x, y, np.sqrt(covariance[0, 0]), np.sqrt(covariance[1, 1]),
-                      covariance[0, 1], np.sqrt(covariance[2, 2]), len(group), residual,
-                      float(np.median(picks.snr_db[group]))))
-        members_of.append(np.sort(group))
+        # One that cannot be located gives way to the next (another seed's
+        # group may hold the right pick where its own took a wrong one).
+        tried, reasons = set(), []
+        for best in np.lexsort((origin, -count)):
+            group = members[best]
+            if count[best] < need or len(tried) == locator.candidates:
+                break
+            if frozenset(group.tolist()) in tried:
+                continue
+            tried.add(frozenset(group.tolist()))
+            solution = fitter.fit(group, grid.x_m[node[best]], grid.y_m[node[best]], pool)
+            taken = (state != _HEARD_AGAIN) & (state != _FREE)
+            fitted = group if isinstance(solution, str) else solution[0]
+            if later.explains(fitted, taken):
+                state[fitted] = _HEARD_AGAIN
+                state[group] = np.where(state[group] == _FREE, _HEARD_AGAIN, state[group])
+                break
+            if isinstance(solution, str):
+                reasons.append(solution)
+                continue
+            group, (x, y, t0, covariance, residual, _) = solution
+            if not (x_lo <= x <= x_hi and y_lo <= y <= y_hi):
+                reasons.append(f"located at ({x:.1f}, {y:.1f}) m, outside the search region")
+                continue
+            state[group] = _JUMP
+            later.add(t0, model(x, y))
+            found.append((t0, x, y, np.sqrt(covariance[0, 0]), np.sqrt(covariance[1, 1]),
+                          covariance[0, 1], np.sqrt(covariance[2, 2]), len(group), residual,
+                          float(np.median(picks.snr_db[group]))))
+            members_of.append(np.sort(group))
+            break
+        if reasons and len(reasons) == len(tried):
+            # None could be located: the earliest pick of the best is let go,
+            # with the best's reason; the rest are tried again without it.
+            group = members[int(np.lexsort((origin, -count))[0])]
+            let_go = group[np.argmin(t[group])]
+            state[let_go] = _UNLOCATED
+            failure[let_go] = reasons[0]
     bar.close()
     _lone_detections(picks, state == _LONE, lone_best, spread, need, unlocated)
+    _failed_detections(picks, state == _UNLOCATED, failure, spread, unlocated)
     order = np.argsort([row[0] for row in found], kind="stable")
     located = {name: np.array([found[i][k] for i in order],
                               dtype=int if name == "channels" else float)
@@ -356,6 +375,22 @@ def _lone_detections(picks, lone, best, spread, need, unlocated):
                                    f"(at most {most})")
 
 
+def _failed_detections(picks, failed, reason, spread, unlocated):
+    """Picks let go because no candidate that held them could be located,
+    gathered into detections (less than ``spread`` apart), as unlocated rows
+    with the reason of their first."""
+    index = np.flatnonzero(failed)
+    if index.size == 0:
+        return
+    starts = np.concatenate([[0], np.flatnonzero(np.diff(picks.time_s[index]) > spread) + 1,
+                             [index.size]])
+    for lo, hi in zip(starts[:-1], starts[1:]):
+        part = index[lo:hi]
+        unlocated["t_first_s"].append(float(picks.time_s[part[0]]))
+        unlocated["channels"].append(int(np.unique(picks.channel[part]).size))
+        unlocated["reason"].append(reason[part[0]])
+
+
 class _HeardAgain:
     """Seafloor paths, recognised as the jumps that made them heard again.
 
@@ -400,10 +435,9 @@ class _HeardAgain:
     def add(self, t0, first_s):
         self.located.append((t0, first_s))
 
-    def explains(self, group, taken, misfit):
+    def explains(self, group, taken):
         """Whether ``group`` (pick indices) was heard before; ``taken`` marks
-        the picks that were first arrivals of something, and ``misfit`` is
-        the χ² of the group's picks as first arrivals of a new source."""
+        the picks that were first arrivals of something."""
         picks, group = self.picks, np.asarray(group)
         t, c = picks.time_s[group], picks.channel[group]
         earlier = np.flatnonzero(taken & (picks.time_s < t.min())

@@ -240,6 +240,8 @@ def test_locator_settings_are_checked():
         Locator(min_channels=2)
     with pytest.raises(ValueError, match="Locator.burst_s"):
         Locator(burst_s=0.0)
+    with pytest.raises(ValueError, match="Locator.candidates"):
+        Locator(candidates=0)
 
 
 def _floe_run(folder, events, history=True):
