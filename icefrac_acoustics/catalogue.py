@@ -85,7 +85,8 @@ def catalogue(record, medium, region=None, breaks=None, history=None, notch_tip_
         When no jump is located: there is no catalogue to make.
     """
     location = locate(record, medium, region=region, picker=picker, locator=locator,
-                      source_depth_m=source_depth_m, progress=progress)
+                      source_depth_m=source_depth_m, progress=progress,
+                      jump_length_m=sizes.jump_length_m, source=sizes.source)
     located = location.located
     if located["t0_s"].size == 0:
         raise ValueError(f"no crack jump located ({len(location.picks)} picks, "

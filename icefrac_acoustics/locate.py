@@ -46,29 +46,23 @@ by χ²/dof when that exceeds one: the 95 % error ellipse is
 (Δx, Δy) C⁻¹ (Δx, Δy)ᵀ ≤ χ²₂(0.95) = 5.99.
 """
 from dataclasses import asdict, dataclass, field
+import functools
 import time
 
 import numpy as np
-from scipy import optimize, stats
+from scipy import optimize, signal, stats
 
 from .associate import SourceGrid, best_sources
-from .detect import Picker, pick_record
+from .detect import Picker, pick_record, short_term_average
 from .hydrophones import check_in_water, hydrophone_array
 from .progress import Progress
-from .traveltime import ArrayTravelTimes, water_leg_times
+from .source import CrackSource
+from .synthesis import synthesize
+from .traveltime import ArrayTravelTimes, first_arrival, water_leg_times
 
 LOCATED_COLUMNS = ("t0_s", "x_m", "y_m", "sx_m", "sy_m", "cov_xy_m2", "st0_s", "channels",
                    "residual_s", "snr_db")
 UNLOCATED_COLUMNS = ("t_first_s", "channels", "reason")
-#: The loudest each pair of seafloor paths (n = 0, 1, 2: off the seafloor once,
-#: twice, three times) is heard against the first arrival of the same jump, dB,
-#: at the ranges ``MULTIPLE_RANGES_M``: the largest over 5, 8 and 15 m deep and
-#: jumps along and across the line to the hydrophone, in the exact field of
-#: :mod:`.green` (measured by ``tests/acoustics/test_locate.py``).
-MULTIPLE_RANGES_M = (2.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0)
-MULTIPLE_EXCESS_DB = ((-18.0, -16.0, -10.0, -9.0, -6.0, -1.0, 3.0, 5.0, 6.0),
-                      (-35.0, -33.0, -26.0, -23.0, -20.0, -17.0, -15.0, -14.0, -11.0),
-                      (-49.0, -47.0, -39.0, -36.0, -33.0, -30.0, -28.0, -25.0, -23.0))
 #: What became of a pick (``Location.pick_state``).
 PICK_STATES = ("free", "in a located jump", "heard again", "explained by no source",
                "in an unlocated detection")
@@ -108,13 +102,11 @@ class Locator:
         How long after a located jump others from about where it was may
         follow unlocated, whose seafloor paths are recognised with its own, s.
     excess_margin_db : float
-        Added to :data:`MULTIPLE_EXCESS_DB`, dB: a burst's seafloor paths and
-        its first arrivals are sums of its jumps' sound that interfere
-        differently (two equal jumps can raise the one 6 dB against the
-        other), and the picks' levels are read in noise.
-    evidence_channels : int
-        On how many channels the first arrivals of a source must have been
-        heard for a later group of picks to be taken for its seafloor paths.
+        Added to :func:`seafloor_path_excess_db`, dB: a burst's seafloor
+        paths and its first arrivals are sums of its jumps' sound that
+        interfere differently (two equal jumps can raise the one 6 dB against
+        the other), jumps differ in length and direction from the one the
+        bound is made with, and the picks' levels are read in noise.
     candidates : int
         How many candidates of a window (distinct groups of picks, most
         channels and earliest first) are tried before its earliest pick is
@@ -131,7 +123,6 @@ class Locator:
     multiple_orders: int = 3
     burst_s: float = 0.01
     excess_margin_db: float = 8.0
-    evidence_channels: int = 2
     candidates: int = 4
 
     def __post_init__(self):
@@ -178,6 +169,56 @@ class Location:
     pick_state: np.ndarray = None
 
 
+@functools.lru_cache(maxsize=64)
+def seafloor_path_excess_db(medium, receiver_depth_m, ranges_m, orders, fs_hz,
+                            picker=Picker(), source_depth_m=None, jump_length_m=0.55,
+                            source=CrackSource()):
+    """How much louder than the first arrival of the same jump each pair of
+    its seafloor paths is heard, dB, in the medium's own field.
+
+    Jumps of ``jump_length_m`` (m), from ``source``, at each range in
+    ``ranges_m`` (m, a tuple) from a hydrophone ``receiver_depth_m`` (m)
+    deep, their normals at 0, 45 and 90° to the line, are synthesised
+    (:func:`.synthesis.synthesize`) and each arrival's level is measured as
+    the picker measures a pick's: the peak STA in the 2·sta_s after it, in
+    the picker's band. A pair's level is the louder of its two paths; the
+    result, the largest over the three directions, is an array (orders,
+    ranges), dB. Kept for the next call with the same arguments.
+
+    The field's own, because it differs from one stack to another by more
+    than a pick's level can tell: 5–8 m deep and 10–30 m off, the seafloor
+    paths of a jump in elastic ice are 3–12 dB weaker against its first
+    arrival than in fluid ice (the plate sends less into steep paths), the
+    water's depth sets the paths, and a longer jump, lower in frequency, is
+    heard first in a weaker lateral wave.
+    """
+    ranges = np.asarray(ranges_m, float)
+    first, _ = first_arrival(medium, ranges, receiver_depth_m, source_depth_m)
+    paths = water_leg_times(medium, ranges, receiver_depth_m, orders, source_depth_m)
+    spacing = float(paths.max()) + 0.05
+    angle, r = (a.ravel() for a in np.meshgrid(np.deg2rad([0.0, 45.0, 90.0]), ranges,
+                                               indexing="ij"))
+    n = r.size
+    events = {"t_s": 0.02 + spacing * np.arange(n), "iter": np.zeros(n), "id1": np.zeros(n),
+              "id2": np.ones(n), "x_m": r, "y_m": np.zeros(n),
+              "length_m": np.full(n, jump_length_m), "nx": np.cos(angle), "ny": np.sin(angle),
+              "opening_m": np.full(n, 1e-4 * jump_length_m), "energy_j": np.ones(n)}
+    record = synthesize(events, medium, (0.0, 0.0, receiver_depth_m), fs_hz=fs_hz,
+                        source=source, source_depth_m=source_depth_m, window_s=spacing,
+                        duration_s=events["t_s"][-1] + 2 * spacing, progress=False)
+    sos = signal.butter(4, picker.highpass_hz, "highpass", fs=fs_hz, output="sos")
+    sta = short_term_average(signal.sosfilt(sos, record.channels[0]), fs_hz, picker.sta_s)
+    window = np.arange(2 * max(1, int(round(picker.sta_s * fs_hz))) + 1)
+
+    def peak(t_s):
+        at = np.round(np.asarray(t_s) * fs_hz).astype(int)[..., None] + window
+        return sta[np.clip(at, 0, sta.size - 1)].max(axis=-1)
+
+    t0 = events["t_s"].reshape(-1, ranges.size)                         # (directions, R)
+    ratio = peak(t0[None] + paths[:, None, :]) / peak(t0 + first)[None]  # (2K, directions, R)
+    return 10 * np.log10(np.maximum(ratio, 1e-30)).reshape(orders, -1, ranges.size).max(axis=1)
+
+
 def check_array(record, medium):
     """The record's hydrophones as (N, 3), refused by name if they cannot
     locate anything: none in the record, fewer than 3, one out of the water."""
@@ -200,7 +241,7 @@ def check_array(record, medium):
 
 
 def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
-           source_depth_m=None, progress=True):
+           source_depth_m=None, progress=True, jump_length_m=0.55, source=CrackSource()):
     """Detect and locate crack jumps in a multichannel record.
 
     Parameters
@@ -218,6 +259,10 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
         Depth of the sources in the ice, m; None: mid-thickness.
     progress : bool
         Show a progress bar on runs longer than two seconds.
+    jump_length_m, source : float, CrackSource
+        The jumps the record is taken to hold (as :class:`.sizes.SizeModel`
+        takes them): how loud their seafloor paths are against their first
+        arrivals (:func:`seafloor_path_excess_db`) is theirs.
 
     Returns
     -------
@@ -249,8 +294,8 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
     failure = {}
     found, members_of = [], []
     unlocated = {name: [] for name in UNLOCATED_COLUMNS}
-    later = _HeardAgain(medium, xyz, grid, locator, source_depth_m, picks, sigma,
-                        picker.noise_db)
+    later = _HeardAgain(medium, xyz, grid, locator, source_depth_m, picks, sigma, picker,
+                        (jump_length_m, source))
     fitter = _Fitter(picks, sigma, model, locator, need)
     bar = Progress(len(picks), "association", enabled=progress)
     t = picks.time_s
@@ -400,32 +445,38 @@ class _HeardAgain:
     travel times from the node agree within the χ² test at ``confidence``
     (each pick's standard error and ``multiple_sigma_s`` in quadrature), and
     that source was heard first: its first arrivals, from the same node at
-    the same origin time, fall on ``evidence_channels`` channels on a pick
-    already taken (in a located jump or left out), or within the sound of a
-    located jump (the ``burst_s`` after its first arrival there, where the
-    onsets of the jumps of a burst are lost). A lone pick is heard again on
+    the same origin time, fall on all channels but one on a pick already
+    taken (in a located jump or left out), or where the record was loud (the
+    STA the picker's ``noise_db`` above the noise: another jump's sound, in
+    which the onsets of a burst's jumps are lost). A lone pick is heard again on
     the same terms. Loudness tells apart what timing cannot (a symmetric
     array hears a jump near its middle with the same delays between its
     hydrophones as that jump's seafloor paths): the n-th pair of paths
-    (n = 0, 1, 2) is at most ``multiple_excess_db[n]`` louder than the first
-    arrival heard on the same channel (a pick's ``snr_db``); the defaults
-    bound what the exact field gives from 2 to 40 m, 5 to 15 m deep
-    (``tests/acoustics/test_locate.py``): the first pair, steep and off the
-    seafloor once, −26 dB at 2 m and +6 dB at 40 m; each further pair some
-    15 dB weaker.
+    (n = 0, 1, 2) is at most :func:`seafloor_path_excess_db` (in the
+    medium's own field, for the record's jumps, at each hydrophone's depth)
+    plus ``excess_margin_db`` louder than the first arrival heard on the same
+    channel (a pick's ``snr_db``): in 30 m of water the first pair, steep and
+    off the seafloor once, is some 25 dB weaker at 2 m and up to a few dB
+    louder at 40 m; each further pair some 15 dB weaker.
     """
 
-    def __init__(self, medium, xyz, grid, locator, source_depth_m, picks, sigma, loud_db):
+    def __init__(self, medium, xyz, grid, locator, source_depth_m, picks, sigma, picker, jump):
         self.grid, self.picks, self.sigma = grid, picks, sigma
         self.multiple_sigma = locator.multiple_sigma_s
         self.burst_s, self.confidence = locator.burst_s, locator.confidence
         self.evidence = xyz.shape[0] - 1
-        self.loud_db = loud_db
+        self.loud_db = picker.noise_db
         self.n_sigma = locator.n_sigma
-        self.excess = [(np.asarray(MULTIPLE_RANGES_M), np.asarray(bound) + locator.excess_margin_db)
-                       for bound in MULTIPLE_EXCESS_DB]
         r = np.hypot(grid.x_m[None, :] - xyz[:, :1], grid.y_m[None, :] - xyz[:, 1:2])
         self.range_m = r
+        # To the next 10 m: arrays that reach as far share their bounds.
+        self.bound_ranges_m = tuple(np.r_[0.5, 2.0, 5.0, np.arange(10.0, 10.0 * np.ceil(
+            r.max() / 10.0) + 1.0, 5.0)])
+        self.excess = np.stack([seafloor_path_excess_db(medium, float(depth),
+                                                        self.bound_ranges_m,
+                                                        locator.multiple_orders, picks.fs_hz,
+                                                        picker, source_depth_m, *jump)
+                                for depth in xyz[:, 2]]) + locator.excess_margin_db  # (C, K, R)
         self.paths = np.stack([water_leg_times(medium, r[j], xyz[j, 2],
                                                locator.multiple_orders, source_depth_m)
                                for j in range(xyz.shape[0])])       # (C, K, G)
@@ -488,7 +539,8 @@ class _HeardAgain:
                 heard[j] |= level >= self.loud_db
                 if np.any(c == j):
                     louder |= (picks.snr_db[group][c == j].max() - level
-                               > np.interp(self.range_m[j, nodes], *self.excess[n]))
+                               > np.interp(self.range_m[j, nodes], self.bound_ranges_m,
+                                           self.excess[j, n]))
             if np.any((heard.sum(axis=0) >= self.evidence) & ~louder):
                 return True
         return False

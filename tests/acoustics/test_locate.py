@@ -8,7 +8,7 @@ from icefrac_acoustics import Medium, cli, synthesize
 from icefrac_acoustics.compare import catalogue_comparison, first_sound_points, match_breaks
 from icefrac_acoustics.detect import aic_pick, pick_record
 from icefrac_acoustics.detect import short_term_average
-from icefrac_acoustics.locate import MULTIPLE_EXCESS_DB, MULTIPLE_RANGES_M, Locator, locate
+from icefrac_acoustics.locate import Locator, locate, seafloor_path_excess_db
 from icefrac_acoustics.noise import AmbientNoise, add_noise
 from icefrac_acoustics.output import write_record
 from icefrac_acoustics.sizes import SizeModel, event_sizes
@@ -137,39 +137,48 @@ def test_jumps_15_ms_apart_are_told_apart_and_a_burst_is_one_event():
             assert comparison["all"]["located"] == 6 and comparison["false_events"] == 0
 
 
-def test_seafloor_paths_are_no_louder_than_the_locator_allows():
-    """The loudness bounds of :data:`.locate.MULTIPLE_EXCESS_DB` against the
-    exact field: each pair of seafloor paths, measured as the picker would
-    (peak STA after its arrival) against the first arrival, stays below its
-    bound, 5 and 15 m deep, 2–40 m off, jumps along and across the line."""
-    medium = Medium.default()
-    ranges = np.array([2.0, 10.0, 25.0, 40.0])
-    for depth in (5.0, 15.0):
-        for along in (True, False):
-            n = ranges.size
-            events = {"t_s": 0.05 + 0.25 * np.arange(n), "iter": np.zeros(n),
-                      "id1": np.zeros(n), "id2": np.ones(n), "x_m": ranges,
-                      "y_m": np.zeros(n), "length_m": np.full(n, 0.5),
-                      "nx": np.full(n, 0.0 if along else 1.0),
-                      "ny": np.full(n, 1.0 if along else 0.0),
-                      "opening_m": np.full(n, 5e-5), "energy_j": np.ones(n)}
-            record = synthesize(events, medium, (0.0, 0.0, depth), fs_hz=FS, progress=False)
-            from scipy import signal
-            sos = signal.butter(4, 1000.0, "highpass", fs=FS, output="sos")
-            sta = short_term_average(signal.sosfilt(sos, record.p_pa), FS, 0.002)
-            first, _ = first_arrival(medium, ranges, depth)
-            paths = water_leg_times(medium, ranges, depth, 3)
-
-            def peak(t):
-                start = int(round(t * FS)) + 30
-                return sta[start:start + 110].max()
-
-            for k in range(n):
-                t0 = events["t_s"][k]
-                for p in range(6):
-                    level = 10 * np.log10(peak(t0 + paths[p, k]) / peak(t0 + first[k]))
-                    bound = np.interp(ranges[k], MULTIPLE_RANGES_M, MULTIPLE_EXCESS_DB[p // 2])
-                    assert level <= bound + 1.0
+@pytest.mark.parametrize("ice", ["fluid", "elastic"])
+def test_seafloor_paths_are_as_loud_as_the_field_says(ice):
+    """:func:`.locate.seafloor_path_excess_db` against the picker: jumps at
+    ranges and in directions the bound was not made at, 7 m deep, in quiet
+    water; each seafloor path picked is no louder against its jump's first
+    arrival than the bound (1.5 dB for the pick's timing and the ranges
+    between), nor much quieter (its first pair within 4 dB on average: a
+    loose bound takes jumps for seafloor paths). The two ice models' bounds
+    differ by more than 3 dB somewhere from 10 to 30 m off."""
+    media = {name: Medium.default(ice=name) for name in ("fluid", "elastic")}
+    medium, depth = media[ice], 7.0
+    ranges = np.array([7.0, 13.0, 22.0, 33.0])
+    n = ranges.size
+    azimuth, normal = 0.3, np.deg2rad(60.0)
+    events = {"t_s": 0.05 + 0.2 * np.arange(n), "iter": np.zeros(n), "id1": np.zeros(n),
+              "id2": np.ones(n), "x_m": ranges * np.cos(azimuth),
+              "y_m": ranges * np.sin(azimuth), "length_m": np.full(n, 0.55),
+              "nx": np.full(n, np.cos(normal)), "ny": np.full(n, np.sin(normal)),
+              "opening_m": np.full(n, 5e-5), "energy_j": np.ones(n)}
+    record = add_noise(synthesize(events, medium, (0.0, 0.0, depth), fs_hz=FS,
+                                  duration_s=events["t_s"][-1] + 0.3, progress=False),
+                       AmbientNoise(50.0, "flat", seed=2))
+    picks = pick_record(record)
+    grid = (2.0, 10.0, 20.0, 30.0, 40.0)
+    bound = {name: seafloor_path_excess_db(m, depth, grid, 3, FS) for name, m in media.items()}
+    first, _ = first_arrival(medium, ranges, depth)
+    paths = water_leg_times(medium, ranges, depth, 3)
+    slack = []
+    for k in range(n):
+        t0 = events["t_s"][k]
+        own = np.argmin(np.abs(picks.time_s - t0 - first[k]))
+        assert abs(picks.time_s[own] - t0 - first[k]) < 1e-3
+        for p in range(6):
+            i = np.argmin(np.abs(picks.time_s - t0 - paths[p, k]))
+            if abs(picks.time_s[i] - t0 - paths[p, k]) < 1e-3:
+                level = picks.snr_db[i] - picks.snr_db[own]
+                limit = np.interp(ranges[k], grid, bound[ice][p // 2])
+                assert level <= limit + 1.5
+                if p < 2:
+                    slack.append(limit - level)
+    assert len(slack) >= n and np.mean(slack) < 4.0
+    assert np.abs(bound["fluid"] - bound["elastic"])[0, 1:4].max() > 3.0
 
 
 def test_sizes_track_the_opening_times_length():
@@ -249,9 +258,11 @@ def _floe_run(folder, events, history=True):
                        "opening_m", "energy_j"])
     rows = np.column_stack([events[k] for k in header.split(",")])
     np.savetxt(folder / "breaks.csv", rows, delimiter=",", header=header, comments="")
+    # The ice the records of these tests crossed (Medium.default()'s).
     (folder / "run.json").write_text(json.dumps({"floe_size_m": 30.0, "notch_m": 10.0,
                                                  "notch_tip_m": [10.0, 15.0],
-                                                 "ice_thickness_m": 1.75}))
+                                                 "ice_thickness_m": 1.75,
+                                                 "parameters": {"ice": "fluid"}}))
     if history:
         t = np.linspace(0.0, events["t_s"][-1] + 0.3, 200)
         force = np.interp(t, [0, 0.4, 1.0, t[-1]], [0, 1e6, 3e5, 1e5])
