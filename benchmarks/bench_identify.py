@@ -82,15 +82,32 @@ QUANTITIES = (("strength_pa", "ft"), ("lmin_m", "lmin"),
 FS_HZ = 20000.0
 
 
-def setup_of(size, case):
+def setup_of(size, case, ice="fluid"):
     """A test of a floe of side ``size``: one hydrophone where a floe run puts its own."""
     return Setup(size_m=size, notch_m=size / 3, thickness_m=1.75,
                  hydrophones_xyz_m=((size + 1.75, size / 2, 5.0),),
-                 cod_rate_m_s=case["cod_rate"], duration_s=case["duration"], fs_hz=FS_HZ)
+                 cod_rate_m_s=case["cod_rate"], duration_s=case["duration"], fs_hz=FS_HZ,
+                 ice=ice)
 
 
 def noise_name(level):
     return "noise-free" if level is None else f"{level:g} dB"
+
+
+def noise_level(text):
+    """A --noise value: a level in dB re 1 uPa^2/Hz, or none."""
+    if text.strip().lower() == "none":
+        return None
+    value = float(text)
+    if not np.isfinite(value):
+        raise argparse.ArgumentTypeError(f"--noise {text!r}: a finite level or none")
+    return value
+
+
+def observation_folder(out, truth, name, noise, ice):
+    """Where truth ``truth`` (from 0) of floe ``name`` heard in ``noise`` through ``ice`` is."""
+    leaf = noise_name(noise).replace(" ", "") + ("" if ice == "fluid" else f"_{ice}")
+    return out / "observations" / f"truth{truth + 1}_{name}" / leaf
 
 
 def run_truth_floes(case, setups, out, workers):
@@ -110,13 +127,13 @@ def run_truth_floes(case, setups, out, workers):
     return run_study(table, out, workers=workers, resume=True, report=False, dashboard=False)
 
 
-def make_truths(case, setups, out):
+def make_truths(case, setups, out, noises=NOISES):
     """{(truth, setup, noise): (Observation, truth.json)} from the truths' floe runs."""
     observations = {}
     for (i, (strength, lmin)), (name, setup), noise in itertools.product(
-            enumerate(case["truths"]), setups.items(), NOISES):
+            enumerate(case["truths"]), setups.items(), noises):
         floe = out / "observations" / f"truth{i + 1}_{name}" / "floe"
-        folder = out / "observations" / f"truth{i + 1}_{name}" / noise_name(noise).replace(" ", "")
+        folder = observation_folder(out, i, name, noise, setup.ice)
         if not (folder / TRUTH_FILE).is_file():
             make_observation(folder, setup, strength, lmin, case["seed0"] + i, noise, floe=floe)
         observations[(i, name, noise)] = (read_observation(folder),
@@ -177,13 +194,13 @@ def variant_table(results):
     return "\n".join(lines)
 
 
-def goal_table(by_variant, crossed, names):
+def goal_table(by_variant, crossed, names, noises=NOISES):
     """Markdown: per noise level, the truths and the leave-one-seed-out cases
     together, how often each interval holds the truth, against the goals
     (68 %: 55-80 % of the cases; 95 %: at least 85 %)."""
     lines = ["| records | quantity | cases | 68 % holds the truth | 95 % holds the truth |",
              "|---|---|---|---|---|"]
-    for noise in NOISES:
+    for noise in noises:
         key = f"{' + '.join(names)}, {noise_name(noise)}"
         cases = [c for c in by_variant[key] + crossed[key] if c.get("found")]
         for quantity, label in QUANTITIES[:2]:
@@ -194,9 +211,9 @@ def goal_table(by_variant, crossed, names):
             n = len(cases)
             if not n:
                 continue
-            lines.append(f"| {noise_name(noise)} | {label} | {n} | {in68} ({100 * in68 / n:.0f} %"
+            lines.append(f"| {noise_name(noise)} | {label} | {n} | {in68} ({100 * in68 / n:.1f} %"
                          f"{'' if 0.55 <= in68 / n <= 0.80 else ', off the goal'}) | {in95} "
-                         f"({100 * in95 / n:.0f} %{'' if in95 / n >= 0.85 else ', off the goal'}) |")
+                         f"({100 * in95 / n:.1f} %{'' if in95 / n >= 0.85 else ', off the goal'}) |")
     return "\n".join(lines)
 
 
@@ -256,6 +273,42 @@ def nearest_point_table(simulations, hearings430, observed, truth, names, speed_
     return "\n".join(lines)
 
 
+def sensitivity_table(simulations, names, speed_m_s):
+    """Markdown: per size and feature, the change of the grid means (log) with log ft and
+    log lmin (least squares over the grid), and the seeds' scatter, heard at the crack
+    speed nearest ``speed_m_s``: which feature pins which parameter."""
+    points = simulations.points
+    design = np.column_stack([np.ones(len(points)), np.log(points[:, 0]), np.log(points[:, 1])])
+    s = int(np.argmin(np.abs(np.log(np.asarray(SPEEDS_M_S) / speed_m_s))))
+    lines = [f"At {SPEEDS_M_S[s]:.0f} m/s:\n",
+             "| size | feature | d/d log ft | d/d log lmin | scatter | ft: slope/scatter "
+             "| lmin: slope/scatter |", "|---|---|---|---|---|---|---|"]
+    for name in names:
+        samples = simulations.samples(name)[:, :, s]             # (points, seeds, features)
+        means = np.nanmean(samples, axis=1)
+        deviations = samples - means[:, None]
+        dof = np.sum(np.isfinite(samples[..., 0]).sum(axis=1) - 1)
+        scatter = np.sqrt(np.nansum(deviations ** 2, axis=(0, 1)) / dof)
+        ok = np.isfinite(means).all(axis=1)
+        slopes = np.linalg.lstsq(design[ok], means[ok], rcond=None)[0]
+        for k, feature in enumerate(NAMES):
+            lines.append(f"| {name} | {feature} | {slopes[1, k]:+.2f} | {slopes[2, k]:+.2f} | "
+                         f"{scatter[k]:.2f} | {abs(slopes[1, k]) / scatter[k]:.1f} | "
+                         f"{abs(slopes[2, k]) / scatter[k]:.1f} |")
+    return "\n".join(lines)
+
+
+def with_silent_runs(simulations, observed, grid, names, derived):
+    """The fit as it was before runs that did not crack within the record were left out."""
+    samples = {n: simulations.samples(n, silent=True) for n in names}
+    values = {n: np.array([combine(observed[n])[f] for f in NAMES]) for n in names}
+    try:
+        return fit(simulations.points, [grid], samples, values, NAMES, SPEEDS_M_S,
+                   derived=derived)
+    except UnsupportedFit:
+        return None
+
+
 def fit_case(simulations, observed, grids, names, covariance="full"):
     """Fit ``observed`` ({name: channel features}); None when the runs do not support it."""
     try:
@@ -312,7 +365,7 @@ def leave_one_seed_out(simulations, grid, names, derived):
     return cases
 
 
-def cost_table(study, truths_study, observations_s, fits_s):
+def cost_table(study, truths_study, observations_s, fits_s, noise_levels):
     """Floe runs and core-hours: each run's own time from its model to its last
     file (run.json's run_s, one core each; YADE's start not counted), the
     truths' included, and the records' synthesis and features."""
@@ -327,7 +380,8 @@ def cost_table(study, truths_study, observations_s, fits_s):
                      f"{sum(walls) / 3600:.2f} |")
     total = [w for walls in by_size.values() for w in walls]
     lines.append(f"| all | {len(total)} | | {sum(total) / 3600:.2f} |")
-    lines.append(f"\nRecords and features of every run (10 crack speeds, 4 noise levels, "
+    lines.append(f"\nRecords and features of every run (10 crack speeds, {noise_levels} noise "
+                 f"level(s), "
                  f"made here): {observations_s / 3600:.2f} core-hours; the fits "
                  f"{fits_s / 60:.1f} min.")
     return "\n".join(lines)
@@ -346,11 +400,20 @@ def main(argv=None):
     parser.add_argument("--refine", type=int, default=1, metavar="N")
     parser.add_argument("--refine-sizes", metavar="NAMES",
                         help="the floes of the refined truth, e.g. 12m (default: all)")
+    parser.add_argument("--ice", choices=("fluid", "elastic"), default="fluid",
+                        help="the ice every record is heard through (default fluid, the "
+                             "paper's)")
+    parser.add_argument("--noise", action="append", type=noise_level, metavar="DB",
+                        help="a noise level (dB re 1 uPa^2/Hz, or none), repeatable "
+                             "(default: none, 70, 80, 90; none is always included)")
+    parser.add_argument("--truths", type=int, metavar="N", help="the first N truths only")
     args = parser.parse_args(argv)
-    case = CASES[args.case]
+    case = {**CASES[args.case], "truths": CASES[args.case]["truths"][:args.truths]}
+    noises = tuple(dict.fromkeys([None] + args.noise)) if args.noise else NOISES
+    suffix = "" if args.ice == "fluid" else f"_{args.ice}"
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
-    setups = {f"{s:g}m": setup_of(s, case) for s in case["sizes"]}
+    setups = {f"{s:g}m": setup_of(s, case, args.ice) for s in case["sizes"]}
     names = list(setups)
     grid = make_grid(np.linspace(*case["strength"][:2], case["strength"][2]),
                      np.linspace(*case["lmin"][:2], case["lmin"][2]))
@@ -365,15 +428,15 @@ def main(argv=None):
     floes_s = time.perf_counter() - clock
 
     clock = time.perf_counter()
-    observations = make_truths(case, setups, out)
+    observations = make_truths(case, setups, out, noises)
     measured = {noise: {n: observations[(0, n, noise)][0].noise_db for n in names}
-                for noise in NOISES}
+                for noise in noises}
     hearings = {(n, noise): Hearing(setups[n], measured_level)
-                for noise in NOISES for n, measured_level in measured[noise].items()}
+                for noise in noises for n, measured_level in measured[noise].items()}
     # every truth's noise is measured from its record; the grid hears each at the first
     # truth's measured level (they agree within a fraction of a dB, printed below)
     fixed = {n: Hearing(setups[n], None, (430.0,)) for n in names}
-    by_floe = {floe_name(setups[n]): [hearings[(n, noise)] for noise in NOISES] + [fixed[n]]
+    by_floe = {floe_name(setups[n]): [hearings[(n, noise)] for noise in noises] + [fixed[n]]
                for n in names}
     complete = {r.row.description: (r.status == "complete") or None for r in study.rows}
     results = grid_features(runs, complete, by_floe, out, args.workers)
@@ -384,10 +447,10 @@ def main(argv=None):
     floes = {n: floe_name(setups[n]) for n in names}
     sims = {noise: Simulations(runs, results, args.seeds,
                                {n: hearings[(n, noise)] for n in names}, floes)
-            for noise in NOISES}
+            for noise in noises}
     sims430 = Simulations(runs, results, args.seeds, fixed, floes)
     derived = sims[None].derived()
-    variants = {f"{' + '.join(names)}, {noise_name(noise)}": (names, noise) for noise in NOISES}
+    variants = {f"{' + '.join(names)}, {noise_name(noise)}": (names, noise) for noise in noises}
     variants.update({f"{n} only, noise-free": ([n], None) for n in names})
     by_variant, lines = {}, []
     for variant, (chosen, noise) in variants.items():
@@ -399,7 +462,7 @@ def main(argv=None):
             cases.append(record_case(fitted, truth_record(truths, chosen),
                                      [truths[n]["crack_speed_m_s"] for n in chosen], chosen))
             if fitted is not None and variant.endswith("noise-free") and len(chosen) > 1:
-                misfit_figure(out / "figures" / f"misfit_truth{i + 1}.png", fitted, sims[noise],
+                misfit_figure(out / "figures" / f"misfit_truth{i + 1}{suffix}.png", fitted, sims[noise],
                               [grid], truths[chosen[0]])
         by_variant[variant] = cases
         print(f"  {variant}: {sum('found' in c for c in cases)} fits", file=sys.stderr)
@@ -419,9 +482,16 @@ def main(argv=None):
         truths = {n: observations[(i, n, None)][1] for n in names}
         diagonal.append(record_case(fitted, truth_record(truths, names),
                                     [truths[n]["crack_speed_m_s"] for n in names], names))
+    kept = []
+    for i in range(len(case["truths"])):
+        obs = {n: observed[(i, n, None)] for n in names}
+        truths = {n: observations[(i, n, None)][1] for n in names}
+        kept.append(record_case(with_silent_runs(sims[None], obs, grid, names, derived),
+                                truth_record(truths, names),
+                                [truths[n]["crack_speed_m_s"] for n in names], names))
     crossed = {f"{' + '.join(names)}, {noise_name(noise)}":
                leave_one_seed_out(sims[noise], grid, names, derived)
-               for noise in NOISES}
+               for noise in noises}
     fits_s = time.perf_counter() - clock
 
     speeds = np.asarray(SPEEDS_M_S)
@@ -441,7 +511,7 @@ def main(argv=None):
                      for n, v in ((n, [observations[(i, n, noise)][0].noise_db
                                        for i in range(len(case["truths"]))
                                        if observations[(i, n, noise)][0].noise_db is not None])
-                                  for n in names)) for noise in NOISES))
+                                  for n in names)) for noise in noises))
     lines.append("\nThe truths' own crack speeds (m/s): " + "; ".join(
         f"{n}: " + ", ".join(f"{observations[(i, n, None)][1]['crack_speed_m_s']:.0f}"
                              for i in range(len(case["truths"]))) for n in names))
@@ -453,20 +523,25 @@ def main(argv=None):
                                                          for n in names) + " m/s):\n")
     lines.append(nearest_point_table(sims[None], sims430, y, case_truth(case), names,
                                      speed_index))
+    lines.append("\nWhich feature pins which parameter, noise-free, " + args.ice + " ice:\n")
+    lines.append(sensitivity_table(sims[None], names, 536.0))
+    lines.append(f"\nRuns that did not crack within the record (left out): "
+                 f"{', '.join(sims[None].silent()) or 'none'}")
     lines.append("\nAs before (every record at 430 m/s) against the crack speed identified, "
-                 "and a diagonal covariance:\n")
+                 "a diagonal covariance, and the runs that did not crack kept in:\n")
     lines.append(variant_table({**assumed,
-                                "crack speed identified, diagonal covariance": diagonal}))
+                                "crack speed identified, diagonal covariance": diagonal,
+                                "crack speed identified, runs that did not crack kept": kept}))
     lines.append("\nTruths off the grid points:\n")
     lines.append(variant_table(by_variant))
     lines.append("\nLeave one seed out (interior grid points):\n")
     lines.append(variant_table(crossed))
     lines.append("\nThe goals, truths and leave-one-seed-out cases together:\n")
-    lines.append(goal_table(by_variant, crossed, names))
+    lines.append(goal_table(by_variant, crossed, names, noises))
     lines.append("\nEach truth, both sizes, noise-free:\n")
     lines.append(case_table(by_variant[both]))
     lines.append("\nCost:\n")
-    lines.append(cost_table(study, truths_study, observations_s, fits_s))
+    lines.append(cost_table(study, truths_study, observations_s, fits_s, len(noises)))
     lines.append(f"\n(floe runs waited for here: {floes_s / 60:.1f} min of wall time)")
 
     if args.refine_truth:
@@ -495,8 +570,9 @@ def main(argv=None):
         lines.append(f"\nSettled in round {record['settled_round']}; at the edge: "
                      f"{record['at_edge'] or 'none'}.")
     print("\n".join(lines))
-    (out / "bench_identify.json").write_text(json.dumps(
-        {"case": args.case, "variants": by_variant, "assumed_430": cases430,
+    (out / f"bench_identify{suffix}.json").write_text(json.dumps(
+        {"case": args.case, "ice": args.ice, "variants": by_variant, "assumed_430": cases430,
+         "silent_runs_kept": kept,
          "diagonal": diagonal, "leave_one_seed_out": crossed}, indent=2,
         default=lambda v: None if v is None else float(v)) + "\n")
 

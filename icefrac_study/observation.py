@@ -6,7 +6,10 @@ An observation is a folder holding
   ``thickness_m`` (ice), ``hydrophone_xyz_m`` (a list of ``[x, y, z]``, floe
   coordinates, z the depth below the top of the ice), ``cod_rate_m_s`` (the
   COD ramp at a0/5 from the mouth), ``duration_s`` (the record from the start
-  of loading) — nothing about particles;
+  of loading) — nothing about particles; optionally ``noise_level_db`` and
+  ``ice``, the model of the ice the simulations hear the floe through
+  ("fluid", the paper's, or "elastic"; default icefrac_acoustics'
+  ``DEFAULT_ICE``);
 - ``pressure.npz``: ``t_s``, ``p_pa``, ``fs_hz``; ``p_pa`` is one channel, or
   (channels, samples) with ``hydrophones_xyz_m`` (channels, 3), in the order of
   ``observation.json``'s hydrophones. t = 0 is the start of the loading.
@@ -32,7 +35,7 @@ import numpy as np
 from icefrac_acoustics import Medium, Record
 from icefrac_acoustics.floerun import read_run_json
 from icefrac_acoustics.hydrophones import check_in_water, hydrophone_array
-from icefrac_acoustics.medium import medium_for_run
+from icefrac_acoustics.medium import DEFAULT_ICE, medium_for_run
 from icefrac_acoustics.output import read_record
 
 from .noiselevel import noise_level_db
@@ -40,6 +43,8 @@ from .noiselevel import noise_level_db
 OBSERVATION_FILE = "observation.json"
 RECORD_FILE = "pressure.npz"
 KEYS = ("size_m", "notch_m", "thickness_m", "hydrophone_xyz_m", "cod_rate_m_s", "duration_s")
+#: The ice models the sound may cross (icefrac_acoustics.Medium.default).
+ICES = ("fluid", "elastic")
 #: Relative mismatch between ``fs_hz`` and the spacing of ``t_s`` that is refused.
 RATE_TOLERANCE = 1e-6
 
@@ -50,7 +55,8 @@ class Setup:
 
     ``hydrophones_xyz_m`` is a tuple of (x, y, z) tuples, one per channel;
     ``fs_hz`` the record's sampling rate; ``ice_density_kg_m3`` the ice the
-    sound crossed (None: the default stack's).
+    sound crossed (None: the default stack's); ``ice`` its model, "fluid"
+    (the paper's) or "elastic" (icefrac_acoustics' default).
     """
 
     size_m: float
@@ -61,6 +67,11 @@ class Setup:
     duration_s: float
     fs_hz: float
     ice_density_kg_m3: float = None
+    ice: str = DEFAULT_ICE
+
+    def __post_init__(self):
+        if self.ice not in ICES:
+            raise ValueError(f"ice must be one of {', '.join(ICES)}, got {self.ice!r}")
 
     @property
     def samples(self):
@@ -72,7 +83,7 @@ class Setup:
         run = {"ice_thickness_m": self.thickness_m}
         if self.ice_density_kg_m3 is not None:
             run["ice_density_kg_m3"] = self.ice_density_kg_m3
-        return medium_for_run(run)
+        return medium_for_run(run, ice=self.ice)
 
     def floe_key(self):
         """A short name of what a floe run of this test depends on (its
@@ -92,7 +103,8 @@ class Setup:
                 "thickness_m": self.thickness_m,
                 "hydrophone_xyz_m": [list(h) for h in self.hydrophones_xyz_m],
                 "cod_rate_m_s": self.cod_rate_m_s, "duration_s": self.duration_s,
-                "fs_hz": self.fs_hz, "ice_density_kg_m3": self.ice_density_kg_m3}
+                "fs_hz": self.fs_hz, "ice_density_kg_m3": self.ice_density_kg_m3,
+                "ice": self.ice}
 
 
 @dataclass
@@ -130,10 +142,12 @@ def read_observation(folder):
         raise ValueError(f"{folder}: no such folder")
     if (folder / OBSERVATION_FILE).is_file():
         facts, density, parameters = _observation_json(folder), None, {}
+        ice = _ice(facts.get("ice", DEFAULT_ICE), folder / OBSERVATION_FILE)
         noise = _noise_level(facts, folder / OBSERVATION_FILE)
         where = source = OBSERVATION_FILE
     elif (folder / "run.json").is_file():
         facts, density, parameters = _run_json(folder)
+        ice = _ice(parameters.get("ice", DEFAULT_ICE), folder / "run.json")
         where, source = "run.json", "floe run"
         noise = None
     else:
@@ -148,7 +162,7 @@ def read_observation(folder):
                   thickness_m=facts["thickness_m"],
                   hydrophones_xyz_m=tuple(tuple(map(float, h)) for h in hydrophones),
                   cod_rate_m_s=facts["cod_rate_m_s"], duration_s=facts["duration_s"],
-                  fs_hz=fs, ice_density_kg_m3=density)
+                  fs_hz=fs, ice_density_kg_m3=density, ice=ice)
     if noise is None:
         try:
             noise = (noise_level_db(p, fs), "measured from the record")
@@ -166,7 +180,7 @@ def write_observation(folder, setup, p_pa, **extra):
     folder = pathlib.Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     p = np.atleast_2d(np.asarray(p_pa, dtype=float))
-    facts = {**{k: v for k, v in setup.as_dict().items() if k in KEYS}, **extra}
+    facts = {**{k: v for k, v in setup.as_dict().items() if k in KEYS + ("ice",)}, **extra}
     (folder / OBSERVATION_FILE).write_text(json.dumps(facts, indent=2) + "\n")
     np.savez_compressed(folder / RECORD_FILE, t_s=np.arange(p.shape[1]) / setup.fs_hz,
                         p_pa=p[0] if p.shape[0] == 1 else p, fs_hz=np.float64(setup.fs_hz),
@@ -188,6 +202,12 @@ def _observation_json(folder):
                          f"needs {', '.join(KEYS)})")
     _check_numbers(facts, path)
     return facts
+
+
+def _ice(value, path):
+    if value not in ICES:
+        raise ValueError(f"{path}: ice must be one of {', '.join(ICES)}, got {value!r}")
+    return value
 
 
 def _noise_level(facts, path):

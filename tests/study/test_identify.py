@@ -25,7 +25,7 @@ from icefrac_study.synthetic import TRUTH_FILE, make_observation
 
 SETUP = Setup(size_m=8.0, notch_m=8.0 / 3, thickness_m=1.75,
               hydrophones_xyz_m=((9.75, 4.0, 5.0), (4.0, 9.75, 5.0)), cod_rate_m_s=1e-2,
-              duration_s=0.5, fs_hz=10000.0)
+              duration_s=0.5, fs_hz=10000.0, ice="fluid")   # the plumbing, at the paper's cost
 TRUTH = {"strength_pa": 4.2e5, "lmin_m": 0.32}
 GRID = ["--vary", "strength=3e5:5e5:3", "--vary", "lmin=0.25:0.4:2", "--seeds", "3"]
 

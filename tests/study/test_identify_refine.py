@@ -10,7 +10,7 @@ from icefrac_study.observation import Setup
 from icefrac_study.synthetic import make_observation
 
 SMALL = Setup(size_m=4.0, notch_m=4.0 / 3, thickness_m=1.75, hydrophones_xyz_m=((5.75, 2.0, 5.0),),
-              cod_rate_m_s=1e-2, duration_s=0.25, fs_hz=8000.0)
+              cod_rate_m_s=1e-2, duration_s=0.25, fs_hz=8000.0, ice="fluid")
 
 
 def test_a_refined_identification_runs_finer_grids_and_never_a_run_twice(tmp_path, identify_cli):

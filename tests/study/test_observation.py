@@ -188,3 +188,19 @@ def test_an_unfinished_floe_run_is_refused(tmp_path):
     (folder / "run.json").write_text(json.dumps({"status": "running"}))
     with pytest.raises(ValueError, match="status 'running', not 'complete'"):
         read_observation(folder)
+
+
+def test_the_ice_the_simulations_hear_through_is_read_written_and_keyed(tmp_path):
+    from dataclasses import replace
+    from icefrac_study.simulate import Hearing
+    fluid = replace(SETUP, ice="fluid")
+    folder = write_observation(tmp_path / "obs", fluid, record())
+    assert read_observation(folder).setup.ice == "fluid"
+    assert fluid.medium().ice.__class__ is not replace(SETUP, ice="elastic").medium().ice.__class__
+    # records heard through another ice are another hearing: their features are not shared
+    assert Hearing(fluid).key() != Hearing(replace(SETUP, ice="elastic")).key()
+    edit_json(folder, ice="slush")
+    with pytest.raises(ValueError, match="observation.json: ice must be one of fluid, elastic"):
+        read_observation(folder)
+    with pytest.raises(ValueError, match="ice must be one of"):
+        replace(SETUP, ice="solid")
