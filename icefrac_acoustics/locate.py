@@ -23,7 +23,9 @@
    arrival). A candidate whose picks fit such a path of a source heard
    before, and are no louder against its first arrivals than the field lets
    them be, is that source heard again (:class:`_HeardAgain`), and so is a
-   lone pick that falls on one.
+   lone pick that falls on one. Of such a candidate only the earliest pick
+   is used up and the window tried again: a later jump's first arrivals on
+   some channels can join seafloor paths on others in one candidate.
 5. What is not located is said, not guessed. A candidate whose picks fit no
    single source at ``confidence`` (overlapping jumps), or whose position
    falls outside the region, gives way to the window's next (another seed's
@@ -332,8 +334,10 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
             taken = (state != _HEARD_AGAIN) & (state != _FREE)
             fitted = group if isinstance(solution, str) else solution[0]
             if later.explains(fitted, taken):
-                state[fitted] = _HEARD_AGAIN
-                state[group] = np.where(state[group] == _FREE, _HEARD_AGAIN, state[group])
+                # Only its earliest pick is taken for heard again: a later
+                # jump's first arrivals on some channels may have joined
+                # seafloor paths on others, and are tried again in their own.
+                state[fitted[np.argmin(t[fitted])]] = _HEARD_AGAIN
                 break
             if isinstance(solution, str):
                 reasons.append(solution)
