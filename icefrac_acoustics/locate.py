@@ -347,7 +347,8 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
                 reasons.append(f"located at ({x:.1f}, {y:.1f}) m, outside the search region")
                 continue
             state[group] = _JUMP
-            later.add(t0, model(x, y))
+            later.add(t0, model(x, y), x, y, locator.n_sigma * np.sqrt(
+                np.linalg.eigvalsh(covariance[:2, :2]).max()))
             found.append((t0, x, y, np.sqrt(covariance[0, 0]), np.sqrt(covariance[1, 1]),
                           covariance[0, 1], np.sqrt(covariance[2, 2]), len(group), residual,
                           float(np.median(picks.snr_db[group]))))
@@ -451,8 +452,13 @@ class _HeardAgain:
     that source was heard first: its first arrivals, from the same node at
     the same origin time, fall on all channels but one on a pick already
     taken (in a located jump or left out), or where the record was loud (the
-    STA the picker's ``noise_db`` above the noise: another jump's sound, in
-    which the onsets of a burst's jumps are lost). A lone pick is heard again on
+    STA the picker's ``noise_db`` above the noise) from a source that could
+    be of a located jump's burst: within ``burst_s`` of its origin and no
+    farther from it than the crack runs in between (``crack_speed_m_s``,
+    plus the location's 3σ reach), where the onsets of the burst's jumps
+    are lost in its sound. (Loud sound alone is no evidence: after a burst
+    the record is loud for tens of milliseconds, and any node would do.)
+    A lone pick is heard again on
     the same terms. Loudness tells apart what timing cannot (a symmetric
     array hears a jump near its middle with the same delays between its
     hydrophones as that jump's seafloor paths): the n-th pair of paths
@@ -485,10 +491,11 @@ class _HeardAgain:
                                                locator.multiple_orders, source_depth_m)
                                for j in range(xyz.shape[0])])       # (C, K, G)
         self.span = float(self.paths.max() + locator.burst_s)
-        self.located = []  # (t0, first-arrival times at each channel)
+        self.crack_speed_m_s = jump[1].crack_speed_m_s
+        self.located = []  # (t0, first-arrival times at each channel, x, y, 3σ reach)
 
-    def add(self, t0, first_s):
-        self.located.append((t0, first_s))
+    def add(self, t0, first_s, x_m, y_m, error_m):
+        self.located.append((t0, first_s, x_m, y_m, error_m))
 
     def explains(self, group, taken):
         """Whether ``group`` (pick indices) was heard before; ``taken`` marks
@@ -497,7 +504,7 @@ class _HeardAgain:
         t, c = picks.time_s[group], picks.channel[group]
         earlier = np.flatnonzero(taken & (picks.time_s < t.min())
                                  & (picks.time_s > t.min() - self.span))
-        recent = [(t0, first) for t0, first in self.located if t.min() - t0 < self.span]
+        recent = [row for row in self.located if t.min() - row[0] < self.span]
         if earlier.size == 0 and not recent:
             return False
         weight = 1.0 / (picks.sigma_s[group] ** 2 + self.multiple_sigma ** 2)
@@ -525,6 +532,12 @@ class _HeardAgain:
             half_cell = self.grid.step_m / np.sqrt(2.0)
             heard = np.zeros(arrival.shape, dtype=bool)
             louder = np.zeros(nodes.size, dtype=bool)
+            near = np.zeros(nodes.size, dtype=bool)
+            for t0, _, x, y, error in recent:
+                gap = np.abs(mean[nodes] - t0)
+                near |= (gap <= self.burst_s) & (
+                    np.hypot(self.grid.x_m[nodes] - x, self.grid.y_m[nodes] - y)
+                    <= self.crack_speed_m_s * gap + error + half_cell)
             for j in range(arrival.shape[0]):
                 # What was heard when this source's first arrival came: a
                 # pick, or loud sound (another jump's, or seafloor paths) in
@@ -540,7 +553,7 @@ class _HeardAgain:
                     heard[j] = hit.any(axis=0)
                     level = np.maximum(level, np.where(hit, picks.snr_db[mine][:, None],
                                                        -np.inf).max(axis=0))
-                heard[j] |= level >= self.loud_db
+                heard[j] |= (level >= self.loud_db) & near
                 if np.any(c == j):
                     louder |= (picks.snr_db[group][c == j].max() - level
                                > np.interp(self.range_m[j, nodes], self.bound_ranges_m,
