@@ -151,12 +151,20 @@ def table(floe, arrays, levels, title):
 
 
 def bursts(floe, delays_ms=(0.5, 1, 2, 3, 5, 7, 10, 15, 20), pairs=12):
-    """How often the second of two jumps ``delay`` apart, 1.5 m off, is located."""
+    """How often the second of two jumps ``delay`` apart, 1.5 m off, is located.
+
+    The jumps are the floe's own kind: 0.55 m long, opening as its links do
+    (the median opening over length of its breaks), their normals random (in
+    elastic ice a jump's sound depends on its direction: all alike, some
+    hydrophones would hardly hear any).
+    """
     xyz = ARRAYS["4 off the edges' middles, 5 m deep (default)"]
     rng = np.random.default_rng(3)
     n = 2 * pairs
     angle = rng.uniform(0, 2 * np.pi, pairs)
     x0, y0 = rng.uniform(8, 26, pairs), rng.uniform(10, 20, pairs)
+    normal = rng.uniform(0, np.pi, n)
+    strain = float(np.median(floe.breaks["opening_m"] / floe.breaks["length_m"]))
     print("\nWhat the record tells apart: pairs of 0.55 m jumps, the second 1.5 m off, "
           f"default array, 80 dB flat ({pairs} pairs a delay)\n")
     print("| delay (ms) | first located | second located | false events |")
@@ -166,10 +174,10 @@ def bursts(floe, delays_ms=(0.5, 1, 2, 3, 5, 7, 10, 15, 20), pairs=12):
         events = {"t_s": np.column_stack([t, t + 1e-3 * delay]).ravel(),
                   "x_m": np.column_stack([x0, x0 + 1.5 * np.cos(angle)]).ravel(),
                   "y_m": np.column_stack([y0, y0 + 1.5 * np.sin(angle)]).ravel(),
-                  "length_m": np.full(n, 0.55), "opening_m": np.full(n, 0.55 * 9.6e-5),
+                  "length_m": np.full(n, 0.55), "opening_m": np.full(n, 0.55 * strain),
                   "iter": np.arange(n, dtype=float), "id1": np.arange(n, dtype=float),
-                  "id2": np.arange(n) + 1.0, "nx": np.ones(n), "ny": np.zeros(n),
-                  "energy_j": np.ones(n), "tx": np.zeros(n), "ty": np.ones(n)}
+                  "id2": np.arange(n) + 1.0, "nx": np.cos(normal), "ny": np.sin(normal),
+                  "energy_j": np.ones(n), "tx": -np.sin(normal), "ty": np.cos(normal)}
         record = add_noise(synthesize(events, floe.medium, xyz, fs_hz=FS,
                                       duration_s=t[-1] + 0.3, progress=False),
                            AmbientNoise(80.0, "flat", seed=1))

@@ -172,20 +172,21 @@ class Location:
 
 
 @functools.lru_cache(maxsize=64)
-def seafloor_path_excess_db(medium, receiver_depth_m, ranges_m, orders, fs_hz,
+def seafloor_path_excess_db(medium, receiver_depths_m, ranges_m, orders, fs_hz,
                             picker=Picker(), source_depth_m=None, jump_length_m=0.55,
                             source=CrackSource()):
     """How much louder than the first arrival of the same jump each pair of
     its seafloor paths is heard, dB, in the medium's own field.
 
     Jumps of ``jump_length_m`` (m), from ``source``, at each range in
-    ``ranges_m`` (m, a tuple) from a hydrophone ``receiver_depth_m`` (m)
-    deep, their normals at 0, 45 and 90° to the line, are synthesised
-    (:func:`.synthesis.synthesize`) and each arrival's level is measured as
-    the picker measures a pick's: the peak STA in the 2·sta_s after it, in
-    the picker's band. A pair's level is the louder of its two paths; the
-    result, the largest over the three directions, is an array (orders,
-    ranges), dB. Kept for the next call with the same arguments.
+    ``ranges_m`` (m, a tuple) from hydrophones at ``receiver_depths_m`` (m,
+    a tuple), their normals at 0, 45 and 90° to the line, are synthesised
+    (:func:`.synthesis.synthesize`, one wavenumber integral for all depths)
+    and each arrival's level is measured as the picker measures a pick's:
+    the peak STA in the 2·sta_s after it, in the picker's band. A pair's
+    level is the louder of its two paths; the result, the largest over the
+    three directions, is an array (depths, orders, ranges), dB. Kept for the
+    next call with the same arguments.
 
     The field's own, because it differs from one stack to another by more
     than a pick's level can tell: 5–8 m deep and 10–30 m off, the seafloor
@@ -194,9 +195,10 @@ def seafloor_path_excess_db(medium, receiver_depth_m, ranges_m, orders, fs_hz,
     water's depth sets the paths, and a longer jump, lower in frequency, is
     heard first in a weaker lateral wave.
     """
-    ranges = np.asarray(ranges_m, float)
-    first, _ = first_arrival(medium, ranges, receiver_depth_m, source_depth_m)
-    paths = water_leg_times(medium, ranges, receiver_depth_m, orders, source_depth_m)
+    depths, ranges = np.asarray(receiver_depths_m, float), np.asarray(ranges_m, float)
+    first = np.array([first_arrival(medium, ranges, d, source_depth_m)[0] for d in depths])
+    paths = np.array([water_leg_times(medium, ranges, d, orders, source_depth_m)
+                      for d in depths])                                  # (D, 2K, R)
     spacing = float(paths.max()) + 0.05
     angle, r = (a.ravel() for a in np.meshgrid(np.deg2rad([0.0, 45.0, 90.0]), ranges,
                                                indexing="ij"))
@@ -205,20 +207,25 @@ def seafloor_path_excess_db(medium, receiver_depth_m, ranges_m, orders, fs_hz,
               "id2": np.ones(n), "x_m": r, "y_m": np.zeros(n),
               "length_m": np.full(n, jump_length_m), "nx": np.cos(angle), "ny": np.sin(angle),
               "opening_m": np.full(n, 1e-4 * jump_length_m), "energy_j": np.ones(n)}
-    record = synthesize(events, medium, (0.0, 0.0, receiver_depth_m), fs_hz=fs_hz,
-                        source=source, source_depth_m=source_depth_m, window_s=spacing,
+    xyz = np.column_stack([np.zeros(depths.size), np.zeros(depths.size), depths])
+    record = synthesize(events, medium, xyz, fs_hz=fs_hz, source=source,
+                        source_depth_m=source_depth_m, window_s=spacing,
                         duration_s=events["t_s"][-1] + 2 * spacing, progress=False)
     sos = signal.butter(4, picker.highpass_hz, "highpass", fs=fs_hz, output="sos")
-    sta = short_term_average(signal.sosfilt(sos, record.channels[0]), fs_hz, picker.sta_s)
     window = np.arange(2 * max(1, int(round(picker.sta_s * fs_hz))) + 1)
-
-    def peak(t_s):
-        at = np.round(np.asarray(t_s) * fs_hz).astype(int)[..., None] + window
-        return sta[np.clip(at, 0, sta.size - 1)].max(axis=-1)
-
     t0 = events["t_s"].reshape(-1, ranges.size)                         # (directions, R)
-    ratio = peak(t0[None] + paths[:, None, :]) / peak(t0 + first)[None]  # (2K, directions, R)
-    return 10 * np.log10(np.maximum(ratio, 1e-30)).reshape(orders, -1, ranges.size).max(axis=1)
+    excess = np.empty((depths.size, orders, ranges.size))
+    for d in range(depths.size):
+        sta = short_term_average(signal.sosfilt(sos, record.channels[d]), fs_hz, picker.sta_s)
+
+        def peak(t_s):
+            at = np.round(np.asarray(t_s) * fs_hz).astype(int)[..., None] + window
+            return sta[np.clip(at, 0, sta.size - 1)].max(axis=-1)
+
+        ratio = peak(t0[None] + paths[d][:, None, :]) / peak(t0 + first[d])[None]
+        excess[d] = 10 * np.log10(np.maximum(ratio, 1e-30)).reshape(
+            orders, -1, ranges.size).max(axis=1)
+    return excess
 
 
 def check_array(record, medium):
@@ -482,11 +489,10 @@ class _HeardAgain:
         # To the next 10 m: arrays that reach as far share their bounds.
         self.bound_ranges_m = tuple(np.r_[0.5, 2.0, 5.0, np.arange(10.0, 10.0 * np.ceil(
             r.max() / 10.0) + 1.0, 5.0)])
-        self.excess = np.stack([seafloor_path_excess_db(medium, float(depth),
-                                                        self.bound_ranges_m,
-                                                        locator.multiple_orders, picks.fs_hz,
-                                                        picker, source_depth_m, *jump)
-                                for depth in xyz[:, 2]]) + locator.excess_margin_db  # (C, K, R)
+        depths, at_depth = np.unique(xyz[:, 2], return_inverse=True)
+        self.excess = seafloor_path_excess_db(
+            medium, tuple(depths.tolist()), self.bound_ranges_m, locator.multiple_orders,
+            picks.fs_hz, picker, source_depth_m, *jump)[at_depth] + locator.excess_margin_db
         self.paths = np.stack([water_leg_times(medium, r[j], xyz[j, 2],
                                                locator.multiple_orders, source_depth_m)
                                for j in range(xyz.shape[0])])       # (C, K, G)

@@ -161,7 +161,8 @@ def test_seafloor_paths_are_as_loud_as_the_field_says(ice):
                        AmbientNoise(50.0, "flat", seed=2))
     picks = pick_record(record)
     grid = (2.0, 10.0, 20.0, 30.0, 40.0)
-    bound = {name: seafloor_path_excess_db(m, depth, grid, 3, FS) for name, m in media.items()}
+    bound = {name: seafloor_path_excess_db(m, (depth,), grid, 3, FS)[0]
+             for name, m in media.items()}
     first, _ = first_arrival(medium, ranges, depth)
     paths = water_leg_times(medium, ranges, depth, 3)
     slack = []
