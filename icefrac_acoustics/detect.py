@@ -31,10 +31,12 @@ millisecond to a millisecond later, growing over about ``emergence_s``.
 What of it lies below the level it comes in (the noise, or the sound of
 another jump) cannot be seen, so the pick comes late, by about
 ``emergence_s`` × 10^(−rise/20), rise the pick's peak over the STA just
-before it in dB (``rise_db``): measured on the 30 m floe's record at four
-and eight hydrophones, 70–90 dB of noise, the median lateness runs from
-0.09 ms (rise 40–60 dB) to 0.5 ms (10–16 dB) (``benchmarks/bench_locate.py
---picks``). That term is added to the pick's standard error in quadrature.
+before it in dB (``rise_db``): measured on the 30 m floe's record in the
+paper's fluid ice at four and eight hydrophones, 70–90 dB of noise, the
+median lateness runs from 0.09 ms (rise 40–60 dB) to 0.5 ms (10–16 dB)
+(``benchmarks/bench_locate.py --picks``). That term is added to the pick's
+standard error in quadrature. In elastic ice the onsets are sharper (0.07 to
+0.15 ms late above 10 dB of rise), and the term overstates their error.
 """
 from dataclasses import dataclass
 
