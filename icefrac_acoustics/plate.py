@@ -78,7 +78,9 @@ Numerics (tests/acoustics/test_plate.py):
 - A plate has complex modes, in conjugate pairs near its thickness
   resonances; the ones below the real k axis must stay below the contour
   (:func:`plate_contour_depth`), and the fluid stack's depth of 11/r_max
-  would pass above some.
+  would pass above some. They lie at small wavenumbers
+  (:func:`complex_mode_reach`): beyond, the contour goes down to the fluid
+  stack's depth, and its panels are as wide as the fluid's.
 - The integral ends where the water's evanescent decay from its own
   wavenumber reaches e^{−36} at the receiver (:func:`water_wavenumber_limit`):
   the plate's slower waves beyond, the flexural and the ice–water interface
@@ -318,8 +320,8 @@ class ElasticIceSource:
         return plate.transmitted(*self._source_waves(plate, p, s))
 
     @property
-    def max_contour_depth(self):
-        return plate_contour_depth(self.medium.ice)
+    def shallow_contour(self):
+        return plate_contour_depth(self.medium.ice), complex_mode_reach(self.medium.ice)
 
     def wavenumber_limit(self, omega):
         return water_wavenumber_limit(self.medium, omega)
@@ -411,7 +413,8 @@ def water_wavenumber_limit(medium, omega):
 
 
 def plate_contour_depth(ice):
-    """0.26/H, rad/m: how far below the real k axis the contour may pass. A
+    """0.26/H, rad/m: how far below the real k axis the contour may pass
+    where Re k < :func:`complex_mode_reach`. A
     plate has complex modes in conjugate pairs near its thickness resonances;
     those below the axis must stay below the contour, which then picks up no
     growing residue. Measured for the default plate at the synthesis's
@@ -422,6 +425,16 @@ def plate_contour_depth(ice):
     field near 1.37 kHz is off by 4e-3, so :func:`.synthesis.synthesize`
     keeps elastic windows to 0.41 s."""
     return 0.26 / ice.thickness_m
+
+
+def complex_mode_reach(ice):
+    """2.5/H, rad/m: the plate's complex modes below the real k axis lie at
+    Re k < 2.5/H. Measured for the default plate at the synthesis's complex
+    frequencies (ω + 17.08i and ω + 8.8i, 0–10 kHz, and ω + 17.08i to
+    24 kHz): the determinant's zeros in 0 > Im k > −2.2 rad/m (winding
+    numbers on a 0.02 rad/m grid), all at Re k ≤ 1.27 rad/m (2.2/H). Beyond
+    that the contour may go as deep as the fluid stack's, 11/r_max."""
+    return 2.5 / ice.thickness_m
 
 
 def _bisect(f, low, high, steps=200):
@@ -511,8 +524,9 @@ class WaterMonopole:
                 + up * np.exp(1j * g2 * (self.medium.water.thickness_m - zeta)))
 
     @property
-    def max_contour_depth(self):
-        return plate_contour_depth(self.medium.ice) if self.medium.elastic else 2.0
+    def shallow_contour(self):
+        ice = self.medium.ice
+        return (plate_contour_depth(ice), complex_mode_reach(ice)) if self.medium.elastic else None
 
     def wavenumber_limit(self, omega):
         if self.medium.elastic:

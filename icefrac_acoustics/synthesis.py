@@ -13,9 +13,9 @@ frequency), summed at each jump's own range, or, when there are more ranges
 than its range grid has points, interpolated from that grid (one Bessel table
 for every depth and hydrophone, one table of the field per depth). Per jump
 and hydrophone there remain an interpolation, the directivity and the delay
-(one compiled loop, :func:`.windows.pair_spectra`), a share of a batched
-inverse FFT through one reused FFTW plan, and the window's addition into the
-record (:func:`.windows.overlap_add`).
+(one compiled loop, :func:`.windows.pair_spectra`, for all the hydrophones
+at a depth at once), a share of a batched inverse FFT, and the window's
+addition into the record (:func:`.windows.overlap_add`).
 """
 from dataclasses import asdict, dataclass, field
 import math
@@ -41,7 +41,7 @@ from .windows import overlap_add, pair_spectra
 # Samples the window starts before the earliest possible arrival, so that the
 # band-limited onset is not cut.
 _LEAD_SAMPLES = 32
-_BATCH = 256  # jumps per FFT batch
+_BATCH = 256  # spectra per batch of FFTs
 # What of a jump's response outlives its window comes back onto the window's
 # start at most this much weakened (see the complex frequency in synthesize).
 _WRAP_SUPPRESSION = 0.03
@@ -257,15 +257,24 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
 
     clock = time.perf_counter()
     pressure = np.zeros((n_channels, n_samples))
-    spectra = pyfftw.empty_aligned((_BATCH, freq.size), dtype="complex128")
-    inverse = pyfftw.builders.irfft(spectra, n=n_window, axis=1, threads=1,
-                                    planner_effort="FFTW_ESTIMATE")
+    # The hydrophones at one depth share its range table: their pairs are
+    # interpolated together, in range order, each hydrophone's into its own
+    # slot of spectra, about _BATCH in all. A multiple of 4 rows of 16-byte
+    # numbers keeps every slot on FFTW's alignment.
+    slots = max(m.size for m in members)
+    batch_size = max(4, _BATCH // slots // 4 * 4)
+    spectra = pyfftw.empty_aligned((slots, batch_size, freq.size), dtype="complex128")
+    inverses = [pyfftw.builders.irfft(spectra[i], n=n_window, axis=1, threads=1,
+                                      planner_effort="FFTW_ESTIMATE", avoid_copy=True)
+                for i in range(slots)]
+    pair_rows = spectra.reshape(slots * batch_size, freq.size)
     spacing = 2.0 * np.pi * (freq[1] - freq[0])
-    identity = np.ones((_BATCH, 1))
+    identity = np.ones((batch_size, 1))
     orders = 1 if integral is None else len(integral.orders)
+    slot_jumps = np.tile(np.arange(batch_size), slots)
     bar = Progress(n_events * n_channels, "synthesis", enabled=progress)
-    for first in range(0, n_events, _BATCH):
-        batch = slice(first, min(first + _BATCH, n_events))
+    for first in range(0, n_events, batch_size):
+        batch = slice(first, min(first + batch_size, n_events))
         count = batch.stop - batch.start
         jumps = np.arange(count)
         # numpy's and FFTW's transforms use exp(−iωt) forward, the conjugate
@@ -274,27 +283,37 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
                                      table["opening_m"][batch, None], medium, source, phasor)
         emitted *= filter_response / dt
         for d, depth in enumerate(depths):
+            # per pair, row slot · batch_size + jump of pair_rows
+            shift, tau = np.zeros((2, slots * batch_size))
+            weights = np.ones((slots * batch_size, orders))  # m = 0, and m = 2
+            ranges = np.zeros(slots * batch_size)
             for i, channel in enumerate(members[d]):
-                shift, tau = directivity_times(table["length_m"][batch],
-                                               cos_angle[channel, batch], medium, source,
-                                               table["t_s"][batch] - start[channel, batch] * dt)
-                weights = (identity[:count] if orders == 1 else  # m = 0, and m = 2
-                           np.column_stack([identity[:count, 0], twice[channel, batch]]))
-                if on_grid:
-                    grid = integral.range_grid()
-                    ranges = r[channel, batch]
-                    by_range = np.argsort(ranges)
-                    for stride, freqs, rows in grid.tables(depth):
-                        at, stencil = lagrange_weights(ranges / (stride * grid.spacing_m))
-                        pair_spectra(rows, rows.shape[0] // orders, at, stencil, weights,
-                                     shift, tau, jumps, emitted, omega[freqs.start], spacing,
-                                     freqs.start, by_range, spectra)
-                else:
+                own = slice(i * batch_size, i * batch_size + count)
+                shift[own], tau[own] = directivity_times(
+                    table["length_m"][batch], cos_angle[channel, batch], medium, source,
+                    table["t_s"][batch] - start[channel, batch] * dt)
+                if orders > 1:
+                    weights[own, 1] = twice[channel, batch]
+                ranges[own] = r[channel, batch]
+            if on_grid:
+                grid = integral.range_grid()
+                used = (np.arange(members[d].size)[:, None] * batch_size + jumps).ravel()
+                by_range = used[np.argsort(ranges[used], kind="stable")]
+                for stride, freqs, rows in grid.tables(depth):
+                    at, stencil = lagrange_weights(ranges / (stride * grid.spacing_m))
+                    pair_spectra(rows, rows.shape[0] // orders, at, stencil, weights, shift,
+                                 tau, slot_jumps, emitted, omega[freqs.start], spacing,
+                                 freqs.start, by_range, pair_rows)
+            else:
+                for i in range(members[d].size):
+                    own = slice(i * batch_size, i * batch_size + count)
                     pair_spectra(heard_all[d][i, batch], count, jumps, identity[:count],
-                                 identity[:count], shift, tau, jumps, emitted, omega[0], spacing,
-                                 0, jumps, spectra)
-                spectra[count:] = 0.0
-                overlap_add(pressure[channel], inverse()[:count], start[channel, batch], undamp)
+                                 identity[:count], shift[own], tau[own], jumps, emitted,
+                                 omega[0], spacing, 0, jumps, spectra[i])
+            for i, channel in enumerate(members[d]):
+                spectra[i, count:] = 0.0
+                overlap_add(pressure[channel], inverses[i]()[:count], start[channel, batch],
+                            undamp)
                 bar.advance(count)
     bar.close()
     synthesis_s = time.perf_counter() - clock

@@ -94,13 +94,34 @@ def _limit(reach, tail):
     return float(np.hypot(reach, tail))
 
 
-def _contour(k_max, depth, panel_width):
-    """Gauss–Legendre nodes and weights on 0 → ε(1 − i) → k_max − iε."""
-    corner = depth * (1.0 - 1.0j)
-    legs = [(0.0, corner, _CORNER_PANELS), (corner, k_max - 1j * depth,
-                               max(1, int(np.ceil((k_max - depth) / panel_width))))]
+def _contour(k_max, depth, periods_width, shallow=None):
+    """Gauss–Legendre nodes and weights on 0 → ε(1 − i) → k_max − iε, panels
+    at most ``periods_width`` and ``_DEPTHS_PER_PANEL`` depths wide; or, with
+    ``shallow`` = (ε_s, K_s): within ε_s of the axis up to Re k = K_s,
+    0 → ε_s(2 − i) → K_s − iε_s, then down at 45° to the depth ε (if deeper)
+    and on to k_max. The shallow corner is the gentler: at the zero
+    frequency (ω = iσ) a plate's flexural pole lies on a ray some 38° below
+    the axis (45° for a free plate, less under the water's load), which a
+    45° corner passes below."""
+    if shallow is None:
+        near, corner = depth, depth * (1.0 - 1.0j)
+    else:
+        near = min(shallow[0], depth)
+        corner = near * (2.0 - 1.0j)
+    legs = [(0.0, corner, None)]
+    if near < depth and k_max > max(shallow[1], 2.0 * near) + depth - near:
+        turn = max(shallow[1], 2.0 * near) - 1j * near
+        bottom = turn + (depth - near) * (1.0 - 1.0j)
+        near_width = min(periods_width, _DEPTHS_PER_PANEL * near)
+        legs += [(corner, turn, near_width), (turn, bottom, near_width)]
+        corner = bottom
+    else:  # no room to go deeper before the end
+        depth = near
+    legs.append((corner, k_max - 1j * depth, min(periods_width, _DEPTHS_PER_PANEL * depth)))
     nodes, weights = [], []
-    for start, end, panels in legs:
+    for start, end, width in legs:
+        panels = (_CORNER_PANELS if width is None
+                  else max(1, int(np.ceil(abs(end - start) / width))))
         edges = start + (end - start) * np.linspace(0.0, 1.0, panels + 1)
         half = 0.5 * (edges[1:] - edges[:-1])
         mid = 0.5 * (edges[1:] + edges[:-1])
@@ -124,8 +145,9 @@ class WavenumberIntegral:
         ``kernel.wavenumber_limit(omega)`` (rad/m, the wavenumber beyond which
         every wave decays on its way to the receiver), ``kernel.separation_m(depth)``
         (the vertical distance over which it decays, m), and, optionally,
-        ``kernel.max_contour_depth`` (rad/m: how far below the real axis the
-        contour may go without passing poles that lie there).
+        ``kernel.shallow_contour``: (ε_s, K_s), rad/m, how far below the real
+        axis the contour may go for Re k up to K_s without passing poles that
+        lie there (None: no such poles).
     omega : 1-D ndarray
         Angular frequencies, rad/s (complex: ω + iσ).
     receiver_depths_m : 1-D array_like
@@ -139,16 +161,15 @@ class WavenumberIntegral:
         self.depths_m = np.atleast_1d(np.asarray(receiver_depths_m, dtype=float))
         self.orders = tuple(kernel.orders)
         r_max = max(float(max_range_m), 1e-3)
-        depth = min(_CONTOUR_GROWTH / r_max, getattr(kernel, "max_contour_depth",
-                                                      _MAX_CONTOUR_DEPTH))
-        panel = min(_PERIODS_PER_PANEL * 2.0 * np.pi / r_max, _DEPTHS_PER_PANEL * depth)
+        depth = min(_CONTOUR_GROWTH / r_max, _MAX_CONTOUR_DEPTH)
+        periods = _PERIODS_PER_PANEL * 2.0 * np.pi / r_max
         self._tail = {float(d): _EVANESCENT_EXPONENT / kernel.separation_m(d)
                       for d in self.depths_m}
         propagating = kernel.wavenumber_limit(omega)
         self.max_range_m = r_max
         self.n_freq = omega.size
         self.nodes, weights = _contour(_limit(propagating.max(), max(self._tail.values())),
-                                       depth, panel)
+                                       depth, periods, getattr(kernel, "shallow_contour", None))
         # Per block: frequency indices, the largest propagating wavenumber,
         # C_m · weight · k, and the water's waves, on the nodes the shallowest
         # depth needs.
@@ -248,12 +269,16 @@ class RangeGrid:
             need = {s: max(integral.node_count(b, integral.depths_m[d])
                            for d in depths for b in range(len(integral.blocks))
                            if self.strides[d, b] == s) for s in self.columns}
-            r = self.spacing_m * np.arange(self.points)
+            # only the grid points some stride samples (the coarse strides
+            # run past the fine one's end at wide gaps)
+            used = {s: s * np.arange(n) for s, n in self.columns.items()}
+            points = np.unique(np.concatenate(list(used.values())))
+            r = self.spacing_m * points
             base = [special.jv(m, integral.nodes[:max(need.values()), None] * r[None, :])
                     for m in integral.orders]
-            self._bessel = {s: np.stack([np.ascontiguousarray(t[:need[s], ::s][:, :n])
+            self._bessel = {s: np.stack([t[:need[s], np.searchsorted(points, used[s])]
                                          for t in base])
-                            for s, n in self.columns.items()}
+                            for s in self.columns}
         return self._bessel
 
     def tables(self, depth_m):

@@ -7,9 +7,11 @@ and the jump's own emission (:func:`.source.jump_rate_spectrum`), multiplied
 at every frequency; then an inverse FFT (batched, in :mod:`.synthesis`) and
 the window's addition into the record. As numpy passes over (pairs ×
 frequencies) arrays these are a dozen trips through memory; here they are one
-loop per pair that keeps its row in cache. The phasors e^{iωs} run as
-products along the uniform frequency grid, as :func:`.source.uniform_phasor`'s
-do, to a relative error of about m·2⁻⁵³ at the m-th frequency.
+loop per pair that keeps its row in cache, after one matrix product per group
+of pairs near in range (each table row read once for the group). The phasors
+e^{iωs} run as products along the uniform frequency grid, as
+:func:`.source.uniform_phasor`'s do, to a relative error of about m·2⁻⁵³ at
+the m-th frequency.
 """
 import math
 
@@ -23,6 +25,72 @@ _FAST = {"reassoc", "contract", "nsz", "arcp"}
 
 
 @numba.njit(cache=True, fastmath=_FAST)
+def _crack_factor(out, omega_first, spacing_rad_s, s, tau):
+    """D = (e^{iωs} − e^{iω(s+τ)})/τ, or −iω e^{iωs} at τ = 0, into ``out`` at
+    ω = ``omega_first`` + fΔω: each phasor as four interleaved products
+    (e^{iΔωs} to the fourth a step), chains that do not wait on each other."""
+    n = out.size
+    step = np.exp(1j * spacing_rad_s * s)
+    step4 = step * step * step * step
+    a0 = np.exp(1j * omega_first * s)
+    if tau != 0.0:
+        a0 /= tau
+    a1 = a0 * step
+    a2 = a1 * step
+    a3 = a2 * step
+    if tau == 0.0:
+        f = 0
+        while f + 3 < n:
+            omega = omega_first + f * spacing_rad_s
+            out[f] = -1j * omega * a0
+            out[f + 1] = -1j * (omega + spacing_rad_s) * a1
+            out[f + 2] = -1j * (omega + 2.0 * spacing_rad_s) * a2
+            out[f + 3] = -1j * (omega + 3.0 * spacing_rad_s) * a3
+            a0 *= step4
+            a1 *= step4
+            a2 *= step4
+            a3 *= step4
+            f += 4
+        while f < n:
+            out[f] = -1j * (omega_first + f * spacing_rad_s) * a0
+            a0 *= step
+            f += 1
+        return
+    lag_step = np.exp(1j * spacing_rad_s * (s + tau))
+    lag_step4 = lag_step * lag_step * lag_step * lag_step
+    b0 = np.exp(1j * omega_first * (s + tau)) / tau
+    b1 = b0 * lag_step
+    b2 = b1 * lag_step
+    b3 = b2 * lag_step
+    f = 0
+    while f + 3 < n:
+        out[f] = a0 - b0
+        out[f + 1] = a1 - b1
+        out[f + 2] = a2 - b2
+        out[f + 3] = a3 - b3
+        a0 *= step4
+        a1 *= step4
+        a2 *= step4
+        a3 *= step4
+        b0 *= lag_step4
+        b1 *= lag_step4
+        b2 *= lag_step4
+        b3 *= lag_step4
+        f += 4
+    while f < n:
+        out[f] = a0 - b0
+        a0 *= step
+        b0 *= lag_step
+        f += 1
+
+
+# Pairs interpolated together (one matrix product over the table rows their
+# stencils share), and how many rows beyond one stencil such a group may span.
+_GROUP_PAIRS = 16
+_GROUP_SLACK = 8
+
+
+@numba.njit(cache=True, fastmath=_FAST)
 def pair_spectra(table, columns, first, stencil, order_weights, start_s, delay_s, jump,
                  emitted, omega_first, spacing_rad_s, f0, order, out):
     """Write conj(G · D · E) into ``out[p, f0:f0 + table.shape[1]]`` for each pair p.
@@ -33,51 +101,57 @@ def pair_spectra(table, columns, first, stencil, order_weights, start_s, delay_s
     (−iω e^{iωs} at τ = 0), s = ``start_s``, τ = ``delay_s``; E = ``emitted``
     row ``jump_p``. ω = ``omega_first`` + (f − f0)Δω. The conjugate is the
     exp(+iωt) spectrum FFTW's inverse transform expects. Pairs are visited in
-    ``order`` (by range: neighbours share table rows while they are in cache).
+    ``order`` (by range): up to ``_GROUP_PAIRS`` consecutive ones whose
+    stencils lie within ``_GROUP_SLACK`` rows more than one stencil are
+    interpolated together, as one matrix product (BLAS, on the real view: the
+    weights are real), so that each table row is read once for all of them.
     """
     n_freq = table.shape[1]
     n_stencil = stencil.shape[1]
     n_orders = order_weights.shape[1]
-    # The interpolation as matrix-vector products (BLAS) on the real view:
-    # the weights are real, and a stencil's rows are contiguous.
     rows = table.view(np.float64)
-    field = np.empty(2 * n_freq)
-    folded = np.empty(n_stencil)
-    for p in order:
-        lo = first[p]
-        count = n_stencil
-        weights = stencil[p]
-        if lo < 0:  # rows below r = 0 are their mirror images
-            count = max(-lo, lo + n_stencil - 1) + 1
-            folded[:count] = 0.0
+    span_max = n_stencil + _GROUP_SLACK
+    weights = np.zeros((n_orders, _GROUP_PAIRS, span_max))
+    factor = np.empty(n_freq, dtype=np.complex128)
+    n_pairs = order.size
+    begin = 0
+    while begin < n_pairs:
+        # rows lo..hi that the group's stencils touch (rows below r = 0 are
+        # their mirror images)
+        lo, hi, end = 0, 0, begin
+        while end < n_pairs and end - begin < _GROUP_PAIRS:
+            a = first[order[end]]
+            b = a + n_stencil - 1
+            low = a if a >= 0 else (-b if b <= 0 else 0)
+            high = max(abs(a), abs(b))
+            if end > begin:
+                low, high = min(lo, low), max(hi, high)
+                if high - low + 1 > span_max:
+                    break
+            lo, hi = low, high
+            end += 1
+        count, span = end - begin, hi - lo + 1
+        weights[:, :count, :span] = 0.0
+        for i in range(count):
+            p = order[begin + i]
             for q in range(n_stencil):
-                folded[abs(lo + q)] += stencil[p, q]
-            lo, weights = 0, folded[:count]
-        field[:] = 0.0
-        for o in range(n_orders):
-            block = rows[o * columns + lo:o * columns + lo + count]
-            field += order_weights[p, o] * np.dot(weights, block)
-        s, tau = start_s[p], delay_s[p]
-        lead = np.exp(1j * omega_first * s)
-        lead_step = np.exp(1j * spacing_rad_s * s)
-        e = emitted[jump[p]]
-        target = out[p]
-        if tau == 0.0:
-            omega = omega_first
+                row = abs(first[p] + q) - lo
+                for o in range(n_orders):
+                    weights[o, i, row] += order_weights[p, o] * stencil[p, q]
+        field = np.dot(np.ascontiguousarray(weights[0, :count, :span]), rows[lo:lo + span])
+        for o in range(1, n_orders):
+            field += np.dot(np.ascontiguousarray(weights[o, :count, :span]),
+                            rows[o * columns + lo:o * columns + lo + span])
+        for i in range(count):
+            p = order[begin + i]
+            g_row = field[i]
+            _crack_factor(factor, omega_first, spacing_rad_s, start_s[p], delay_s[p])
+            e = emitted[jump[p]]
+            target = out[p]
             for f in range(n_freq):
-                g = field[2 * f] + 1j * field[2 * f + 1]
-                target[f0 + f] = np.conj(g * (-1j * omega * lead) * e[f0 + f])
-                lead *= lead_step
-                omega += spacing_rad_s
-        else:
-            lag = np.exp(1j * omega_first * (s + tau))
-            lag_step = np.exp(1j * spacing_rad_s * (s + tau))
-            inverse = 1.0 / tau
-            for f in range(n_freq):
-                g = field[2 * f] + 1j * field[2 * f + 1]
-                target[f0 + f] = np.conj(g * ((lead - lag) * inverse) * e[f0 + f])
-                lead *= lead_step
-                lag *= lag_step
+                g = g_row[2 * f] + 1j * g_row[2 * f + 1]
+                target[f0 + f] = np.conj(g * factor[f] * e[f0 + f])
+        begin = end
 
 
 @numba.njit(cache=True, fastmath=_FAST)

@@ -233,35 +233,41 @@ def test_coincidence_of_the_free_plate_and_the_loaded_plate_that_has_none():
 def test_elastic_field_is_converged_and_passes_no_pole_below_the_axis(receiver, damping,
                                                                       monkeypatch):
     """The crack's field at the synthesis's complex frequencies (ω + 17i, and
-    ω + 8.8i of a 0.4 s window), with
-    the plate's contour no deeper than 0.26/H, against a contour three times
-    shallower, finer panels and a farther end (e^{−60}): 1e-7. Near 1.35 kHz
-    a complex mode of the plate (0.8 − 0.8i rad/m at 1,333 Hz) lies above
-    the contour the fluid stack's rule would take (11/r_max = 0.94 rad/m):
-    that contour's field is wrong there by orders of magnitude."""
+    ω + 8.8i of a 0.4 s window), with the plate's contour no deeper than
+    0.26/H where its complex modes are (Re k < 2.5/H) and the fluid stack's
+    11/r_max beyond, against a contour three times shallower everywhere,
+    finer panels and a farther end (e^{−60}): 1e-7. Near 1.35 kHz a complex
+    mode of the plate (0.8 − 0.8i rad/m at 1,333 Hz) lies above the contour
+    the fluid stack's rule would take (11/r_max = 0.94 rad/m, a 45° corner):
+    that contour's field is wrong there by orders of magnitude. At 0 Hz
+    (ω = iσ) the flexural pole lies some 38° below the axis, above a 45°
+    corner: the plate's contour turns the corner at 27°."""
     import icefrac_acoustics.plate as plate
     import icefrac_acoustics.wavenumber as wavenumber
-    freq = np.concatenate([[4.88, 97.7, 1333.0, 1357.4, 1049.8, 1098.6, 449.2, 903.3],
+    freq = np.concatenate([[0.0, 4.88, 97.7, 1333.0, 1357.4, 1049.8, 1098.6, 449.2, 903.3],
                            np.linspace(2000.0, 9000.0, 4)])
     omega = 2 * np.pi * freq + 1j * damping
     ranges = np.array([1.0, 6.0, 11.75])
 
-    def field(depth_scale=1.0):
+    def field(depth_scale=1.0, reach=plate.complex_mode_reach):
         monkeypatch.setattr(plate, "plate_contour_depth",
                             lambda ice: depth_scale * 0.26 / ice.thickness_m)
+        monkeypatch.setattr(plate, "complex_mode_reach", reach)
         integral = wavenumber.WavenumberIntegral(ElasticIceSource(DEFAULT, "crack"), omega,
                                                  [receiver], 11.75)
         return integral.direct(receiver, ranges)
     default = field()
-    deep = field(0.94 / 0.149)
+    with monkeypatch.context() as fluid_rule:  # the fluid stack's contour
+        fluid_rule.setattr(ElasticIceSource, "shallow_contour", None)
+        deep = field()
     monkeypatch.setattr(wavenumber, "_GL_X", np.polynomial.legendre.leggauss(48)[0])
     monkeypatch.setattr(wavenumber, "_GL_W", np.polynomial.legendre.leggauss(48)[1])
     monkeypatch.setattr(wavenumber, "_EVANESCENT_EXPONENT", 60.0)
-    reference = field(1 / 3)
+    reference = field(1 / 3, lambda ice: np.inf)
     scale = np.abs(reference).max(axis=(0, 2), keepdims=True)
     assert np.max(np.abs(default - reference) / scale) < 1e-7
     if damping > 10:
-        wrong = np.abs(deep - reference)[:, 2:4] / scale[:, 2:4]
+        wrong = np.abs(deep - reference)[:, 3:5] / scale[:, 3:5]
         assert np.max(wrong) > 10.0
 
 
