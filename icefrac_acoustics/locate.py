@@ -369,8 +369,12 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
             state[let_go] = _UNLOCATED
             failure[let_go] = reasons[0]
     bar.close()
-    _lone_detections(picks, state == _LONE, lone_best, spread, need, unlocated)
-    _failed_detections(picks, state == _UNLOCATED, failure, spread, unlocated)
+    for part in _detections(picks, state == _LONE, spread):
+        _unlocated_row(unlocated, picks, part, f"no source explains its picks on {need} "
+                       f"channels (at most {int(lone_best[part].max())})")
+    for part in _detections(picks, state == _UNLOCATED, spread):
+        # picks let go because no candidate that held them could be located
+        _unlocated_row(unlocated, picks, part, failure[part[0]])
     order = np.argsort([row[0] for row in found], kind="stable")
     located = {name: np.array([found[i][k] for i in order],
                               dtype=int if name == "channels" else float)
@@ -415,37 +419,19 @@ def _seed_sources(seeds, pool, known, picks, sigma, grid, n_sigma):
             [r[2] for r in rows], np.array([r[3] for r in rows]))
 
 
-def _lone_detections(picks, lone, best, spread, need, unlocated):
-    """Lone picks, gathered into detections (less than ``spread`` apart), as
-    unlocated rows."""
-    index = np.flatnonzero(lone)
-    if index.size == 0:
-        return
+def _detections(picks, selected, spread):
+    """The ``selected`` picks gathered into detections, runs of picks less
+    than ``spread`` apart: a list of index arrays."""
+    index = np.flatnonzero(selected)
     starts = np.concatenate([[0], np.flatnonzero(np.diff(picks.time_s[index]) > spread) + 1,
                              [index.size]])
-    for lo, hi in zip(starts[:-1], starts[1:]):
-        part = index[lo:hi]
-        most = int(best[part].max())
-        unlocated["t_first_s"].append(float(picks.time_s[part[0]]))
-        unlocated["channels"].append(int(np.unique(picks.channel[part]).size))
-        unlocated["reason"].append(f"no source explains its picks on {need} channels "
-                                   f"(at most {most})")
+    return [index[lo:hi] for lo, hi in zip(starts[:-1], starts[1:]) if hi > lo]
 
 
-def _failed_detections(picks, failed, reason, spread, unlocated):
-    """Picks let go because no candidate that held them could be located,
-    gathered into detections (less than ``spread`` apart), as unlocated rows
-    with the reason of their first."""
-    index = np.flatnonzero(failed)
-    if index.size == 0:
-        return
-    starts = np.concatenate([[0], np.flatnonzero(np.diff(picks.time_s[index]) > spread) + 1,
-                             [index.size]])
-    for lo, hi in zip(starts[:-1], starts[1:]):
-        part = index[lo:hi]
-        unlocated["t_first_s"].append(float(picks.time_s[part[0]]))
-        unlocated["channels"].append(int(np.unique(picks.channel[part]).size))
-        unlocated["reason"].append(reason[part[0]])
+def _unlocated_row(unlocated, picks, part, reason):
+    unlocated["t_first_s"].append(float(picks.time_s[part[0]]))
+    unlocated["channels"].append(int(np.unique(picks.channel[part]).size))
+    unlocated["reason"].append(reason)
 
 
 class _HeardAgain:
