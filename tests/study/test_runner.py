@@ -28,6 +28,15 @@ SEEDS = (1, 2, 3)
 ENV = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
 
 
+def _cmdline(process):
+    """A process's command line, empty once it has gone (a child may exit
+    between being listed and being read)."""
+    try:
+        return process.cmdline()
+    except psutil.NoSuchProcess:
+        return []
+
+
 def write_table(path, seeds, bad=None):
     """A table of the small floe at ``seeds`` (row ``s<seed>``, folder ``runs/s<seed>``),
     and with ``bad`` (values over ROW's) a row ``bad`` after them."""
@@ -230,7 +239,7 @@ def test_a_signal_stops_a_study_leaving_every_row_told_and_no_scratch(tmp_path, 
     while not yades and time.monotonic() < deadline and p.poll() is None:
         time.sleep(0.1)
         yades = [c for c in psutil.Process(p.pid).children(recursive=True)
-                 if "runs/s1" in " ".join(c.cmdline())]
+                 if "runs/s1" in " ".join(_cmdline(c))]
     assert yades, "no YADE of row s1 was seen running"
     time.sleep(1.0)
     assert list(scratch.glob("icefrac-line3-*"))
