@@ -230,24 +230,28 @@ def test_bad_arrays_are_refused_naming_the_hydrophone(array, message):
 def test_compiled_pair_spectra_are_field_times_directivity_times_emission():
     """windows.pair_spectra against the numpy expression it replaces: the
     interpolated field, the moving crack's (e^{iωs} − e^{iω(s+τ)})/τ (and
-    −iω e^{iωs} at τ = 0), the jump's emission, conjugated."""
+    −iω e^{iωs} at τ = 0), the jump's emission, conjugated; pairs far apart,
+    folded at r = 0, and more near one another than one group takes."""
     from icefrac_acoustics.source import moving_crack_factor
     from icefrac_acoustics.windows import pair_spectra
     rng = np.random.default_rng(2)
     n_freq, rows, stencil_points, spacing, damping = 96, 40, 6, 2 * np.pi * 5.0, 17.0
     omega = spacing * np.arange(n_freq) + 1j * damping
     table = rng.normal(size=(2 * rows, n_freq)) + 1j * rng.normal(size=(2 * rows, n_freq))
-    first = np.array([-2, 5, 30])  # the first folds onto rows 2, 1, 0, 1, …
-    stencil = rng.normal(size=(3, stencil_points))
-    order_weights = rng.normal(size=(3, 2))
-    start, tau = np.array([0.01, -0.003, 0.02]), np.array([2e-3, 0.0, 5e-4])
+    # the first folds onto rows 2, 1, 0, 1, …; then 37 within a few rows
+    first = np.concatenate([[-2, 5, 30], rng.integers(-3, 12, 37)])
+    pairs = first.size
+    stencil = rng.normal(size=(pairs, stencil_points))
+    order_weights = rng.normal(size=(pairs, 2))
+    start, tau = rng.uniform(-0.005, 0.02, pairs), rng.uniform(0.0, 2e-3, pairs)
+    tau[1::4] = 0.0
     emitted = rng.normal(size=(2, n_freq)) + 1j * rng.normal(size=(2, n_freq))
-    jump = np.array([1, 0, 1])
-    out = np.zeros((3, n_freq), dtype=complex)
+    jump = rng.integers(0, 2, pairs)
+    out = np.zeros((pairs, n_freq), dtype=complex)
     f0 = 10  # the table's columns are frequencies f0, f0 + 1, …
     pair_spectra(table[:, f0:].copy(), rows, first, stencil, order_weights, start, tau, jump,
-                 emitted, omega[f0], spacing, f0, np.array([2, 0, 1]), out)
-    for p in range(3):
+                 emitted, omega[f0], spacing, f0, np.argsort(first, kind="stable"), out)
+    for p in range(pairs):
         rows_used = np.abs(first[p] + np.arange(stencil_points))
         field = sum(order_weights[p, o] * (stencil[p] @ table[o * rows + rows_used])
                     for o in range(2))
