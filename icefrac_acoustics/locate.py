@@ -23,7 +23,9 @@
    arrival). A candidate whose picks fit such a path of a source heard
    before, and are no louder against its first arrivals than the field lets
    them be, is that source heard again (:class:`_HeardAgain`), and so is a
-   lone pick that falls on one.
+   lone pick that falls on one. Of such a candidate only the earliest pick
+   is used up and the window tried again: a later jump's first arrivals on
+   some channels can join seafloor paths on others in one candidate.
 5. What is not located is said, not guessed. A candidate whose picks fit no
    single source at ``confidence`` (overlapping jumps), or whose position
    falls outside the region, gives way to the window's next (another seed's
@@ -170,20 +172,21 @@ class Location:
 
 
 @functools.lru_cache(maxsize=64)
-def seafloor_path_excess_db(medium, receiver_depth_m, ranges_m, orders, fs_hz,
+def seafloor_path_excess_db(medium, receiver_depths_m, ranges_m, orders, fs_hz,
                             picker=Picker(), source_depth_m=None, jump_length_m=0.55,
                             source=CrackSource()):
     """How much louder than the first arrival of the same jump each pair of
     its seafloor paths is heard, dB, in the medium's own field.
 
     Jumps of ``jump_length_m`` (m), from ``source``, at each range in
-    ``ranges_m`` (m, a tuple) from a hydrophone ``receiver_depth_m`` (m)
-    deep, their normals at 0, 45 and 90° to the line, are synthesised
-    (:func:`.synthesis.synthesize`) and each arrival's level is measured as
-    the picker measures a pick's: the peak STA in the 2·sta_s after it, in
-    the picker's band. A pair's level is the louder of its two paths; the
-    result, the largest over the three directions, is an array (orders,
-    ranges), dB. Kept for the next call with the same arguments.
+    ``ranges_m`` (m, a tuple) from hydrophones at ``receiver_depths_m`` (m,
+    a tuple), their normals at 0, 45 and 90° to the line, are synthesised
+    (:func:`.synthesis.synthesize`, one wavenumber integral for all depths)
+    and each arrival's level is measured as the picker measures a pick's:
+    the peak STA in the 2·sta_s after it, in the picker's band. A pair's
+    level is the louder of its two paths; the result, the largest over the
+    three directions, is an array (depths, orders, ranges), dB. Kept for the
+    next call with the same arguments.
 
     The field's own, because it differs from one stack to another by more
     than a pick's level can tell: 5–8 m deep and 10–30 m off, the seafloor
@@ -192,9 +195,10 @@ def seafloor_path_excess_db(medium, receiver_depth_m, ranges_m, orders, fs_hz,
     water's depth sets the paths, and a longer jump, lower in frequency, is
     heard first in a weaker lateral wave.
     """
-    ranges = np.asarray(ranges_m, float)
-    first, _ = first_arrival(medium, ranges, receiver_depth_m, source_depth_m)
-    paths = water_leg_times(medium, ranges, receiver_depth_m, orders, source_depth_m)
+    depths, ranges = np.asarray(receiver_depths_m, float), np.asarray(ranges_m, float)
+    first = np.array([first_arrival(medium, ranges, d, source_depth_m)[0] for d in depths])
+    paths = np.array([water_leg_times(medium, ranges, d, orders, source_depth_m)
+                      for d in depths])                                  # (D, 2K, R)
     spacing = float(paths.max()) + 0.05
     angle, r = (a.ravel() for a in np.meshgrid(np.deg2rad([0.0, 45.0, 90.0]), ranges,
                                                indexing="ij"))
@@ -203,20 +207,25 @@ def seafloor_path_excess_db(medium, receiver_depth_m, ranges_m, orders, fs_hz,
               "id2": np.ones(n), "x_m": r, "y_m": np.zeros(n),
               "length_m": np.full(n, jump_length_m), "nx": np.cos(angle), "ny": np.sin(angle),
               "opening_m": np.full(n, 1e-4 * jump_length_m), "energy_j": np.ones(n)}
-    record = synthesize(events, medium, (0.0, 0.0, receiver_depth_m), fs_hz=fs_hz,
-                        source=source, source_depth_m=source_depth_m, window_s=spacing,
+    xyz = np.column_stack([np.zeros(depths.size), np.zeros(depths.size), depths])
+    record = synthesize(events, medium, xyz, fs_hz=fs_hz, source=source,
+                        source_depth_m=source_depth_m, window_s=spacing,
                         duration_s=events["t_s"][-1] + 2 * spacing, progress=False)
     sos = signal.butter(4, picker.highpass_hz, "highpass", fs=fs_hz, output="sos")
-    sta = short_term_average(signal.sosfilt(sos, record.channels[0]), fs_hz, picker.sta_s)
     window = np.arange(2 * max(1, int(round(picker.sta_s * fs_hz))) + 1)
-
-    def peak(t_s):
-        at = np.round(np.asarray(t_s) * fs_hz).astype(int)[..., None] + window
-        return sta[np.clip(at, 0, sta.size - 1)].max(axis=-1)
-
     t0 = events["t_s"].reshape(-1, ranges.size)                         # (directions, R)
-    ratio = peak(t0[None] + paths[:, None, :]) / peak(t0 + first)[None]  # (2K, directions, R)
-    return 10 * np.log10(np.maximum(ratio, 1e-30)).reshape(orders, -1, ranges.size).max(axis=1)
+    excess = np.empty((depths.size, orders, ranges.size))
+    for d in range(depths.size):
+        sta = short_term_average(signal.sosfilt(sos, record.channels[d]), fs_hz, picker.sta_s)
+
+        def peak(t_s):
+            at = np.round(np.asarray(t_s) * fs_hz).astype(int)[..., None] + window
+            return sta[np.clip(at, 0, sta.size - 1)].max(axis=-1)
+
+        ratio = peak(t0[None] + paths[d][:, None, :]) / peak(t0 + first[d])[None]
+        excess[d] = 10 * np.log10(np.maximum(ratio, 1e-30)).reshape(
+            orders, -1, ranges.size).max(axis=1)
+    return excess
 
 
 def check_array(record, medium):
@@ -332,8 +341,10 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
             taken = (state != _HEARD_AGAIN) & (state != _FREE)
             fitted = group if isinstance(solution, str) else solution[0]
             if later.explains(fitted, taken):
-                state[fitted] = _HEARD_AGAIN
-                state[group] = np.where(state[group] == _FREE, _HEARD_AGAIN, state[group])
+                # Only its earliest pick is taken for heard again: a later
+                # jump's first arrivals on some channels may have joined
+                # seafloor paths on others, and are tried again in their own.
+                state[fitted[np.argmin(t[fitted])]] = _HEARD_AGAIN
                 break
             if isinstance(solution, str):
                 reasons.append(solution)
@@ -343,7 +354,8 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
                 reasons.append(f"located at ({x:.1f}, {y:.1f}) m, outside the search region")
                 continue
             state[group] = _JUMP
-            later.add(t0, model(x, y))
+            later.add(t0, model(x, y), x, y, locator.n_sigma * np.sqrt(
+                np.linalg.eigvalsh(covariance[:2, :2]).max()))
             found.append((t0, x, y, np.sqrt(covariance[0, 0]), np.sqrt(covariance[1, 1]),
                           covariance[0, 1], np.sqrt(covariance[2, 2]), len(group), residual,
                           float(np.median(picks.snr_db[group]))))
@@ -357,8 +369,12 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
             state[let_go] = _UNLOCATED
             failure[let_go] = reasons[0]
     bar.close()
-    _lone_detections(picks, state == _LONE, lone_best, spread, need, unlocated)
-    _failed_detections(picks, state == _UNLOCATED, failure, spread, unlocated)
+    for part in _detections(picks, state == _LONE, spread):
+        _unlocated_row(unlocated, picks, part, f"no source explains its picks on {need} "
+                       f"channels (at most {int(lone_best[part].max())})")
+    for part in _detections(picks, state == _UNLOCATED, spread):
+        # picks let go because no candidate that held them could be located
+        _unlocated_row(unlocated, picks, part, failure[part[0]])
     order = np.argsort([row[0] for row in found], kind="stable")
     located = {name: np.array([found[i][k] for i in order],
                               dtype=int if name == "channels" else float)
@@ -403,37 +419,19 @@ def _seed_sources(seeds, pool, known, picks, sigma, grid, n_sigma):
             [r[2] for r in rows], np.array([r[3] for r in rows]))
 
 
-def _lone_detections(picks, lone, best, spread, need, unlocated):
-    """Lone picks, gathered into detections (less than ``spread`` apart), as
-    unlocated rows."""
-    index = np.flatnonzero(lone)
-    if index.size == 0:
-        return
+def _detections(picks, selected, spread):
+    """The ``selected`` picks gathered into detections, runs of picks less
+    than ``spread`` apart: a list of index arrays."""
+    index = np.flatnonzero(selected)
     starts = np.concatenate([[0], np.flatnonzero(np.diff(picks.time_s[index]) > spread) + 1,
                              [index.size]])
-    for lo, hi in zip(starts[:-1], starts[1:]):
-        part = index[lo:hi]
-        most = int(best[part].max())
-        unlocated["t_first_s"].append(float(picks.time_s[part[0]]))
-        unlocated["channels"].append(int(np.unique(picks.channel[part]).size))
-        unlocated["reason"].append(f"no source explains its picks on {need} channels "
-                                   f"(at most {most})")
+    return [index[lo:hi] for lo, hi in zip(starts[:-1], starts[1:]) if hi > lo]
 
 
-def _failed_detections(picks, failed, reason, spread, unlocated):
-    """Picks let go because no candidate that held them could be located,
-    gathered into detections (less than ``spread`` apart), as unlocated rows
-    with the reason of their first."""
-    index = np.flatnonzero(failed)
-    if index.size == 0:
-        return
-    starts = np.concatenate([[0], np.flatnonzero(np.diff(picks.time_s[index]) > spread) + 1,
-                             [index.size]])
-    for lo, hi in zip(starts[:-1], starts[1:]):
-        part = index[lo:hi]
-        unlocated["t_first_s"].append(float(picks.time_s[part[0]]))
-        unlocated["channels"].append(int(np.unique(picks.channel[part]).size))
-        unlocated["reason"].append(reason[part[0]])
+def _unlocated_row(unlocated, picks, part, reason):
+    unlocated["t_first_s"].append(float(picks.time_s[part[0]]))
+    unlocated["channels"].append(int(np.unique(picks.channel[part]).size))
+    unlocated["reason"].append(reason)
 
 
 class _HeardAgain:
@@ -447,8 +445,13 @@ class _HeardAgain:
     that source was heard first: its first arrivals, from the same node at
     the same origin time, fall on all channels but one on a pick already
     taken (in a located jump or left out), or where the record was loud (the
-    STA the picker's ``noise_db`` above the noise: another jump's sound, in
-    which the onsets of a burst's jumps are lost). A lone pick is heard again on
+    STA the picker's ``noise_db`` above the noise) from a source that could
+    be of a located jump's burst: within ``burst_s`` of its origin and no
+    farther from it than the crack runs in between (``crack_speed_m_s``,
+    plus the location's 3σ reach), where the onsets of the burst's jumps
+    are lost in its sound. (Loud sound alone is no evidence: after a burst
+    the record is loud for tens of milliseconds, and any node would do.)
+    A lone pick is heard again on
     the same terms. Loudness tells apart what timing cannot (a symmetric
     array hears a jump near its middle with the same delays between its
     hydrophones as that jump's seafloor paths): the n-th pair of paths
@@ -472,19 +475,19 @@ class _HeardAgain:
         # To the next 10 m: arrays that reach as far share their bounds.
         self.bound_ranges_m = tuple(np.r_[0.5, 2.0, 5.0, np.arange(10.0, 10.0 * np.ceil(
             r.max() / 10.0) + 1.0, 5.0)])
-        self.excess = np.stack([seafloor_path_excess_db(medium, float(depth),
-                                                        self.bound_ranges_m,
-                                                        locator.multiple_orders, picks.fs_hz,
-                                                        picker, source_depth_m, *jump)
-                                for depth in xyz[:, 2]]) + locator.excess_margin_db  # (C, K, R)
+        depths, at_depth = np.unique(xyz[:, 2], return_inverse=True)
+        self.excess = seafloor_path_excess_db(
+            medium, tuple(depths.tolist()), self.bound_ranges_m, locator.multiple_orders,
+            picks.fs_hz, picker, source_depth_m, *jump)[at_depth] + locator.excess_margin_db
         self.paths = np.stack([water_leg_times(medium, r[j], xyz[j, 2],
                                                locator.multiple_orders, source_depth_m)
                                for j in range(xyz.shape[0])])       # (C, K, G)
         self.span = float(self.paths.max() + locator.burst_s)
-        self.located = []  # (t0, first-arrival times at each channel)
+        self.crack_speed_m_s = jump[1].crack_speed_m_s
+        self.located = []  # (t0, first-arrival times at each channel, x, y, 3σ reach)
 
-    def add(self, t0, first_s):
-        self.located.append((t0, first_s))
+    def add(self, t0, first_s, x_m, y_m, error_m):
+        self.located.append((t0, first_s, x_m, y_m, error_m))
 
     def explains(self, group, taken):
         """Whether ``group`` (pick indices) was heard before; ``taken`` marks
@@ -493,7 +496,7 @@ class _HeardAgain:
         t, c = picks.time_s[group], picks.channel[group]
         earlier = np.flatnonzero(taken & (picks.time_s < t.min())
                                  & (picks.time_s > t.min() - self.span))
-        recent = [(t0, first) for t0, first in self.located if t.min() - t0 < self.span]
+        recent = [row for row in self.located if t.min() - row[0] < self.span]
         if earlier.size == 0 and not recent:
             return False
         weight = 1.0 / (picks.sigma_s[group] ** 2 + self.multiple_sigma ** 2)
@@ -521,6 +524,12 @@ class _HeardAgain:
             half_cell = self.grid.step_m / np.sqrt(2.0)
             heard = np.zeros(arrival.shape, dtype=bool)
             louder = np.zeros(nodes.size, dtype=bool)
+            near = np.zeros(nodes.size, dtype=bool)
+            for t0, _, x, y, error in recent:
+                gap = np.abs(mean[nodes] - t0)
+                near |= (gap <= self.burst_s) & (
+                    np.hypot(self.grid.x_m[nodes] - x, self.grid.y_m[nodes] - y)
+                    <= self.crack_speed_m_s * gap + error + half_cell)
             for j in range(arrival.shape[0]):
                 # What was heard when this source's first arrival came: a
                 # pick, or loud sound (another jump's, or seafloor paths) in
@@ -536,7 +545,7 @@ class _HeardAgain:
                     heard[j] = hit.any(axis=0)
                     level = np.maximum(level, np.where(hit, picks.snr_db[mine][:, None],
                                                        -np.inf).max(axis=0))
-                heard[j] |= level >= self.loud_db
+                heard[j] |= (level >= self.loud_db) & near
                 if np.any(c == j):
                     louder |= (picks.snr_db[group][c == j].max() - level
                                > np.interp(self.range_m[j, nodes], self.bound_ranges_m,
