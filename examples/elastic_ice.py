@@ -18,7 +18,6 @@ import sys
 import time
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
 import matplotlib  # noqa: E402
 
