@@ -252,8 +252,10 @@ def identify(folders, out, grid, seeds=3, *, refine=0, noise_db=None, scheduler=
         grids.append(following)
 
     edge = at_edge(grids[-1], fitted)
-    warnings = [f"the best fit of {name} ({fitted.best[name]:.6g} {UNITS[name]}) lies on the "
-                f"final grid's edge ({grids[-1].axes[name][0]:.6g}-"
+    # The fit spans every round's runs, so its best can lie beyond the last,
+    # narrower grid as well as on its edge.
+    warnings = [f"the best fit of {name} ({fitted.best[name]:.6g} {UNITS[name]}) lies on or "
+                f"beyond the edge of the final grid ({grids[-1].axes[name][0]:.6g}-"
                 f"{grids[-1].axes[name][-1]:.6g} {UNITS[name]}): the truth may lie beyond; "
                 "widen --vary or add --refine" for name in edge]
     silent = simulations.silent()
