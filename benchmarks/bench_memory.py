@@ -16,12 +16,13 @@ against one thread's, measured in the same run.  Each run's samples go to
 ``DIR/memory_<L>m_j<N>.csv`` (``t_s,rss_mib``).
 """
 import argparse
-import json
 import os
 import re
 import subprocess
 import tempfile
 import time
+
+from icefrac_acoustics.floerun import RUN_FILE, read_run_json
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCRIPTS = os.path.join(ROOT, "yade_scripts")
@@ -66,9 +67,8 @@ def run(size, duration, threads, out, samples_path):
     if os.waitstatus_to_exitcode(status) != 0:
         raise SystemExit(f"bench_memory: {' '.join(command)} failed "
                          f"(exit {os.waitstatus_to_exitcode(status)})")
-    with open(os.path.join(out, "run.json")) as f:
-        record = json.load(f)
-    return record, samples, usage.ru_maxrss / 1024.0, wall
+    info = read_run_json(os.path.join(out, RUN_FILE), complete=True)
+    return info, samples, usage.ru_maxrss / 1024.0, wall
 
 
 def growth(samples, after_s=1.0):

@@ -3,15 +3,14 @@
 Makes docs/elastic_one_jump.png (one 1.2 m jump 21.75 m from the hydrophone,
 5 m deep: pressure, spectrum, spectrogram), docs/elastic_orientation.png
 (the same jump heard at 0°, 45° and 90° to its crack's normal) and, from a
-floe run (default /work/runs/floe30m-like: any folder with breaks.csv and
-run.json), docs/elastic_floe30m.png (its whole record), and prints the
+floe run (the README's first command's out/floe30m, or any folder with
+breaks.csv and run.json), docs/elastic_floe30m.png (its whole record), and prints the
 numbers docs/acoustics.md quotes: levels in octave bands, the peak and RMS
 pressures, the first arrivals, the difference of the crack spread over the
 thickness from a point at mid-thickness, and the cost of each record.
 
     /usr/bin/python3 examples/elastic_ice.py out/floe30m
 """
-import json
 import os
 import pathlib
 import sys
@@ -27,6 +26,7 @@ import numpy as np  # noqa: E402
 
 from icefrac_acoustics import (CrackSource, Medium, source_for_run, spectrogram_db,  # noqa: E402
                                spectrum, synthesize)
+from icefrac_acoustics.floerun import RUN_FILE, read_run_json  # noqa: E402
 
 DOCS = pathlib.Path(__file__).resolve().parents[1] / "docs"
 HYDROPHONE = (31.75, 15.0, 5.0)
@@ -134,7 +134,7 @@ def main(argv=None):
 
     if argv:
         folder = pathlib.Path(argv[0])
-        run = json.loads((folder / "run.json").read_text())
+        run = read_run_json(folder / RUN_FILE, complete=True)
         source, _ = source_for_run(run)
         floe = {}
         cost = {}
