@@ -123,7 +123,7 @@ def write_catalogue(found, out_dir, floe=None, breaks=None, inputs=None):
                 **found.summary,
                 versions={"icefrac_acoustics": __version__, "numpy": np.__version__})
     meta_path = out_dir / "locate.json"
-    meta_path.write_text(json.dumps(meta, indent=2, default=_plain) + "\n")
+    meta_path.write_text(json.dumps(meta, indent=2, default=json_default) + "\n")
     plot = found.plot
     figures = catalogue_figures(out_dir / "figures", events, plot["magnitudes"], plot["stats"],
                                 location.meta["hydrophones_xyz_m"], floe=floe, breaks=breaks,
@@ -145,8 +145,8 @@ def _write_table(path, columns, values):
     return path
 
 
-def _plain(value):
-    """numpy scalars and arrays in JSON."""
+def json_default(value):
+    """numpy scalars and arrays in JSON (``json.dump``'s ``default``)."""
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, np.generic):

@@ -19,6 +19,7 @@ import time
 import numpy as np
 
 from icefrac_acoustics.floerun import BREAKS_FILE, HISTORY_COLUMNS, HISTORY_FILE, RUN_FILE
+from icefrac_acoustics.output import json_default
 
 from . import __version__, crackpath
 from . import model as floe_model
@@ -142,7 +143,7 @@ class RunRecord:
     def write(self):
         tmp = self.path + ".tmp"
         with open(tmp, "w") as f:
-            json.dump(self.info, f, indent=2, default=_jsonable)
+            json.dump(self.info, f, indent=2, default=json_default)
         os.replace(tmp, self.path)
 
 
@@ -170,11 +171,3 @@ def _utc_now():
 def _peak_memory_mib():
     """The process's largest resident set so far, MiB (Linux reports KiB)."""
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-
-
-def _jsonable(value):
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"not JSON serialisable: {type(value)}")
