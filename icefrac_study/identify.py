@@ -244,7 +244,7 @@ def identify(folders, out, grid, seeds=3, *, refine=0, noise_db=None, scheduler=
         print(summary(fitted, prefix=f"  round {round_number}: "), file=stream)
         if not (round_number < refine or (wanted and round_number < 2 * refine)):
             break
-        following = next_grid(grids[-1], grid, fitted)
+        following = next_grid(grids, fitted)
         check_points(following.points, setups)
         if all(r.description in runs for r in plan_runs(setups, following.points, seeds)):
             print("identify: the next round's grid holds no new point; stopping", file=stream)

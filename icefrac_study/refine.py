@@ -1,16 +1,19 @@
-"""Rounds of an identification: finer grids centred on the best fit (``identify --refine N``).
+"""Rounds of an identification: finer grids around the best fit (``identify --refine N``).
 
-After each round, the next grid is centred on the best fit, on the first
+After each round, the next grid is laid around the best fit, on the first
 grid's lattice (its first value plus whole steps) so that points already run
 are met again and reused:
 
 - its step is half the last one's;
-- it spans the 95 % interval, and N/2 steps beyond an edge of the last grid
-  that the interval reaches, with at least as many values per parameter as
-  the first grid (N) and at most 2N − 1 (the first grid's span at the finer
-  step; a wider interval gets that many, centred on the best fit);
-- it stays inside what the floe model allows
-  (:func:`.simulate.allowed_range`).
+- it spans the 95 % interval, and N/2 steps beyond an edge of the points run
+  so far (every round's: the fit is made over them all) that the interval
+  reaches, inside what the floe model allows
+  (:func:`.simulate.allowed_range`);
+- it has at least as many values per parameter as the first grid (N) and at
+  most 2N − 1: a wider span gets 2N − 1 values that hold the best fit and
+  reach as far as they can towards the unexplored side, beyond the edge of
+  the points run (centred on the best fit when the interval reaches past
+  both edges, or neither).
 
 A round is wanted when the best fit or its 95 % interval touches the grid's
 edge (the truth may lie beyond), or when the 68 % interval is narrower than
@@ -51,31 +54,40 @@ def reasons(grid, fitted):
     return out
 
 
-def next_grid(grid, first, fitted):
-    """The grid of the next round after ``grid`` (``first``: the first round's)."""
+def next_grid(grids, fitted):
+    """The grid of the round after ``grids`` (every round's so far, the first's first)."""
+    first, last = grids[0], grids[-1]
     axes = {}
-    for name, values in grid.axes.items():
+    for name, values in last.axes.items():
         if name not in fitted.varied:
             axes[name] = values
             continue
-        n, step = first.axes[name].size, grid.step(name) / 2.0
-        origin = first.axes[name][0]
-        lo95, hi95 = fitted.interval95[name]
-        start = int(np.floor((lo95 - origin) / step + 1e-9))
-        stop = int(np.ceil((hi95 - origin) / step - 1e-9))
-        # an interval cut by the grid's edge goes on beyond it: look there
-        tolerance = 0.02 * grid.step(name)
-        if lo95 <= values[0] + tolerance:
-            start -= n // 2
-        if hi95 >= values[-1] - tolerance:
-            stop += n // 2
+        n, origin = first.axes[name].size, first.axes[name][0]
+        step = last.step(name) / 2.0
+        lowest, highest, _ = allowed_range(name)
+        lo, hi = fitted.interval95[name]
+        # an interval cut by the edge of every point run goes on beyond it: look there
+        tolerance = 0.02 * last.step(name)
+        below = lo <= min(g.axes[name][0] for g in grids) + tolerance
+        above = hi >= max(g.axes[name][-1] for g in grids) - tolerance
+        lo = max(lo - below * (n // 2) * step, lowest)
+        hi = min(hi + above * (n // 2) * step, highest)
+        start = int(np.floor((lo - origin) / step + 1e-9))
+        stop = int(np.ceil((hi - origin) / step - 1e-9))
         if stop - start + 1 < n:
             start -= (n - (stop - start + 1)) // 2
             stop = start + n - 1
         elif stop - start + 1 > 2 * n - 1:
-            start = round((fitted.best[name] - origin) / step) - (n - 1)
+            # 2N - 1 values holding the best fit, as far towards the unexplored side as
+            # they reach; centred on the best fit when both sides are
+            best = round((fitted.best[name] - origin) / step)
+            if below and not above:
+                start = max(start, best - (2 * n - 2))
+            elif above and not below:
+                start = min(stop, best + (2 * n - 2)) - (2 * n - 2)
+            else:
+                start = best - (n - 1)
             stop = start + 2 * n - 2
-        lowest, highest, _ = allowed_range(name)
         # inside the model's range; made up to N values on the other side
         indices = [i for i in range(start, stop + 1) if lowest < origin + i * step < highest]
         while len(indices) < n and origin + (indices[0] - 1) * step > lowest:
