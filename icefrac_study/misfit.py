@@ -9,8 +9,17 @@ speed v. A record of the ice at θ, of a crack at speed v, is
 
 μ the mean over seeds and Σ their scatter's covariance (pooled over the points
 run, its correlations shrunk towards none: Schäfer and Strimmer 2005, Stat.
-Appl. Genet. Mol. Biol. 4, 32). Between the points μ is guessed by a Gaussian
-process per feature (:mod:`.surrogate`), whose variance s²(θ, v) is the
+Appl. Genet. Mol. Biol. 4, 32). Σ is not known but measured, from the ν
+degrees of freedom of the runs' deviations: the likelihood that counts its
+uncertainty (Sellentin and Heavens 2016, MNRAS 456, L132: the Gaussian's
+covariance integrated out given its estimate from ν + 1 runs, under
+Jeffreys' prior) is
+
+    p(y | θ, v) ∝ |C|^(−1/2) (1 + χ²/ν)^(−(ν+1)/2),    χ² = rᵀC⁻¹r,
+
+a Gaussian where χ² ≪ ν and heavier-tailed beyond, the more so the fewer
+runs measured Σ. Between the points μ is guessed by a Gaussian process per
+feature (:mod:`.surrogate`), whose variance s²(θ, v) is the
 guess's error; it is taken as correlated between features as the seeds are, so
 the likelihood's covariance is C = Σ + S R S (S = diag s, R Σ's correlations).
 Runs at the same lmin and seed share their packing and their links' relative
@@ -25,7 +34,7 @@ over the speeds its records were made at (:data:`.simulate.SPEEDS_M_S`),
 uniform over the region the runs support: the cells of every grid run whose
 corners have all their runs. The posterior
 
-    p(θ | y) ∝ Π_o ∫ N(y_o; μ_o(θ, v), C_o(θ, v)) dlog v
+    p(θ | y) ∝ Π_o ∫ p(y_o | θ, v) dlog v
 
 is evaluated on a fine grid; its mode is the best fit, the 16th–84th and
 2.5th–97.5th percentiles of each parameter's marginal are the 68 % and 95 %
@@ -317,7 +326,7 @@ def fit(points, grids, simulated, observed, names, speeds_m_s=(430.0,), derived=
                                    FINE_SPEEDS_PER_STEP * (log_speeds.size - 1) + 1)
                        if log_speeds.size > 1 else log_speeds)
 
-    quads, logdets, features_used = {}, {}, {}
+    quads, logdets, features_used, scatter_dof = {}, {}, {}, {}
     left_out, variances, rhos, calibrations, model = {}, {}, {}, {}, {}
     for name, samples in simulated.items():
         samples = np.asarray(samples, float)
@@ -357,6 +366,7 @@ def fit(points, grids, simulated, observed, names, speeds_m_s=(430.0,), derived=
             quad[:, j], logdet[:, j] = _batched_quadratic(
                 y - mu[:, j], c * np.outer(sd, sd), c, s2[:, j])
         quads[name], logdets[name], features_used[name] = quad, logdet, use
+        scatter_dof[name] = dof
         variances[name], rhos[name] = pooled, rho
         calibrations[name] = calibration
         model[name] = (y, mu, s2, np.sqrt(pooled))
@@ -368,8 +378,9 @@ def fit(points, grids, simulated, observed, names, speeds_m_s=(430.0,), derived=
     chi2_min = float(chi2_fine.min())
     scale = (max(1.0, chi2_min / dof)
              if dof > 0 and chi2_min > chi2_distribution.ppf(MISFIT_QUANTILE, dof) else 1.0)
-    loglike = {name: -0.5 * (quads[name] / scale + logdets[name]
-                             + features_used[name].sum() * np.log(scale))
+    loglike = {name: -0.5 * ((scatter_dof[name] + 1)
+                             * np.log1p(quads[name] / (scale * scatter_dof[name]))
+                             + logdets[name] + features_used[name].sum() * np.log(scale))
                for name in simulated}
     marginal = {name: logsumexp(ll, axis=1) - np.log(ll.shape[1]) for name, ll in loglike.items()}
     log_post_points = sum(marginal.values())

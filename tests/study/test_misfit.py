@@ -1,6 +1,7 @@
 """The posterior's best fit and intervals, on features whose law is known."""
 import numpy as np
 import pytest
+from scipy.stats import t as student_t
 
 from icefrac_study.misfit import (UnsupportedFit, fit, pooled_covariance,
                                   shared_packing_correlation, shrink_correlations)
@@ -56,6 +57,29 @@ def test_noise_free_linear_features_give_the_truth_between_grid_points():
     assert found.lmin_m == pytest.approx(0.265, rel=0.01)
     assert found.interval95["strength"][0] < 4.1e5 < found.interval95["strength"][1]
     assert found.chi2_min < 0.1 and found.terms == 3 and found.crack_speed == {"floe": None}
+
+
+def test_a_scatter_measured_from_few_runs_gives_intervals_of_heavier_tails():
+    """The seeds' covariance is measured from ν degrees of freedom, not known: along each
+    parameter of a linear law the posterior is then a t of ν - 1, whose 95 % interval is
+    wider against its 68 % one than a Gaussian's (1.96)."""
+    grid = make_grid(np.linspace(3e5, 5e5, 3), np.linspace(0.2, 0.3, 3))
+    points = np.array(grid.points)
+
+    def linear(strength, lmin):
+        s, m = np.log(strength / 4e5), np.log(lmin / 0.25)
+        return np.stack([s + 0.2 * m, 0.3 * s - m, s - m, 0.5 * s + 0.5 * m], axis=-1)
+    scatter = np.array([0.02, 0.015, 0.03, 0.02])
+    exact = linear(points[:, 0], points[:, 1])[:, None, None]
+    runs = exact + np.random.default_rng(7).normal(0.0, 1.0, (len(points), 2, 1, 4)) * scatter
+    runs -= runs.mean(axis=1, keepdims=True) - exact        # 2 seeds: ν = 9 points × 1
+    observed = linear(4.1e5, 0.255) + 1.5 * scatter * np.array([1.0, -1.0, 0.5, 0.3])
+    found = fit(points, [grid], {"floe": runs}, {"floe": observed}, NAMES)
+    heavier = student_t.ppf(0.975, 8) / student_t.ppf(0.84, 8)        # 2.19
+    for name in ("strength", "lmin"):
+        (lo, hi), (lo95, hi95) = found.interval68[name], found.interval95[name]
+        assert grid.axes[name][0] < lo95 and hi95 < grid.axes[name][-1]   # not cut by the grid
+        assert (hi95 - lo95) / (hi - lo) == pytest.approx(heavier, rel=0.03), name
 
 
 def test_intervals_hold_the_truth_as_often_as_they_claim():
