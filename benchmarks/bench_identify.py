@@ -15,8 +15,9 @@ Cases (``--case``):
 - ``coverage`` (default): floes of 12 m and 36 m (notch a third of the side, 1.75 m ice,
   a COD ramp of 2 mm/s), 6 s of record at 20 kHz on one hydrophone 1.75 m beyond the far
   edge, 5 m deep (a floe run's own); grid ft 0.3-0.6 MPa x lmin 0.55-0.85 m, 4 x 4, three
-  seeds; twelve truths off the grid points, four of them within a tenth of the grid from
-  an edge, each observed with a seed of its own (1001-1012): 120 floe runs.
+  seeds; 24 truths off the grid points (the first twelve placed by hand, four of them
+  within a tenth of the grid from an edge; the other twelve a quasi-random draw over the
+  grid), each observed with a seed of its own (1001-1024): 144 floe runs.
 - ``paper``: the 30 m floe at the default spacing (lmin 0.375 m) and a 12 m floe, 3 s of
   record; grid ft 0.3-0.5 MPa x lmin 0.3-0.5 m, 3 x 3, three seeds; five truths, the
   first the default model itself (ft 0.4 MPa, lmin 0.375 m): 64 floe runs.
@@ -53,6 +54,7 @@ import sys
 import time
 
 import numpy as np
+from scipy.stats import binomtest
 
 from icefrac_acoustics.floerun import completion
 from icefrac_study.features import NAMES, channel_features, combine
@@ -70,7 +72,12 @@ CASES = {
                  "strength": (3e5, 6e5, 4), "lmin": (0.55, 0.85, 4), "seed0": 1001,
                  "truths": [(4.6e5, 0.70), (3.3e5, 0.58), (5.7e5, 0.82), (3.5e5, 0.80),
                             (5.5e5, 0.60), (3.8e5, 0.68), (5.2e5, 0.77), (4.5e5, 0.57),
-                            (3.1e5, 0.72), (5.9e5, 0.67), (4.2e5, 0.84), (4.8e5, 0.63)]},
+                            (3.1e5, 0.72), (5.9e5, 0.67), (4.2e5, 0.84), (4.8e5, 0.63),
+                            # 13-24: a scrambled Halton draw over the grid's box (seed 15),
+                            # rounded to 10 kPa and 10 mm, kept off its edges
+                            (3.2e5, 0.62), (4.7e5, 0.82), (4.0e5, 0.72), (5.5e5, 0.56),
+                            (3.6e5, 0.76), (5.1e5, 0.66), (4.4e5, 0.59), (5.9e5, 0.79),
+                            (3.1e5, 0.69), (4.5e5, 0.65), (3.8e5, 0.84), (5.3e5, 0.75)]},
     "paper": {"sizes": (30.0, 12.0), "duration": 3.0, "cod_rate": 2e-3,
               "strength": (3e5, 5e5, 3), "lmin": (0.3, 0.5, 3), "seed0": 2001,
               "truths": [(4.0e5, 0.375), (3.5e5, 0.34), (4.6e5, 0.44), (3.3e5, 0.47),
@@ -198,8 +205,8 @@ def goal_table(by_variant, crossed, names, noises=NOISES):
     """Markdown: per noise level, the truths and the leave-one-seed-out cases
     together, how often each interval holds the truth, against the goals
     (68 %: 55-80 % of the cases; 95 %: at least 85 %)."""
-    lines = ["| records | quantity | cases | 68 % holds the truth | 95 % holds the truth |",
-             "|---|---|---|---|---|"]
+    lines = ["| records | quantity | cases | 68 % holds the truth [95 % range of the rate] "
+             "| 95 % holds the truth [95 % range of the rate] |", "|---|---|---|---|---|"]
     for noise in noises:
         key = f"{' + '.join(names)}, {noise_name(noise)}"
         cases = [c for c in by_variant[key] + crossed[key] if c.get("found")]
@@ -212,9 +219,18 @@ def goal_table(by_variant, crossed, names, noises=NOISES):
             if not n:
                 continue
             lines.append(f"| {noise_name(noise)} | {label} | {n} | {in68} ({100 * in68 / n:.1f} %"
-                         f"{'' if 0.55 <= in68 / n <= 0.80 else ', off the goal'}) | {in95} "
-                         f"({100 * in95 / n:.1f} %{'' if in95 / n >= 0.85 else ', off the goal'}) |")
+                         f"{'' if 0.55 <= in68 / n <= 0.80 else ', off the goal'}) "
+                         f"{rate_range(in68, n)} | {in95} ({100 * in95 / n:.1f} %"
+                         f"{'' if in95 / n >= 0.85 else ', off the goal'}) "
+                         f"{rate_range(in95, n)} |")
     return "\n".join(lines)
+
+
+def rate_range(hits, n):
+    """The rate that ``hits`` of ``n`` cases measure, as its 95 % Clopper-Pearson range
+    in percent: how far a count of this many cases can be from the rate it measures."""
+    ci = binomtest(hits, n).proportion_ci(0.95)
+    return f"[{100 * ci.low:.0f}, {100 * ci.high:.0f} %]"
 
 
 def case_table(cases):
