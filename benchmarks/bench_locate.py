@@ -24,7 +24,12 @@ Errors are to where each jump's first sound comes from. One core.
 - ``--cost``: locating a 12 s, 8-channel record at 20 kHz (the floe's, and
   1,000 random jumps), its parts;
 - ``--cases``: cases the tests do not hold (other noise seeds and spectra,
-  depths, sixteen hydrophones, three, another floe seed if given by --run2).
+  depths, sixteen hydrophones, three, another floe seed if given by --run2);
+- ``--losses``: which stage loses the well-heard bursts not located, at
+  every array, 80 dB: the picker (their first arrivals picked on fewer
+  than four channels), seafloor paths (a pick taken for one), another event
+  (a pick in an event located elsewhere), the location refused (the
+  detection's reason), or association (no source explains four of them).
 
 Without options: all of them.
 """
@@ -42,10 +47,10 @@ import numpy as np  # noqa: E402
 
 from icefrac_acoustics import read_breaks, source_for_run, synthesize  # noqa: E402
 from icefrac_acoustics.catalogue import catalogue  # noqa: E402
-from icefrac_acoustics.compare import (catalogue_comparison, first_sound_points,  # noqa: E402
-                                       jump_snr_db)
-from icefrac_acoustics.detect import pick_record  # noqa: E402
-from icefrac_acoustics.locate import locate  # noqa: E402
+from icefrac_acoustics.compare import (bursts as burst_numbers,  # noqa: E402
+                                       catalogue_comparison, first_sound_points, jump_snr_db)
+from icefrac_acoustics.detect import Picker, pick_record  # noqa: E402
+from icefrac_acoustics.locate import PICK_STATES, locate  # noqa: E402
 from icefrac_acoustics.medium import medium_for_run  # noqa: E402
 from icefrac_acoustics.noise import AmbientNoise, add_noise  # noqa: E402
 from icefrac_acoustics.floerun import read_history, read_run_json  # noqa: E402
@@ -112,7 +117,7 @@ class Floe:
                           notch_tip_xy=self.run["notch_tip_m"], snr_db=snr,
                           sizes=SizeModel(jump_length_m=self.run["model"]["mean_link_length_m"],
                                           source=self.source), progress=False)
-        return found, time.perf_counter() - clock
+        return found, time.perf_counter() - clock, snr
 
 
 def percent(value):
@@ -131,7 +136,7 @@ def table(floe, arrays, levels, title):
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, xyz in arrays.items():
         for level in levels:
-            found, seconds = floe.row(name, xyz, AmbientNoise(level, "flat", seed=1))
+            found, seconds, _ = floe.row(name, xyz, AmbientNoise(level, "flat", seed=1))
             c = found.summary["comparison_with_breaks"]
             a, w = c["all"], c["well_heard"]
             front = found.summary["crack_front"]["against_breaks"]
@@ -226,6 +231,102 @@ def picks(floe):
               f"{1e3 * np.median(rows[s, 2]):.3f} |")
 
 
+STAGES = ("masked", "picked late", "not picked", "seafloor paths", "another event",
+          "location refused", "association")
+
+
+def lost_stage(found, floe, xyz, snr, picked_within_s=1e-3, late_s=3e-3):
+    """For each well-heard burst not located (no event within 2 ms, or three
+    of its origin time's standard errors, of its jumps), the stage that lost
+    it (:data:`STAGES`) and, for a refused location, the reason.
+
+    Of the burst's well-heard jump with the most channels picked (a pick
+    within ``picked_within_s`` of its first arrival), a channel without one
+    is masked when the jump alone rises less than the trigger's ratio above
+    what the record held in the STA window before its arrival (the sound of
+    the jumps before), picked late when a pick follows 1 to ``late_s`` after
+    it, else not picked. The burst is *masked* when fewer than four channels
+    would be picked even had every onset that rose been; *picked late* when
+    the late picks would have made four; else *not picked*. With four
+    channels picked it was lost later: a pick taken for seafloor paths, in
+    an event located elsewhere, in a detection whose location was refused,
+    or in none (association).
+    """
+    location, breaks = found.location, floe.breaks
+    picks, state = location.picks, location.pick_state
+    x, y = first_sound_points(breaks, floe.medium)
+    arrival = np.column_stack([
+        breaks["t_s"] + first_arrival(floe.medium, np.hypot(x - xyz[c, 0], y - xyz[c, 1]),
+                                      xyz[c, 2])[0] for c in range(len(xyz))])
+    t0 = location.located["t0_s"]
+    slack = np.maximum(2e-3, 3 * location.located["st0_s"])
+    burst = burst_numbers(breaks["t_s"])
+    heard = (snr >= 10.0).sum(axis=1) >= 4
+    trigger_db = 10 * np.log10(Picker().trigger_ratio)
+    unlocated = location.unlocated
+    lost = []
+    for b in np.unique(burst[heard]):
+        lo, hi = breaks["t_s"][burst == b].min(), breaks["t_s"][burst == b].max()
+        if np.any((t0 >= lo - slack) & (t0 <= hi + slack)):
+            continue
+        best, missing = None, []
+        for j in np.flatnonzero((burst == b) & heard):
+            chosen, rest = [], []
+            for c in range(len(xyz)):
+                gap = picks.time_s - arrival[j, c]
+                mine = np.flatnonzero((picks.channel == c) & (np.abs(gap) <= picked_within_s))
+                if mine.size:
+                    chosen.append(mine[np.argmin(np.abs(gap[mine]))])
+                    continue
+                at = int(round((arrival[j, c] - picks.t_first_s) * picks.fs_hz))
+                if snr[j, c] - picks.level_db[c, max(at - 1, 0)] < trigger_db:
+                    rest.append("masked")
+                elif np.any((picks.channel == c) & (gap > picked_within_s) & (gap <= late_s)):
+                    rest.append("picked late")
+                else:
+                    rest.append("not picked")
+            if best is None or len(chosen) > len(best):
+                best, missing = np.array(chosen, dtype=int), rest
+        if len(best) < 4:
+            # masked: fewer than four even had every onset that rose been
+            # picked; else the picker's: late picks would have made four, or not
+            late, rose = missing.count("picked late"), len(missing) - missing.count("masked")
+            lost.append(("masked" if len(best) + rose < 4 else
+                         "picked late" if len(best) + late >= 4 else "not picked", ""))
+            continue
+        states = {PICK_STATES[s] for s in state[best]}
+        if "heard again" in states:
+            lost.append(("seafloor paths", ""))
+        elif "in a located jump" in states:
+            lost.append(("another event", ""))
+        elif "in an unlocated detection" in states:
+            first = picks.time_s[best].min()
+            k = int(np.argmin(np.abs(np.array(unlocated["t_first_s"]) - first)))
+            lost.append(("location refused", unlocated["reason"][k]))
+        else:
+            lost.append(("association", ""))
+    return lost
+
+
+def losses(floe, arrays, level=80.0):
+    print(f"\nWhere the well-heard bursts not located are lost, {level:g} dB flat\n")
+    print("| array | well-heard not located | " + " | ".join(STAGES) + " | other |")
+    print("|---|---|" + "---|" * (len(STAGES) + 1))
+    reasons = []
+    for name, xyz in arrays.items():
+        found, _, snr = floe.row(name, xyz, AmbientNoise(level, "flat", seed=1))
+        lost = lost_stage(found, floe, xyz, snr)
+        counts = [sum(stage == s for stage, _ in lost) for s in STAGES]
+        w = found.summary["comparison_with_breaks"]["well_heard"]
+        missed = w["bursts"] - w["located"]
+        # other: an event within 2 ms that the comparison gives to another burst
+        print(f"| {name} | {missed} of {w['bursts']} | " + " | ".join(str(n) for n in counts)
+              + f" | {missed - sum(counts)} |")
+        reasons += [f"{name}: {why}" for stage, why in lost if why]
+    for why in reasons:
+        print(f"- refused, {why}")
+
+
 def cost(floe):
     xyz = ARRAYS["8 on a ring of 17 m, 5 and 8 m deep"]
     print("\nCost of a 12 s, 8-channel record at 20 kHz, one core\n")
@@ -270,7 +371,7 @@ def cases(floe, extra_runs):
     name, xyz = next(iter(default.items()))
     for noise in (AmbientNoise(80.0, "flat", seed=2), AmbientNoise(80.0, "flat", seed=3),
                   AmbientNoise(75.0, "knudsen", seed=1), AmbientNoise(85.0, "knudsen", seed=1)):
-        found, _ = floe.row(name, xyz, noise)
+        found, _, _ = floe.row(name, xyz, noise)
         c = found.summary["comparison_with_breaks"]
         w = c["well_heard"]
         print(f"| {noise.level_db:g} dB {noise.spectrum}, seed {noise.seed} | "
@@ -286,10 +387,11 @@ def main(argv=None):
     parser.add_argument("--run", type=pathlib.Path, default=pathlib.Path("out/floe30m"))
     parser.add_argument("--run2", type=pathlib.Path, action="append", default=[],
                         help="another finished floe run for --cases")
-    for flag in ("table", "bursts", "picks", "cost", "cases"):
+    for flag in ("table", "bursts", "picks", "cost", "cases", "losses"):
         parser.add_argument(f"--{flag}", action="store_true")
     args = parser.parse_args(argv)
-    everything = not any((args.table, args.bursts, args.picks, args.cost, args.cases))
+    everything = not any((args.table, args.bursts, args.picks, args.cost, args.cases,
+                          args.losses))
     floe = Floe(args.run)
     if args.table or everything:
         table(floe, ARRAYS, (70.0, 80.0, 90.0), "The catalogue of the 30 m floe's record")
@@ -301,6 +403,8 @@ def main(argv=None):
         cost(floe)
     if args.cases or everything:
         cases(floe, args.run2)
+    if args.losses or everything:
+        losses(floe, dict(ARRAYS, **CASES))
 
 
 if __name__ == "__main__":
