@@ -12,12 +12,13 @@ servo tracking.  Target: the whole run within 10 minutes on one core.  The
 paper needed about 2 h on a workstation of its day for its 40,000 steps.
 """
 import argparse
-import json
 import os
 import resource
 import subprocess
 import tempfile
 import time
+
+from icefrac_acoustics.floerun import RUN_FILE, read_run_json
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCRIPT = os.path.join(ROOT, "yade_scripts", "floe30m.py")
@@ -33,8 +34,7 @@ def run(out, *extra):
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
-    with open(os.path.join(out, "run.json")) as f:
-        rec = json.load(f)
+    rec = read_run_json(os.path.join(out, RUN_FILE), complete=True)
     # ru_maxrss is the largest child so far (KiB on Linux): exact for the first run
     return rec, wall, max(after.ru_maxrss, before.ru_maxrss) / 1024.0, cpu
 

@@ -13,6 +13,8 @@ import subprocess
 import sys
 import time
 
+from icefrac_acoustics.floerun import RUN_FILE, read_run_json
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCRIPT = os.path.join(ROOT, "yade_scripts", "floe.py")
 
@@ -29,10 +31,11 @@ def run_one(out, options, seed, timeout=None):
     """One floe run in ``out``; returns its run.json (dict, with the benchmark's
     ``argv`` and ``wall_s`` added) or raises with YADE's output."""
     argv = options + ["--seed", str(seed)]
-    record, mark = os.path.join(out, "run.json"), os.path.join(out, "bench.json")
+    record, mark = os.path.join(out, RUN_FILE), os.path.join(out, "bench.json")
     if os.path.exists(record) and os.path.exists(mark):
-        with open(record) as f, open(mark) as g:
-            done, bench = json.load(f), json.load(g)
+        with open(mark) as g:
+            bench = json.load(g)
+        done = read_run_json(record)
         if done.get("status") == "complete" and bench.get("argv") == argv:
             return dict(done, **bench)
     t0 = time.perf_counter()
@@ -44,8 +47,7 @@ def run_one(out, options, seed, timeout=None):
     bench = {"argv": argv, "wall_s": time.perf_counter() - t0}
     with open(mark, "w") as g:
         json.dump(bench, g)
-    with open(record) as f:
-        return dict(json.load(f), **bench)
+    return dict(read_run_json(record, complete=True), **bench)
 
 
 def run_many(variants, seeds, root, jobs, common=()):
