@@ -175,9 +175,16 @@ def overlap_add(pressure, windows, starts, undamp):
 
 @numba.njit(cache=True)
 def _up(x):
-    """√x on the branch Im ≥ 0."""
-    g = np.sqrt(x)
-    return -g if g.imag < 0 else g
+    """√x on the branch Im ≥ 0: t = √((|x| + |Re x|)/2) and |Im x|/(2t), the
+    root without hypot's cost or a difference of near-equal terms."""
+    re, im = x.real, x.imag
+    t = math.sqrt(0.5 * (math.sqrt(re * re + im * im) + abs(re)))
+    if t == 0.0:
+        return 0.0j
+    other = 0.5 * abs(im) / t
+    if re >= 0.0:
+        return complex(-t if im < 0.0 else t, other)
+    return complex(-other if im < 0.0 else other, t)
 
 
 @numba.njit(cache=True)
@@ -192,6 +199,21 @@ def _mean_exp(x):
 
 
 @numba.njit(cache=True)
+def _mean_of(e, x):
+    """(e − 1)/x for e = e^x, Re x ≤ 0: the exponential already at hand,
+    where |x| ≥ 0.1 and e − 1 keeps its digits (error ≤ 10 ε), else
+    :func:`_mean_exp`."""
+    if x.real * x.real + x.imag * x.imag < 0.01:
+        return _mean_exp(x)
+    return (e - 1.0) / x
+
+
+@numba.njit(cache=True)
+def _norm2(z):
+    return z.real * z.real + z.imag * z.imag
+
+
+@numba.njit(cache=True)
 def plate_coefficients(omega, k, g2, bottom, alpha, beta, lam, mu, rho, rho2, thickness,
                        source_depth, jumps, scales, out):
     """:class:`.plate.ElasticIceSource`'s C_m by the plate's reflection form,
@@ -200,13 +222,20 @@ def plate_coefficients(omega, k, g2, bottom, alpha, beta, lam, mu, rho, rho2, th
     (frequency, wavenumber) of a block. ``omega`` (freqs,), ``k`` (nodes,),
     ``g2``, ``bottom`` (freqs, nodes); ``jumps`` (orders, 2): [u_z] and
     [σ_kz]/(ik) per unit volume; ``scales`` (orders,); ``source_depth`` < 0
-    for the source spread over the thickness; ``out`` (orders, freqs, nodes)."""
+    for the source spread over the thickness; ``out`` (orders, freqs, nodes).
+    Each denominator is inverted once (a complex division costs three
+    products)."""
     ratio = (beta / alpha) ** 2
     for i in range(omega.size):
         w = omega[i]
         rw2 = rho * w * w
         ka2, kb2 = (w / alpha) ** 2, (w / beta) ** 2
         m2_factor = rho2 * w * w
+        # the Rayleigh numerator's powers of ρω², by products (a complex
+        # power is a logarithm and an exponential)
+        w2, w3 = rw2 * rw2, rw2 * rw2 * rw2
+        c3, c2, c1, c0 = (16.0 * rw2 * (ratio - 1.0), 8.0 * w2 * (3.0 - 2.0 * ratio),
+                          -8.0 * w3, w3 * rw2)
         for j in range(k.size):
             kk = k[j]
             k2 = kk * kk
@@ -216,50 +245,51 @@ def plate_coefficients(omega, k, g2, bottom, alpha, beta, lam, mu, rho, rho2, th
             c = 2.0 * mu * kk * ga
             direct = a * a + b * c
             anti = a * a - b * c
-            if abs(direct) < abs(anti):
+            if _norm2(direct) < _norm2(anti):
                 ms = mu * k2
-                rayleigh = (16.0 * ms ** 3 * rw2 * (ratio - 1.0)
-                            + 8.0 * ms ** 2 * rw2 ** 2 * (3.0 - 2.0 * ratio)
-                            - 8.0 * ms * rw2 ** 3 + rw2 ** 4) / anti
+                rayleigh = (((c3 * ms + c2) * ms + c1) * ms + c0) / anti
             else:
                 rayleigh = direct
-            f11 = -anti / rayleigh
-            f12 = -2.0 * a * b / rayleigh
-            f21 = 2.0 * a * c / rayleigh
+            per_rayleigh = 1.0 / rayleigh
+            f11 = -anti * per_rayleigh
+            f12 = -2.0 * a * b * per_rayleigh
+            f21 = 2.0 * a * c * per_rayleigh
             bw = bottom[i, j]
             m1 = -1j * g2[i, j] * (1.0 - bw)
             m2 = m2_factor * (1.0 + bw)
             cross = 1j * m2 * ga * rw2
-            delta = cross - m1 * rayleigh
-            b11 = (m1 * anti + cross) / delta
-            b12 = -2.0 * a * b * m1 / delta
-            b21 = 2.0 * a * c * m1 / delta
-            b22 = (m1 * anti - cross) / delta
-            transmit = 2j * ga * rw2 / delta
+            per_delta = 1.0 / (cross - m1 * rayleigh)
+            b11 = (m1 * anti + cross) * per_delta
+            b12 = -2.0 * a * b * m1 * per_delta
+            b21 = 2.0 * a * c * m1 * per_delta
+            b22 = (m1 * anti - cross) * per_delta
+            transmit = 2j * ga * rw2 * per_delta
             t1, t2 = -a * transmit, b * transmit
-            ea, eb = np.exp(1j * ga * thickness), np.exp(1j * gb * thickness)
+            xa, xb = 1j * ga * thickness, 1j * gb * thickness
+            ea, eb = np.exp(xa), np.exp(xb)
             q11, q12, q21, q22 = ea * f11 * ea, ea * f12 * eb, eb * f21 * ea, eb * f11 * eb
             n11 = 1.0 - (q11 * b11 + q12 * b21)
             n12 = -(q11 * b12 + q12 * b22)
             n21 = -(q21 * b11 + q22 * b21)
             n22 = 1.0 - (q21 * b12 + q22 * b22)
-            det = n11 * n22 - n12 * n21
+            per_det = 1.0 / (n11 * n22 - n12 * n21)
             if source_depth < 0:
-                xa, xb = 1j * ga * thickness, 1j * gb * thickness
-                top_a = bottom_a = _mean_exp(xa)
-                top_b = bottom_b = _mean_exp(xb)
+                top_a = bottom_a = _mean_of(ea, xa)
+                top_b = bottom_b = _mean_of(eb, xb)
             else:
                 top_a = np.exp(1j * ga * source_depth)
                 bottom_a = np.exp(1j * ga * (thickness - source_depth))
                 top_b = np.exp(1j * gb * source_depth)
                 bottom_b = np.exp(1j * gb * (thickness - source_depth))
+            per_p = 0.5j / (ga * rw2)
+            per_s = 0.5 / rw2
             for m in range(jumps.shape[0]):
                 ju, jt = jumps[m, 0], 1j * kk * jumps[m, 1]
-                p = 1j * (a * ju + 1j * kk * jt) / (2.0 * ga * rw2)
-                s = (jt - 2j * mu * kk * ju) / (2.0 * rw2)
+                p = (a * ju + 1j * kk * jt) * per_p
+                s = (jt - 2j * mu * kk * ju) * per_s
                 u1, u2 = p * top_a, -s * top_b
                 r1 = ea * (f11 * u1 + f12 * u2) + p * bottom_a
                 r2 = eb * (f21 * u1 + f11 * u2) + s * bottom_b
-                w1 = (n22 * r1 - n12 * r2) / det
-                w2 = (n11 * r2 - n21 * r1) / det
+                w1 = (n22 * r1 - n12 * r2) * per_det
+                w2 = (n11 * r2 - n21 * r1) * per_det
                 out[m, i, j] = scales[m] * (t1 * w1 + t2 * w2)
