@@ -24,7 +24,9 @@ e^{εr}; ε is chosen for the largest range so that this growth stays within a
 set budget of digits.
 """
 import numpy as np
-from scipy import sparse, special
+from scipy import sparse
+
+from .bessel import bessel_table
 
 # Gauss–Legendre panels of 32 nodes, each spanning at most ten periods of
 # J_m(k r_max) and at most 5.7 contour depths (a pole ε off the path then lies
@@ -208,7 +210,7 @@ class WavenumberIntegral:
         """G_m summed at each range: (orders, n_freq, n_range), 1/m."""
         self.check_ranges(range_m)
         n_max = max(self.node_count(b, depth_m) for b in range(len(self.blocks)))
-        bessel = [special.jv(m, self.nodes[:n_max, None] * range_m[None, :]) for m in self.orders]
+        bessel = bessel_table(self.orders, self.nodes[:n_max], range_m)
         field = np.empty((len(self.orders), self.n_freq, range_m.size), dtype=complex)
         for b, (indices, *_) in enumerate(self.blocks):
             weighted = self.weighted(b, depth_m)
@@ -274,8 +276,7 @@ class RangeGrid:
             used = {s: s * np.arange(n) for s, n in self.columns.items()}
             points = np.unique(np.concatenate(list(used.values())))
             r = self.spacing_m * points
-            base = [special.jv(m, integral.nodes[:max(need.values()), None] * r[None, :])
-                    for m in integral.orders]
+            base = bessel_table(integral.orders, integral.nodes[:max(need.values())], r)
             self._bessel = {s: np.stack([t[:need[s], np.searchsorted(points, used[s])]
                                          for t in base])
                             for s in self.columns}
