@@ -31,7 +31,9 @@ from .bessel import bessel_table
 # Gauss–Legendre panels of 32 nodes, each spanning at most ten periods of
 # J_m(k r_max) and at most 5.7 contour depths (a pole ε off the path then lies
 # outside the panel's Bernstein ellipse of ρ ≈ 1.4, ρ^{-64} ≈ 1e-10); the leg
-# from k = 0 down to the contour gets four panels. Measured on the default
+# from k = 0 down to the contour gets six panels where the stack's branch
+# points ω/c lie near it (at ω → iσ they sit σ/c above k = 0), one where they
+# lie beyond twice its reach (see WavenumberIntegral). Measured on the default
 # stack against 32-node panels of one period on a contour three times
 # shallower: 2e-10 of the largest |G| at each frequency, 1e-8 at worst of |G|,
 # with 45 % of the nodes that 16-node panels of two periods (and a growth of
@@ -40,6 +42,16 @@ _NODES_PER_PANEL = 32
 _PERIODS_PER_PANEL = 10.0
 _DEPTHS_PER_PANEL = 5.7
 _CORNER_PANELS = 6
+# A block of frequencies takes the one-panel corner where ω/c_max, c_max the
+# stack's fastest speed, is at least this many times the corner's reach: its
+# branch points and trapped modes then lie outside the panel's Bernstein
+# ellipse of ρ ≈ 5.8 (ρ^{-64} ≈ 1e-49), and a plate's complex modes, kept
+# 0.3 rad/m from the leg (plate.plate_contour_depth), outside ρ ≈ 3.9.
+# Measured on the default stacks, fluid and elastic, sources in the ice and
+# the water, windows' damping 8 to 67/s, reaches 3 to 100 m, against a corner
+# of twelve panels: the same error, to two digits; one panel at every
+# frequency loses three digits at 0 Hz.
+_FAR_SINGULARITY = 2.0
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(_NODES_PER_PANEL)
 # J_m on the contour grows like exp(ε r); allowing exp(11) = 6e4 costs 4.8 of
 # the sixteen digits of double precision.
@@ -96,40 +108,44 @@ def _limit(reach, tail):
     return float(np.hypot(reach, tail))
 
 
+def _gauss(start, end, panels):
+    """Gauss–Legendre nodes and weights on ``panels`` equal panels of start → end."""
+    edges = start + (end - start) * np.linspace(0.0, 1.0, panels + 1)
+    half = 0.5 * (edges[1:] - edges[:-1])
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    return (mid[:, None] + half[:, None] * _GL_X).ravel(), (half[:, None] * _GL_W).ravel()
+
+
 def _contour(k_max, depth, periods_width, shallow=None):
-    """Gauss–Legendre nodes and weights on 0 → ε(1 − i) → k_max − iε, panels
-    at most ``periods_width`` and ``_DEPTHS_PER_PANEL`` depths wide; or, with
-    ``shallow`` = (ε_s, K_s): within ε_s of the axis up to Re k = K_s,
-    0 → ε_s(2 − i) → K_s − iε_s, then down at 45° to the depth ε (if deeper)
-    and on to k_max. The shallow corner is the gentler: at the zero
-    frequency (ω = iσ) a plate's flexural pole lies on a ray some 38° below
-    the axis (45° for a free plate, less under the water's load), which a
-    45° corner passes below."""
+    """The contour 0 → ε(1 − i) → k_max − iε, panels at most ``periods_width``
+    and ``_DEPTHS_PER_PANEL`` depths wide; or, with ``shallow`` = (ε_s, K_s):
+    within ε_s of the axis up to Re k = K_s, 0 → ε_s(2 − i) → K_s − iε_s, then
+    down at 45° to the depth ε (if deeper) and on to k_max. The shallow
+    corner is the gentler: at the zero frequency (ω = iσ) a plate's flexural
+    pole lies on a ray some 38° below the axis (45° for a free plate, less
+    under the water's load), which a 45° corner passes below.
+
+    Returns the first leg's end, the leg (from k = 0) twice, as (nodes,
+    weights) of ``_CORNER_PANELS`` panels and of one, and the rest as
+    (nodes, weights)."""
     if shallow is None:
         near, corner = depth, depth * (1.0 - 1.0j)
     else:
         near = min(shallow[0], depth)
         corner = near * (2.0 - 1.0j)
-    legs = [(0.0, corner, None)]
+    legs = []
     if near < depth and k_max > max(shallow[1], 2.0 * near) + depth - near:
         turn = max(shallow[1], 2.0 * near) - 1j * near
         bottom = turn + (depth - near) * (1.0 - 1.0j)
         near_width = min(periods_width, _DEPTHS_PER_PANEL * near)
         legs += [(corner, turn, near_width), (turn, bottom, near_width)]
-        corner = bottom
+        start = bottom
     else:  # no room to go deeper before the end
-        depth = near
-    legs.append((corner, k_max - 1j * depth, min(periods_width, _DEPTHS_PER_PANEL * depth)))
-    nodes, weights = [], []
-    for start, end, width in legs:
-        panels = (_CORNER_PANELS if width is None
-                  else max(1, int(np.ceil(abs(end - start) / width))))
-        edges = start + (end - start) * np.linspace(0.0, 1.0, panels + 1)
-        half = 0.5 * (edges[1:] - edges[:-1])
-        mid = 0.5 * (edges[1:] + edges[:-1])
-        nodes.append((mid[:, None] + half[:, None] * _GL_X).ravel())
-        weights.append((half[:, None] * _GL_W).ravel())
-    return np.concatenate(nodes), np.concatenate(weights)
+        depth, start = near, corner
+    legs.append((start, k_max - 1j * depth, min(periods_width, _DEPTHS_PER_PANEL * depth)))
+    rest = [_gauss(a, b, max(1, int(np.ceil(abs(b - a) / width)))) for a, b, width in legs]
+    return (corner, _gauss(0.0, corner, _CORNER_PANELS), _gauss(0.0, corner, 1),
+            tuple(np.concatenate(part) for part in zip(*rest)))
 
 
 class WavenumberIntegral:
@@ -149,7 +165,8 @@ class WavenumberIntegral:
         (the vertical distance over which it decays, m), and, optionally,
         ``kernel.shallow_contour``: (ε_s, K_s), rad/m, how far below the real
         axis the contour may go for Re k up to K_s without passing poles that
-        lie there (None: no such poles).
+        lie there (None: no such poles); ``kernel.medium``, whose fastest
+        speed places the branch points nearest k = 0.
     omega : 1-D ndarray
         Angular frequencies, rad/s (complex: ω + iσ).
     receiver_depths_m : 1-D array_like
@@ -170,35 +187,55 @@ class WavenumberIntegral:
         propagating = kernel.wavenumber_limit(omega)
         self.max_range_m = r_max
         self.n_freq = omega.size
-        self.nodes, weights = _contour(_limit(propagating.max(), max(self._tail.values())),
-                                       depth, periods, getattr(kernel, "shallow_contour", None))
+        corner, fine, coarse, main = _contour(
+            _limit(propagating.max(), max(self._tail.values())), depth, periods,
+            getattr(kernel, "shallow_contour", None))
+        # self.nodes: the fine corner, the one-panel corner, the rest ("main")
+        self.nodes, weights = (np.concatenate(part) for part in zip(fine, coarse, main))
+        self._main = fine[0].size + coarse[0].size
+        corners = slice(0, fine[0].size), slice(fine[0].size, self._main)
+        far = _FAR_SINGULARITY * abs(corner) * kernel.medium.max_speed_m_s
         # Per block: frequency indices, the largest propagating wavenumber,
-        # C_m · weight · k, and the water's waves, on the nodes the shallowest
-        # depth needs.
+        # C_m · weight · k and the water's waves on its corner's nodes and the
+        # main nodes the shallowest depth needs, and its corner.
         self.blocks = []
         order = np.argsort(omega.real)
         for block in np.array_split(order, max(1, omega.size // _BLOCK)):
             reach = float(propagating[block].max())
             n = self._node_count(reach, max(self._tail.values()))
-            w, k = omega[block, None], self.nodes[None, :n]
+            own = corners[bool(omega[block].real.min() >= far)]
+            rows = np.r_[own, self._main:self._main + n]
+            w, k = omega[block, None], self.nodes[None, rows]
             waves = kernel.water_waves(w, k)
             c = kernel.coefficients(w, k, waves)
-            c *= weights[:n] * self.nodes[:n]
-            self.blocks.append((block, reach, c, waves))
+            c *= weights[rows] * self.nodes[rows]
+            self.blocks.append((block, reach, c, waves, own))
         self._grid = None
 
     def _node_count(self, reach, tail):
-        return int(np.searchsorted(self.nodes.real, _limit(reach, tail)))
+        return int(np.searchsorted(self.nodes[self._main:].real, _limit(reach, tail)))
 
     def node_count(self, block, depth_m):
-        """How many of a block's nodes one receiver depth needs."""
-        _, reach, c, _ = self.blocks[block]
-        return min(c.shape[-1], self._node_count(reach, self._tail[float(depth_m)]))
+        """How many of the main nodes (beyond the corner) a block needs at one
+        receiver depth."""
+        _, reach, c, _, corner = self.blocks[block]
+        return min(c.shape[-1] - (corner.stop - corner.start),
+                   self._node_count(reach, self._tail[float(depth_m)]))
+
+    def band(self, block, depth_m):
+        """The largest wavenumber (real part) a block reaches at one depth, rad/m."""
+        return self.nodes[self._main + self.node_count(block, depth_m) - 1].real
+
+    def rows(self, block, depth_m):
+        """A block's nodes at one receiver depth as two slices of ``nodes``:
+        its corner and its main nodes; :meth:`weighted`'s columns in that order."""
+        corner = self.blocks[block][4]
+        return corner, slice(self._main, self._main + self.node_count(block, depth_m))
 
     def weighted(self, block, depth_m):
         """C_m W k dk on one block's nodes at one receiver depth, (orders, freqs, nodes)."""
-        _, _, c, waves = self.blocks[block]
-        n = self.node_count(block, depth_m)
+        _, _, c, waves, corner = self.blocks[block]
+        n = corner.stop - corner.start + self.node_count(block, depth_m)
         return c[..., :n] * self.kernel.depth_factor(tuple(w[:, :n] for w in waves), depth_m)
 
     def check_ranges(self, range_m):
@@ -210,13 +247,15 @@ class WavenumberIntegral:
         """G_m summed at each range: (orders, n_freq, n_range), 1/m."""
         self.check_ranges(range_m)
         n_max = max(self.node_count(b, depth_m) for b in range(len(self.blocks)))
-        bessel = bessel_table(self.orders, self.nodes[:n_max], range_m)
+        bessel = bessel_table(self.orders, self.nodes[:self._main + n_max], range_m)
         field = np.empty((len(self.orders), self.n_freq, range_m.size), dtype=complex)
         for b, (indices, *_) in enumerate(self.blocks):
             weighted = self.weighted(b, depth_m)
-            n = weighted.shape[-1]
+            corner, main = self.rows(b, depth_m)
+            split = corner.stop - corner.start
             for i, table in enumerate(bessel):
-                field[i, indices] = weighted[i] @ table[:n]
+                field[i, indices] = (weighted[i, :, :split] @ table[corner]
+                                     + weighted[i, :, split:] @ table[main])
         return field
 
     def range_grid(self):
@@ -249,10 +288,8 @@ class RangeGrid:
         if any(m % 2 for m in integral.orders):
             raise ValueError("the range grid folds r < 0 onto r > 0: even orders only")
         self.integral = integral
-        nodes = integral.nodes.real
         # bands[d, b]: the largest wavenumber of block b at depth d
-        self.bands = np.array([[nodes[integral.node_count(b, d) - 1]
-                                for b in range(len(integral.blocks))]
+        self.bands = np.array([[integral.band(b, d) for b in range(len(integral.blocks))]
                                for d in integral.depths_m])
         self.spacing_m = np.pi / (_GRID_OVERSAMPLING * self.bands.max())
         self.strides = np.maximum(1, np.floor(self.bands.max() / self.bands).astype(int))
@@ -264,7 +301,8 @@ class RangeGrid:
         self._tables = {}
 
     def _bessel_tables(self):
-        """J_m(k r_j) for each stride: {stride: (orders, nodes, columns)}."""
+        """J_m(k r_j) for each stride: {stride: (orders, nodes, columns)}, on
+        both corners and the main nodes that stride's blocks need."""
         if self._bessel is None:
             integral = self.integral
             depths = range(integral.depths_m.size)
@@ -276,8 +314,9 @@ class RangeGrid:
             used = {s: s * np.arange(n) for s, n in self.columns.items()}
             points = np.unique(np.concatenate(list(used.values())))
             r = self.spacing_m * points
-            base = bessel_table(integral.orders, integral.nodes[:max(need.values())], r)
-            self._bessel = {s: np.stack([t[:need[s], np.searchsorted(points, used[s])]
+            main = integral._main
+            base = bessel_table(integral.orders, integral.nodes[:main + max(need.values())], r)
+            self._bessel = {s: np.stack([t[:main + need[s], np.searchsorted(points, used[s])]
                                          for t in base])
                             for s in self.columns}
         return self._bessel
@@ -299,10 +338,13 @@ class RangeGrid:
                 col = 0
                 for b in members:
                     weighted = integral.weighted(b, depth_m)
-                    width, nodes = weighted.shape[1], weighted.shape[2]
+                    corner, main = integral.rows(b, depth_m)
+                    width, split = weighted.shape[1], corner.stop - corner.start
                     for i in range(orders):
-                        table[i, :, col:col + width] = (bessel[int(s)][i, :nodes].T
-                                                        @ weighted[i].T)
+                        j = bessel[int(s)][i]
+                        part = j[corner].T @ weighted[i, :, :split].T
+                        part += j[main].T @ weighted[i, :, split:].T
+                        table[i, :, col:col + width] = part
                     col += width
                 if np.array_equal(freqs, np.arange(freqs[0], freqs[0] + freqs.size)):
                     freqs = slice(freqs[0], freqs[0] + freqs.size)  # the usual case, faster
