@@ -62,9 +62,11 @@ _MAX_CONTOUR_DEPTH = 2.0  # rad/m
 # it, times J_m's growth e^{εr} ≤ e^{11}, at e^{−25} (1e-11).
 _EVANESCENT_EXPONENT = 36.0
 _BLOCK = 64  # frequencies integrated together, each block only as far as it needs
-# Range grid (see RangeGrid): twice the Nyquist density, 24-point stencils.
+# Range grid (see RangeGrid): twice the Nyquist density, 24-point stencils,
+# spacings whole multiples of half the finest block's.
 _GRID_OVERSAMPLING = 2.0
 _STENCIL = 24
+_STRIDE_STEPS = 2
 # Π_{m≠j} (j − m) of the barycentric Lagrange weights (in floating point: 23! overflows int64).
 _STENCIL_DENOMINATORS = np.array([np.prod([float(j - m) for m in range(_STENCIL) if m != j])
                                   for j in range(_STENCIL)])
@@ -273,8 +275,14 @@ class RangeGrid:
     frequencies at one receiver depth the integral runs over k ≤ k_b, and
     J_m(kr) has its spectrum in r on |s| ≤ k, so G_m(ω, ·) is band-limited to
     k_b: each block gets a grid at ``_GRID_OVERSAMPLING`` times the Nyquist
-    density π/k_b (a whole multiple of the finest spacing, so that all blocks
-    and all depths share one Bessel table per order) and ``_STENCIL``-point
+    density π/k_b, each a whole multiple (its stride) of half the finest
+    block's spacing, so that all blocks and all depths share one Bessel table
+    per order: a block is sampled at most 3/2 times as densely as it needs
+    where whole multiples of the finest spacing would give it up to twice
+    (10 % of the range tables' products on the benchmark's arrays; a third of
+    the finest spacing gains 4 % more, and for the elastic plate, whose field
+    is strong up to the water's wavenumber, near its band, costs a factor 2.4
+    in the record's error). ``_STENCIL``-point
     Lagrange interpolation. J_m is even in r for even m, which gives the
     stencils their points below r = 0. The band k_b hugs the integrand's own
     (see :func:`_limit`), so the grid has little slack: measured 1e-9 of the
@@ -291,12 +299,16 @@ class RangeGrid:
         # bands[d, b]: the largest wavenumber of block b at depth d
         self.bands = np.array([[integral.band(b, d) for b in range(len(integral.blocks))]
                                for d in integral.depths_m])
-        self.spacing_m = np.pi / (_GRID_OVERSAMPLING * self.bands.max())
-        self.strides = np.maximum(1, np.floor(self.bands.max() / self.bands).astype(int))
+        self.spacing_m = np.pi / (_GRID_OVERSAMPLING * _STRIDE_STEPS * self.bands.max())
+        self.strides = np.maximum(_STRIDE_STEPS, np.floor(
+            _STRIDE_STEPS * self.bands.max() / self.bands).astype(int))
         # Columns each stride needs to interpolate up to the largest range.
         self.columns = {int(s): int(integral.max_range_m / (s * self.spacing_m))
                         + _STENCIL // 2 + 2 for s in np.unique(self.strides)}
-        self.points = max(s * (n - 1) for s, n in self.columns.items()) + 1
+        # the ranges some stride samples, in units of the spacing
+        self._used = {s: s * np.arange(n) for s, n in self.columns.items()}
+        self._ranges = np.unique(np.concatenate(list(self._used.values())))
+        self.points = self._ranges.size
         self._bessel = None
         self._tables = {}
 
@@ -309,10 +321,7 @@ class RangeGrid:
             need = {s: max(integral.node_count(b, integral.depths_m[d])
                            for d in depths for b in range(len(integral.blocks))
                            if self.strides[d, b] == s) for s in self.columns}
-            # only the grid points some stride samples (the coarse strides
-            # run past the fine one's end at wide gaps)
-            used = {s: s * np.arange(n) for s, n in self.columns.items()}
-            points = np.unique(np.concatenate(list(used.values())))
+            used, points = self._used, self._ranges
             r = self.spacing_m * points
             main = integral._main
             base = bessel_table(integral.orders, integral.nodes[:main + max(need.values())], r)
