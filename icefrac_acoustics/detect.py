@@ -41,7 +41,6 @@ standard error in quadrature. In elastic ice the onsets are sharper (0.07 to
 from dataclasses import dataclass
 
 import numpy as np
-from obspy.signal.trigger import trigger_onset
 from scipy import signal
 
 
@@ -227,6 +226,9 @@ def _pick_channel(x, t_first, fs, picker):
     before, margin = int(round(picker.aic_before_s * fs)), int(round(picker.aic_after_s * fs))
     times, sigmas, snrs, rises = [], [], [], []
     previous = 0
+    # Imported here: ObsPy takes a second and 40 MiB to import, and every floe
+    # run's YADE imports this package to write its record but never picks.
+    from obspy.signal.trigger import trigger_onset
     for on, off in trigger_onset(ratio, picker.trigger_ratio, picker.detrigger_ratio):
         # The energy rose most where the ratio peaks; the onset lies before
         # that and after the pick before (a jump in the sound of another is
