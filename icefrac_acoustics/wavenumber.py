@@ -308,7 +308,9 @@ class RangeGrid:
         # the ranges some stride samples, in units of the spacing
         self._used = {s: s * np.arange(n) for s, n in self.columns.items()}
         self._ranges = np.unique(np.concatenate(list(self._used.values())))
-        self.points = self._ranges.size
+        # the grid's extent in the densest block's spacing: what it costs
+        # against a direct sum at as many ranges
+        self.points = max(s * (n - 1) for s, n in self.columns.items()) // _STRIDE_STEPS + 1
         self._bessel = None
         self._tables = {}
 
