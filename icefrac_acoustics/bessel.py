@@ -11,17 +11,26 @@ truncated after a_15: the terms fall until k ≈ 2|z|, and the first one left
 out is below 1e-15 at |z| = 25 for m ≤ 2. χ_m differs from χ₀ by a multiple
 of π/2, so one sine, cosine and exponential serve every order; where the
 contour lies below the real axis (Im z < 0) cos χ and sin χ grow like
-cosh(Im z), as J_m does. Below |z| = ``LARGE``, scipy.special.jv (AMOS),
-which costs about five times as much per value and order.
+cosh(Im z), as J_m does. Below |z| = ``LARGE``, Miller's backward
+recurrence from n = |z| + 30, every order from one pass, normalised by
+e^{iz} = J₀ + 2 Σ iⁿ Jₙ (Abramowitz & Stegun 9.1.41 at θ = 0), a sum
+without cancellation below the real axis, where the contour lies; below
+|z| = 2 the power series (A&S 9.1.10). Against scipy.special.jv (AMOS) over
+the contour of a 32 m reach: 2e-15 of J's envelope √(2/π|z|) cosh(Im z)
+below |z| = 25, 8e-14 above (tests/acoustics/test_bessel.py), at a sixth
+of its cost for the two orders of a crack (0.11 s against 0.65 s for a
+million values of each).
 """
 import math
 
 import numba
 import numpy as np
-from scipy import special
 
 LARGE = 25.0
 _TERMS = 16  # a_0 … a_15
+_SERIES = 2.0
+_SERIES_TERMS = 16  # (|z|²/4)^j/(j!)² < 1e-25 at j = 16, |z| = 2
+_MILLER_START = 30
 
 
 def hankel_coefficients(order, terms=_TERMS):
@@ -32,17 +41,67 @@ def hankel_coefficients(order, terms=_TERMS):
     return a
 
 
+@numba.njit(cache=True)
+def _series(z, order):
+    """J_m(z) = (z/2)^m Σ_j (−z²/4)^j / (j! (j + m)!), for |z| < ``_SERIES``."""
+    x = -0.25 * z * z
+    term = 1.0 + 0.0j
+    for j in range(1, order + 1):
+        term *= 0.5 * z / j
+    total = term
+    for j in range(1, _SERIES_TERMS):
+        term *= x / (j * (j + order))
+        total += term
+    return total
+
+
+@numba.njit(cache=True)
+def _miller(z, orders, low, out, i, j):
+    """J_m(z) for each order into out[:, i, j] by the backward recurrence
+    f_{n−1} = (2n/z) f_n − f_{n+1} from n = |z| + ``_MILLER_START``,
+    normalised by e^{iz} = J₀ + 2 Σ iⁿ Jₙ (e^{−iz} and (−i)ⁿ above the axis):
+    for Im z ≤ 0 the sum is as large as its terms (no cancellation). ``low``
+    holds f_0 … f_{max order}."""
+    top = int(abs(z)) + _MILLER_START
+    keep = low.size - 1
+    two_over = 2.0 / z
+    below = z.imag <= 0.0
+    step = -1j if below else 1j  # iⁿ⁻¹ = iⁿ · (−i)
+    phase = 1.0 + 0.0j
+    for _ in range(top % 4):
+        phase /= step
+    f_up, f = 0.0j, 1.0 + 0.0j  # f_{n+1}, f_n at n = top
+    total = 0.0j  # Σ_{n ≥ 1} iⁿ f_n
+    for n in range(top, 0, -1):
+        total += phase * f
+        phase *= step
+        if n <= keep:
+            low[n] = f
+        f_up, f = f, (n * two_over) * f - f_up
+    low[0] = f
+    scale = np.exp(1j * z if below else -1j * z) / (f + 2.0 * total)
+    for o in range(orders.size):
+        out[o, i, j] = scale * low[orders[o]]
+
+
 @numba.njit(cache=True, fastmath={"contract", "nsz", "arcp"})
-def _asymptotic(orders, p_coefficients, q_coefficients, k, r, large, out, small):
-    """J_m(k_i r_j) by Hankel's expansion into out[:, i, j] where |k_i r_j| ≥
-    ``large``; elsewhere ``small[i, j]`` = True. The coefficients are those
-    of P_m and of Q_m·z in powers of z^{−2}, highest first."""
+def _table(orders, p_coefficients, q_coefficients, k, r, out):
+    """J_m(k_i r_j) into out[:, i, j]: Hankel's expansion at |z| ≥ ``LARGE``
+    (the coefficients those of P_m and of Q_m·z in powers of z^{−2}, highest
+    first), the backward recurrence down to ``_SERIES``, the power series
+    below."""
     scale = math.sqrt(2.0 / math.pi)
+    low = np.empty(orders.max() + 1, dtype=np.complex128)
     for i in range(k.size):
         for j in range(r.size):
             z = k[i] * r[j]
-            if z.real * z.real + z.imag * z.imag < large * large:
-                small[i, j] = True
+            size2 = z.real * z.real + z.imag * z.imag
+            if size2 < _SERIES * _SERIES:
+                for o in range(orders.size):
+                    out[o, i, j] = _series(z, orders[o])
+                continue
+            if size2 < LARGE * LARGE:
+                _miller(z, orders, low, out, i, j)
                 continue
             w = 1.0 / z
             w2 = w * w
@@ -93,11 +152,5 @@ def bessel_table(orders, k, r):
     p = (a[:, 0::2] * signs)[:, ::-1].copy()
     q = (a[:, 1::2] * signs)[:, ::-1].copy()
     out = np.empty((orders.size, k.size, r.size), dtype=complex)
-    small = np.zeros((k.size, r.size), dtype=bool)
-    _asymptotic(orders, p, q, k, r, LARGE, out, small)
-    rows, cols = np.nonzero(small)
-    if rows.size:
-        z = k[rows] * r[cols]
-        for o, m in enumerate(orders):
-            out[o, rows, cols] = special.jv(m, z)
+    _table(orders, p, q, k, r, out)
     return out

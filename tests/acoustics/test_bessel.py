@@ -20,7 +20,8 @@ def test_hankel_coefficients_are_the_closed_form():
 def test_tables_on_the_contour_agree_with_amos(ice):
     """Over the contour of a 32 m reach (the deepest, Im z down to −11, and
     the shallow elastic legs) and ranges 0–33 m, within 2e-13 of J's
-    envelope √(2/π|z|) cosh(Im z), orders 0 to 3 (each quarter turn of χ)."""
+    envelope √(2/π|z|) cosh(Im z), orders 0 to 3 (each quarter turn of χ),
+    in each of the three regions: the series, the recurrence, Hankel's."""
     medium = Medium.default(ice=ice)
     omega = 2 * np.pi * np.array([100.0, 9000.0]) + 30j
     kernel = (ElasticIceSource(medium, "crack") if ice == "elastic"
@@ -28,7 +29,9 @@ def test_tables_on_the_contour_agree_with_amos(ice):
     nodes = WavenumberIntegral(kernel, omega, [5.0], 32.0).nodes
     k, r = nodes[::3], np.linspace(0.0, 33.0, 120)
     z = k[:, None] * r[None, :]
-    assert (np.abs(z) >= LARGE).mean() > 0.6 and z.imag.min() < -10.0
+    size = np.abs(z)
+    assert (size >= LARGE).mean() > 0.6 and z.imag.min() < -10.0
+    assert ((size > 0) & (size < 2)).any() and ((size > 2) & (size < LARGE)).mean() > 0.1
     orders = (0, 1, 2, 3)
     table = bessel_table(orders, k, r)
     envelope = np.maximum(np.sqrt(2 / (np.pi * np.maximum(np.abs(z), 1e-300)))
