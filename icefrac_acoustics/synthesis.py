@@ -241,8 +241,12 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
                                                            depth).T)
                      .reshape(m.size, n_events, freq.size) for m, depth in zip(members, depths)]
     elif on_grid:
-        for depth in depths:
-            integral.range_grid().tables(depth)
+        # Tables kept in ``fields`` serve later calls too: those span every
+        # range; a call's own span only the ranges its hydrophones hear.
+        spans = [None if fields is not None else (float(r[m].min()), float(r[m].max()))
+                 for m in members]
+        for depth, span in zip(depths, spans):
+            integral.range_grid().tables(depth, span)
     else:
         heard_all = []
         for m, depth in zip(members, depths):
@@ -299,8 +303,9 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
                 grid = integral.range_grid()
                 used = (np.arange(members[d].size)[:, None] * batch_size + jumps).ravel()
                 by_range = used[np.argsort(ranges[used], kind="stable")]
-                for stride, freqs, rows in grid.tables(depth):
+                for stride, freqs, rows, first in grid.tables(depth, spans[d]):
                     at, stencil = lagrange_weights(ranges / (stride * grid.spacing_m))
+                    at -= first
                     pair_spectra(rows, rows.shape[0] // orders, at, stencil, weights, shift,
                                  tau, slot_jumps, emitted, omega[freqs.start], spacing,
                                  freqs.start, by_range, pair_rows)

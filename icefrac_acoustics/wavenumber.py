@@ -332,17 +332,26 @@ class RangeGrid:
                             for s in self.columns}
         return self._bessel
 
-    def tables(self, depth_m):
+    def tables(self, depth_m, span_m=None):
         """The grid's tables at one receiver depth, made on first use:
-        [(stride, frequencies, table of shape (orders × columns, freqs))]."""
-        key = float(depth_m)
+        [(stride, frequencies, table of shape (orders × columns, freqs), the
+        table's first column)], for ranges in ``span_m`` = (lowest, highest),
+        m (None: all up to the largest; a table per depth over only the
+        ranges its hydrophones hear costs only what they need).
+        Interpolate at grid position r/(stride · spacing) − first column."""
+        low, high = (0.0, self.integral.max_range_m) if span_m is None else span_m
+        key = (float(depth_m), float(low), float(high))
         if key not in self._tables:
             integral, bessel = self.integral, self._bessel_tables()
-            strides = self.strides[np.flatnonzero(integral.depths_m == key)[0]]
+            strides = self.strides[np.flatnonzero(integral.depths_m == key[0])[0]]
             orders = len(integral.orders)
             groups = []
             for s in np.unique(strides):
-                n = self.columns[int(s)]
+                # the stencils of every range in the span (see lagrange_weights)
+                spacing = s * self.spacing_m
+                first = max(0, int(np.floor(low / spacing)) - _STENCIL // 2 + 1)
+                last = min(self.columns[int(s)], int(np.floor(high / spacing)) + _STENCIL // 2 + 1)
+                n = last - first
                 members = np.flatnonzero(strides == s)
                 freqs = np.concatenate([integral.blocks[b][0] for b in members])
                 table = np.empty((orders, n, freqs.size), dtype=complex)
@@ -352,7 +361,7 @@ class RangeGrid:
                     corner, main = integral.rows(b, depth_m)
                     width, split = weighted.shape[1], corner.stop - corner.start
                     for i in range(orders):
-                        j = bessel[int(s)][i]
+                        j = bessel[int(s)][i, :, first:last]
                         part = j[corner].T @ weighted[i, :, :split].T
                         part += j[main].T @ weighted[i, :, split:].T
                         table[i, :, col:col + width] = part
@@ -360,7 +369,7 @@ class RangeGrid:
                 if np.array_equal(freqs, np.arange(freqs[0], freqs[0] + freqs.size)):
                     freqs = slice(freqs[0], freqs[0] + freqs.size)  # the usual case, faster
                 # Stored (order × grid point, frequency): interpolation then reads rows.
-                groups.append((int(s), freqs, table.reshape(orders * n, -1)))
+                groups.append((int(s), freqs, table.reshape(orders * n, -1), first))
             self._tables[key] = groups
         return self._tables[key]
 
@@ -377,7 +386,7 @@ class RangeGrid:
         # In range order, neighbours share table rows while they are in cache.
         order = np.argsort(range_m)
         field = np.empty((range_m.size, self.integral.n_freq), dtype=complex)
-        for stride, freqs, table in self.tables(depth_m):
+        for stride, freqs, table, _ in self.tables(depth_m):
             weights = _lagrange_matrix(range_m[order] / (stride * self.spacing_m),
                                        table.shape[0] // orders, order_weights[:, order])
             field[order, freqs] = weights @ table
