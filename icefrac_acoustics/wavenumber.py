@@ -287,7 +287,10 @@ class RangeGrid:
     stencils their points below r = 0. The band k_b hugs the integrand's own
     (see :func:`_limit`), so the grid has little slack: measured 1e-9 of the
     largest |G| at each frequency at 25 m depth, 3e-11 at 5 m, where 16
-    points gave 3e-7 and 9e-9 (tests/acoustics/test_green.py checks 1e-8).
+    points gave 3e-7 and 9e-9 (tests/acoustics/test_green.py checks 1e-8),
+    for fluid ice; the elastic plate's field is strong up to the water's
+    wavenumber, near the band's edge, and at 5 m the grid gives 4e-7 of it
+    at the highest frequencies (order 2), 3e-10 of a record's peak.
     The grid runs a few stencils past the largest range; there the contour's
     e^{εr} growth exceeds its budget by well under a decade.
     """
