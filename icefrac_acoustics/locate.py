@@ -25,7 +25,10 @@
    them be, is that source heard again (:class:`_HeardAgain`), and so is a
    lone pick that falls on one. Of such a candidate only the earliest pick
    is used up and the window tried again: a later jump's first arrivals on
-   some channels can join seafloor paths on others in one candidate.
+   some channels can join seafloor paths on others in one candidate. The
+   picks of a candidate that fall, on two channels or more, on a located
+   jump's own seafloor paths predicted within their errors are used up as
+   heard again, and the rest tried again.
 5. What is not located is said, not guessed. A candidate whose picks fit no
    single source at ``confidence`` (overlapping jumps), or whose position
    falls outside the region, gives way to the window's next (another seed's
@@ -340,6 +343,12 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
             solution = fitter.fit(group, grid.x_m[node[best]], grid.y_m[node[best]], pool)
             taken = (state != _HEARD_AGAIN) & (state != _FREE)
             fitted = group if isinstance(solution, str) else solution[0]
+            echoes = later.echoes(fitted)
+            if echoes.size:
+                # Seafloor paths of a located jump on some channels: they go,
+                # and what is left is tried again (with other picks, or alone).
+                state[echoes] = _HEARD_AGAIN
+                break
             if later.explains(fitted, taken):
                 # Only its earliest pick is taken for heard again: a later
                 # jump's first arrivals on some channels may have joined
@@ -354,8 +363,7 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
                 reasons.append(f"located at ({x:.1f}, {y:.1f}) m, outside the search region")
                 continue
             state[group] = _JUMP
-            later.add(t0, model(x, y), x, y, locator.n_sigma * np.sqrt(
-                np.linalg.eigvalsh(covariance[:2, :2]).max()))
+            later.add(t0, model(x, y), group, x, y, covariance)
             found.append((t0, x, y, np.sqrt(covariance[0, 0]), np.sqrt(covariance[1, 1]),
                           covariance[0, 1], np.sqrt(covariance[2, 2]), len(group), residual,
                           float(np.median(picks.snr_db[group]))))
@@ -461,6 +469,11 @@ class _HeardAgain:
     channel (a pick's ``snr_db``): in 30 m of water the first pair, steep and
     off the seafloor once, is some 25 dB weaker at 2 m and up to a few dB
     louder at 40 m; each further pair some 15 dB weaker.
+
+    A group can also be seafloor paths on some channels only, joined with a
+    later jump's first arrivals on the others: :meth:`echoes` finds the picks
+    that a located jump's own seafloor paths, predicted from where and when
+    it was located, explain on two channels or more.
     """
 
     def __init__(self, medium, xyz, grid, locator, source_depth_m, picks, sigma, picker, jump):
@@ -484,10 +497,69 @@ class _HeardAgain:
                                for j in range(xyz.shape[0])])       # (C, K, G)
         self.span = float(self.paths.max() + locator.burst_s)
         self.crack_speed_m_s = jump[1].crack_speed_m_s
+        self.medium, self.xyz, self.source_depth_m = medium, xyz, source_depth_m
+        self.orders, self.margin_db = locator.multiple_orders, locator.excess_margin_db
         self.located = []  # (t0, first-arrival times at each channel, x, y, 3σ reach)
+        self.predicted = []  # each located jump's seafloor paths: see echoes
 
-    def add(self, t0, first_s, x_m, y_m, error_m):
-        self.located.append((t0, first_s, x_m, y_m, error_m))
+    def _paths_at(self, x_m, y_m):
+        """Seafloor-path travel times from (x, y) to each channel, (C, 2·orders), s."""
+        r = np.hypot(x_m - self.xyz[:, 0], y_m - self.xyz[:, 1])
+        return np.stack([water_leg_times(self.medium, r[j], self.xyz[j, 2], self.orders,
+                                         self.source_depth_m) for j in range(r.size)])
+
+    def add(self, t0, first_s, group, x_m, y_m, covariance):
+        """A located jump: origin time (s), first-arrival travel times to each
+        channel (s), its picks, position (m), covariance of (x, y, t₀)."""
+        self.located.append((t0, first_s, x_m, y_m, self.n_sigma * np.sqrt(
+            np.linalg.eigvalsh(covariance[:2, :2]).max())))
+        step = 0.05
+        paths = self._paths_at(x_m, y_m)
+        gradient = np.stack([self._paths_at(x_m + step, y_m) - self._paths_at(x_m - step, y_m),
+                             self._paths_at(x_m, y_m + step) - self._paths_at(x_m, y_m - step),
+                             np.full(paths.shape, 2 * step)], axis=-1) / (2 * step)
+        variance = np.einsum("ckx,xy,cky->ck", gradient, covariance, gradient)
+        # How loud its first arrival was on each channel: its pick's SNR,
+        # else the record's level where it came.
+        picks = self.picks
+        level = picks.level_after(np.arange(first_s.size), t0 + first_s).astype(float)
+        level[picks.channel[group]] = picks.snr_db[group]
+        r = np.hypot(x_m - self.xyz[:, 0], y_m - self.xyz[:, 1])
+        bound = np.array([[np.interp(r[j], self.bound_ranges_m, self.excess[j, n])
+                           for n in range(self.orders)] for j in range(r.size)])
+        self.predicted.append((t0 + paths, variance, level[:, None] + bound - self.margin_db))
+
+    def echoes(self, group):
+        """The picks of ``group`` that are a located jump's seafloor paths.
+
+        A pick on channel j is the n-th pair's path of a located jump when it
+        lies within ``n_sigma`` of that path's time predicted from where and
+        when the jump was located (the pick's standard error and the
+        location's covariance carried through the path's gradient in
+        quadrature), and is no louder against the jump's first arrival on j
+        than :func:`seafloor_path_excess_db` lets it be. Neither allows for a
+        burst, as :meth:`explains` does (``multiple_sigma_s``,
+        ``excess_margin_db``): these are the located jump's own paths. Picks
+        so explained on two channels or more, by one jump and one pair, are
+        its seafloor paths (on one, such a window can hold any pick of the
+        burst's sound), whatever the group's other picks are: returned as
+        indices into the picks, none if no jump explains two.
+        """
+        picks, group = self.picks, np.asarray(group)
+        t, c, snr = picks.time_s[group], picks.channel[group], picks.snr_db[group]
+        out = np.zeros(group.size, dtype=bool)
+        for arrival, variance, loudest in self.predicted:
+            if t.max() < arrival.min() - self.burst_s or t.min() > arrival.max() + self.burst_s:
+                continue
+            gap = np.abs(t[:, None] - arrival[c])                              # (m, 2K)
+            tolerance = self.n_sigma * np.sqrt(self.sigma[group, None] ** 2 + variance[c])
+            quiet = snr[:, None] <= np.repeat(loudest[c], 2, axis=1)
+            fits = (gap <= tolerance) & quiet
+            for n in range(self.orders):
+                pair = fits[:, 2 * n:2 * n + 2].any(axis=1)
+                if np.unique(c[pair]).size >= 2:
+                    out |= pair
+        return group[out]
 
     def explains(self, group, taken):
         """Whether ``group`` (pick indices) was heard before; ``taken`` marks

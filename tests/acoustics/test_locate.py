@@ -8,7 +8,7 @@ from icefrac_acoustics import Medium, cli, synthesize
 from icefrac_acoustics.compare import catalogue_comparison, first_sound_points, match_breaks
 from icefrac_acoustics.detect import aic_pick, pick_record
 from icefrac_acoustics.detect import short_term_average
-from icefrac_acoustics.locate import Locator, locate, seafloor_path_excess_db
+from icefrac_acoustics.locate import PICK_STATES, Locator, locate, seafloor_path_excess_db
 from icefrac_acoustics.noise import AmbientNoise, add_noise
 from icefrac_acoustics.output import write_record
 from icefrac_acoustics.sizes import SizeModel, event_sizes
@@ -319,3 +319,63 @@ def test_locate_command_refuses_bad_records_and_writes_nothing(tmp_path):
     with pytest.raises(SystemExit, match="no such file"):
         cli.main(["locate", str(tmp_path / "quiet"), "--out", str(tmp_path / "o4"),
                   "--medium-from", str(tmp_path / "run.json")])
+
+
+def _picks_of(channel, time_s, snr_db, channels, duration_s=0.3):
+    """Picks at the given times (in time order), each 0.2 ms in error, rising
+    ``snr_db`` out of silence; a record that held nothing else."""
+    from icefrac_acoustics.detect import Picks
+    n = int(duration_s * FS)
+    order = np.argsort(time_s)
+    snr = np.asarray(snr_db, dtype=float)[order]
+    return Picks(channel=np.asarray(channel)[order], time_s=np.asarray(time_s)[order],
+                 sigma_s=np.full(len(time_s), 2e-4), snr_db=snr, rise_db=snr,
+                 noise_pa2=np.ones(channels),
+                 level_db=np.zeros((channels, n), dtype=np.float32), t_first_s=0.0,
+                 fs_hz=FS, sta_samples=40)
+
+
+@pytest.mark.parametrize("seafloor_db", [20.0, 50.0])
+def test_seafloor_paths_on_two_channels_do_not_join_a_later_jump(monkeypatch, seafloor_db):
+    """A jump heard on all four channels of the edge array; its first pair of
+    seafloor paths picked on two of them, where a source across the floe
+    would send its first arrivals, which come on the other two. The two
+    seafloor paths fit the located jump's prediction, and are no louder than
+    the field lets them be (20 dB, against 35 of the first arrivals): they
+    are that jump heard again, and the two other picks are not made into a
+    jump with them. As loud as no seafloor path can be (50 dB), they are
+    first arrivals, and the four picks are located as a second jump where
+    its source was."""
+    import sys
+    from icefrac_acoustics.traveltime import ArrayTravelTimes
+    from scipy import optimize
+    medium = Medium.default()
+    model = ArrayTravelTimes(medium, EDGES, 60.0)
+    t0, x, y = 0.05, 12.0, 16.0
+    first = t0 + model(x, y)
+    ranges = np.hypot(x - EDGES[:, 0], y - EDGES[:, 1])
+    seafloor = t0 + np.array([water_leg_times(medium, r, z, 3)[0]
+                              for r, z in zip(ranges, EDGES[:, 2])])
+    # The source whose first arrivals on channels 0 and 1 are those paths.
+    y_f = 6.0
+    x_f = optimize.brentq(lambda u: np.subtract(*model(u, y_f)[:2])
+                          - (seafloor[0] - seafloor[1]), 1.0, 29.0)
+    t0_f = seafloor[0] - model(x_f, y_f)[0]
+    second = t0_f + model(x_f, y_f)
+    picks = _picks_of([0, 1, 2, 3, 0, 1, 2, 3],
+                      np.r_[first, seafloor[:2], second[2:]],
+                      [35.0] * 4 + [seafloor_db] * 2 + [35.0] * 2, channels=4)
+    monkeypatch.setattr(sys.modules["icefrac_acoustics.locate"], "pick_record",
+                        lambda record, picker: picks)
+    record = Record(t_s=np.arange(int(0.3 * FS)) / FS, p_pa=np.zeros((4, int(0.3 * FS))),
+                    fs_hz=FS, hydrophones_xyz_m=EDGES)
+    location = locate(record, medium, region=FLOE, progress=False)
+    found = location.located
+    if seafloor_db < 30.0:
+        assert found["t0_s"].size == 1
+        assert np.hypot(found["x_m"][0] - x, found["y_m"][0] - y) < 0.1
+        state = location.pick_state[np.isin(picks.time_s, seafloor[:2])]
+        assert [PICK_STATES[k] for k in state] == ["heard again"] * 2
+    else:
+        assert found["t0_s"].size == 2
+        assert np.hypot(found["x_m"][1] - x_f, found["y_m"][1] - y_f) < 0.1
