@@ -287,7 +287,10 @@ class RangeGrid:
     stencils their points below r = 0. The band k_b hugs the integrand's own
     (see :func:`_limit`), so the grid has little slack: measured 1e-9 of the
     largest |G| at each frequency at 25 m depth, 3e-11 at 5 m, where 16
-    points gave 3e-7 and 9e-9 (tests/acoustics/test_green.py checks 1e-8).
+    points gave 3e-7 and 9e-9 (tests/acoustics/test_green.py checks 1e-8),
+    for fluid ice; the elastic plate's field is strong up to the water's
+    wavenumber, near the band's edge, and at 5 m the grid gives 4e-7 of it
+    at the highest frequencies (order 2), 3e-10 of a record's peak.
     The grid runs a few stencils past the largest range; there the contour's
     e^{εr} growth exceeds its budget by well under a decade.
     """
@@ -308,7 +311,9 @@ class RangeGrid:
         # the ranges some stride samples, in units of the spacing
         self._used = {s: s * np.arange(n) for s, n in self.columns.items()}
         self._ranges = np.unique(np.concatenate(list(self._used.values())))
-        self.points = self._ranges.size
+        # the grid's extent in the densest block's spacing: what it costs
+        # against a direct sum at as many ranges
+        self.points = max(s * (n - 1) for s, n in self.columns.items()) // _STRIDE_STEPS + 1
         self._bessel = None
         self._tables = {}
 
@@ -330,17 +335,26 @@ class RangeGrid:
                             for s in self.columns}
         return self._bessel
 
-    def tables(self, depth_m):
+    def tables(self, depth_m, span_m=None):
         """The grid's tables at one receiver depth, made on first use:
-        [(stride, frequencies, table of shape (orders × columns, freqs))]."""
-        key = float(depth_m)
+        [(stride, frequencies, table of shape (orders × columns, freqs), the
+        table's first column)], for ranges in ``span_m`` = (lowest, highest),
+        m (None: all up to the largest; a table per depth over only the
+        ranges its hydrophones hear costs only what they need).
+        Interpolate at grid position r/(stride · spacing) − first column."""
+        low, high = (0.0, self.integral.max_range_m) if span_m is None else span_m
+        key = (float(depth_m), float(low), float(high))
         if key not in self._tables:
             integral, bessel = self.integral, self._bessel_tables()
-            strides = self.strides[np.flatnonzero(integral.depths_m == key)[0]]
+            strides = self.strides[np.flatnonzero(integral.depths_m == key[0])[0]]
             orders = len(integral.orders)
             groups = []
             for s in np.unique(strides):
-                n = self.columns[int(s)]
+                # the stencils of every range in the span (see lagrange_weights)
+                spacing = s * self.spacing_m
+                first = max(0, int(np.floor(low / spacing)) - _STENCIL // 2 + 1)
+                last = min(self.columns[int(s)], int(np.floor(high / spacing)) + _STENCIL // 2 + 1)
+                n = last - first
                 members = np.flatnonzero(strides == s)
                 freqs = np.concatenate([integral.blocks[b][0] for b in members])
                 table = np.empty((orders, n, freqs.size), dtype=complex)
@@ -350,7 +364,7 @@ class RangeGrid:
                     corner, main = integral.rows(b, depth_m)
                     width, split = weighted.shape[1], corner.stop - corner.start
                     for i in range(orders):
-                        j = bessel[int(s)][i]
+                        j = bessel[int(s)][i, :, first:last]
                         part = j[corner].T @ weighted[i, :, :split].T
                         part += j[main].T @ weighted[i, :, split:].T
                         table[i, :, col:col + width] = part
@@ -358,7 +372,7 @@ class RangeGrid:
                 if np.array_equal(freqs, np.arange(freqs[0], freqs[0] + freqs.size)):
                     freqs = slice(freqs[0], freqs[0] + freqs.size)  # the usual case, faster
                 # Stored (order × grid point, frequency): interpolation then reads rows.
-                groups.append((int(s), freqs, table.reshape(orders * n, -1)))
+                groups.append((int(s), freqs, table.reshape(orders * n, -1), first))
             self._tables[key] = groups
         return self._tables[key]
 
@@ -375,7 +389,7 @@ class RangeGrid:
         # In range order, neighbours share table rows while they are in cache.
         order = np.argsort(range_m)
         field = np.empty((range_m.size, self.integral.n_freq), dtype=complex)
-        for stride, freqs, table in self.tables(depth_m):
+        for stride, freqs, table, _ in self.tables(depth_m):
             weights = _lagrange_matrix(range_m[order] / (stride * self.spacing_m),
                                        table.shape[0] // orders, order_weights[:, order])
             field[order, freqs] = weights @ table
