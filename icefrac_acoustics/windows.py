@@ -233,9 +233,9 @@ def plate_coefficients(omega, k, g2, bottom, alpha, beta, lam, mu, rho, rho2, th
         m2_factor = rho2 * w * w
         # the Rayleigh numerator's powers of ρω², by products (a complex
         # power is a logarithm and an exponential)
-        w2, w3 = rw2 * rw2, rw2 * rw2 * rw2
-        c3, c2, c1, c0 = (16.0 * rw2 * (ratio - 1.0), 8.0 * w2 * (3.0 - 2.0 * ratio),
-                          -8.0 * w3, w3 * rw2)
+        rw4, rw6 = rw2 * rw2, rw2 * rw2 * rw2
+        c3, c2, c1, c0 = (16.0 * rw2 * (ratio - 1.0), 8.0 * rw4 * (3.0 - 2.0 * ratio),
+                          -8.0 * rw6, rw6 * rw2)
         for j in range(k.size):
             kk = k[j]
             k2 = kk * kk
