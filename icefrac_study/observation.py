@@ -35,7 +35,7 @@ import numpy as np
 from icefrac_acoustics import Medium, Record
 from icefrac_acoustics.floerun import read_run_json
 from icefrac_acoustics.hydrophones import check_in_water, hydrophone_array
-from icefrac_acoustics.medium import DEFAULT_ICE, medium_for_run
+from icefrac_acoustics.medium import DEFAULT_ICE, ICE_MODELS, medium_for_run
 from icefrac_acoustics.output import read_record
 
 from .noiselevel import noise_level_db
@@ -43,8 +43,6 @@ from .noiselevel import noise_level_db
 OBSERVATION_FILE = "observation.json"
 RECORD_FILE = "pressure.npz"
 KEYS = ("size_m", "notch_m", "thickness_m", "hydrophone_xyz_m", "cod_rate_m_s", "duration_s")
-#: The ice models the sound may cross (icefrac_acoustics.Medium.default).
-ICES = ("fluid", "elastic")
 #: Relative mismatch between ``fs_hz`` and the spacing of ``t_s`` that is refused.
 RATE_TOLERANCE = 1e-6
 
@@ -70,8 +68,8 @@ class Setup:
     ice: str = DEFAULT_ICE
 
     def __post_init__(self):
-        if self.ice not in ICES:
-            raise ValueError(f"ice must be one of {', '.join(ICES)}, got {self.ice!r}")
+        if self.ice not in ICE_MODELS:
+            raise ValueError(f"ice must be one of {', '.join(ICE_MODELS)}, got {self.ice!r}")
 
     @property
     def samples(self):
@@ -205,8 +203,8 @@ def _observation_json(folder):
 
 
 def _ice(value, path):
-    if value not in ICES:
-        raise ValueError(f"{path}: ice must be one of {', '.join(ICES)}, got {value!r}")
+    if value not in ICE_MODELS:
+        raise ValueError(f"{path}: ice must be one of {', '.join(ICE_MODELS)}, got {value!r}")
     return value
 
 
