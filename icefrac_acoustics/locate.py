@@ -492,9 +492,8 @@ class _HeardAgain:
         self.excess = seafloor_path_excess_db(
             medium, tuple(depths.tolist()), self.bound_ranges_m, locator.multiple_orders,
             picks.fs_hz, picker, source_depth_m, *jump)[at_depth] + locator.excess_margin_db
-        self.paths = np.stack([water_leg_times(medium, r[j], xyz[j, 2],
-                                               locator.multiple_orders, source_depth_m)
-                               for j in range(xyz.shape[0])])       # (C, K, G)
+        self.paths = np.moveaxis(water_leg_times(medium, r, xyz[:, 2:3], locator.multiple_orders,
+                                                 source_depth_m), 0, 1)  # (C, K, G)
         self.span = float(self.paths.max() + locator.burst_s)
         self.crack_speed_m_s = jump[1].crack_speed_m_s
         self.medium, self.xyz, self.source_depth_m = medium, xyz, source_depth_m
@@ -505,8 +504,8 @@ class _HeardAgain:
     def _paths_at(self, x_m, y_m):
         """Seafloor-path travel times from (x, y) to each channel, (C, 2·orders), s."""
         r = np.hypot(x_m - self.xyz[:, 0], y_m - self.xyz[:, 1])
-        return np.stack([water_leg_times(self.medium, r[j], self.xyz[j, 2], self.orders,
-                                         self.source_depth_m) for j in range(r.size)])
+        return water_leg_times(self.medium, r, self.xyz[:, 2], self.orders,
+                               self.source_depth_m).T
 
     def add(self, t0, first_s, group, x_m, y_m, covariance):
         """A located jump: origin time (s), first-arrival travel times to each
