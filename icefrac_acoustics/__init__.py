@@ -18,23 +18,41 @@ simulated by particle system", with its formulas derived again:
   located from a multichannel record, and set against the true ones;
 - :mod:`.events`, :mod:`.floerun`: a floe run's files read (``breaks.csv``;
   ``run.json``, ``history.csv``, when a run is complete; docs/formats.md).
+
+A name is imported from its module when it is first used (PEP 562), as
+scipy's subpackages are: a floe run that writes only its break log and
+history then pays for numpy alone, not for the field's compiled kernels,
+pyfftw and matplotlib (a second of every study run's start).
 """
-from .analysis import rms_history, spectrogram_db, spectrum
-from .events import COLUMNS, read_breaks, validate_breaks
-from .green import MODELS, TransferFunction, field_table, point_source_field
-from .locate import Locator, locate
-from .medium import ElasticLayer, HalfSpace, Layer, Medium
-from .noise import AmbientNoise, add_noise
-from .detect import Picker
-from .source import (CrackSource, haskell_ramp, haskell_rate_spectrum, jump_spectrum,
-                     source_for_run)
-from .synthesis import Record, synthesize
-from .traveltime import first_arrival
+import importlib
+
 from ._version import __version__
 
-__all__ = ["AmbientNoise", "COLUMNS", "CrackSource", "ElasticLayer", "HalfSpace", "Layer",
-           "Locator",
-           "MODELS", "Medium", "Picker", "Record", "TransferFunction", "add_noise",
-           "field_table", "first_arrival", "haskell_ramp", "haskell_rate_spectrum",
-           "jump_spectrum", "locate", "point_source_field", "read_breaks", "rms_history",
-           "source_for_run", "spectrogram_db", "spectrum", "synthesize", "validate_breaks"]
+_MODULE_OF = {
+    "analysis": ("rms_history", "spectrogram_db", "spectrum"),
+    "events": ("COLUMNS", "read_breaks", "validate_breaks"),
+    "green": ("MODELS", "TransferFunction", "field_table", "point_source_field"),
+    "locate": ("Locator", "locate"),
+    "medium": ("ElasticLayer", "HalfSpace", "Layer", "Medium"),
+    "noise": ("AmbientNoise", "add_noise"),
+    "detect": ("Picker",),
+    "source": ("CrackSource", "haskell_ramp", "haskell_rate_spectrum", "jump_spectrum",
+               "source_for_run"),
+    "synthesis": ("Record", "synthesize"),
+    "traveltime": ("first_arrival",),
+}
+_WHERE = {name: module for module, names in _MODULE_OF.items() for name in names}
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name):
+    if name not in _WHERE:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{_WHERE[name]}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -21,7 +21,6 @@ import pathlib
 import numpy as np
 
 from .events import read_breaks
-from .output import read_record
 
 RUN_FILE = "run.json"
 BREAKS_FILE = "breaks.csv"
@@ -176,9 +175,23 @@ def read_run(folder, record=True, needs=()):
     missing = [name for name in dict.fromkeys(wanted) if not (folder / name).is_file()]
     if missing:
         raise ValueError(f"{folder}: missing {', '.join(missing)}")
+    if record:
+        # here, not at the top: the record reader needs the synthesis, and a floe
+        # run that imports this module for its file names needs none of it
+        from .output import read_record
     return FloeRun(folder, info, read_breaks(folder / BREAKS_FILE),
                    read_history(folder / HISTORY_FILE),
                    read_record(folder / RECORD_FILE) if record else None)
+
+
+def json_default(value):
+    """numpy scalars and arrays in JSON (``json.dump``'s ``default``), as
+    ``run.json`` and ``locate.json`` are written."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"not JSON: {type(value).__name__}")
 
 
 def _failure(info):

@@ -12,6 +12,7 @@ from ._version import __version__
 from .analysis import rms_history
 from .catalogue import CATALOGUE_COLUMNS
 from .crackfront import FRONT_COLUMNS
+from .floerun import json_default
 from .locate import UNLOCATED_COLUMNS
 from .plots import catalogue_figures, record_figures
 from .synthesis import Record
@@ -144,11 +145,3 @@ def _write_table(path, columns, values):
                              for v in row])
     return path
 
-
-def json_default(value):
-    """numpy scalars and arrays in JSON (``json.dump``'s ``default``)."""
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    raise TypeError(f"not JSON: {type(value).__name__}")

@@ -5,10 +5,11 @@ A parameter point is a link strength ft (``strength``, Pa) and a minimum
 particle distance (``lmin``, m); everything else is FloeSpec's default, so
 ``lmax = 2 lmin`` and the particle count follows the spacing. Each run takes
 an observed test's geometry and loading (side, notch, thickness, COD rate,
-duration) and is written without its own acoustics. A run is keyed by what
-it depends on — those facts, the point and the seed — so that tests with the
-same floe share their runs, and a resumed or refined identification finds
-every run made before and never repeats one.
+duration) and is written without its own acoustics, figures or energy
+balance, which the features do not need. A run is keyed by what it depends
+on — those facts, the point and the seed — so that tests with the same floe
+share their runs, and a resumed or refined identification finds every run
+made before and never repeats one.
 
 On the worker, :class:`RecordAndFeatures` then makes the run's records as
 each observation hears them (:class:`Hearing`: its hydrophones, sampling
@@ -149,7 +150,7 @@ def floe_spec(setup, strength_pa, lmin_m, seed=1):
     folder one that exists)."""
     from icefloe.spec import FloeSpec
     return FloeSpec(**setup.floe_options(), strength=strength_pa, lmin=lmin_m, seed=seed,
-                    acoustics=False, out=tempfile.gettempdir())
+                    acoustics=False, figures=False, energy=False, out=tempfile.gettempdir())
 
 
 def allowed_range(name):
@@ -244,15 +245,17 @@ def write_table(path, runs, setups):
     """The runs as a ``yade-batch`` table (columns named like FloeSpec fields)."""
     by_floe = {floe_name(setup): setup for setup in setups.values()}
     fixed = list(next(iter(by_floe.values())).floe_options())
-    columns = ("description", *fixed, "strength", "lmin", "seed", "acoustics", "out")
+    columns = ("description", *fixed, "strength", "lmin", "seed", "acoustics", "figures",
+               "energy", "out")
     lines = ["# identification runs: each observed floe's geometry and loading at every",
              "# parameter point (strength, lmin) and seed; records are made after each run",
+             "# (no figures, no energy balance: the features need neither)",
              " ".join(columns)]
     for run in runs:
         options = by_floe[run.floe].floe_options()
         lines.append(" ".join([run.description, *(repr(options[name]) for name in fixed),
                                repr(run.strength_pa), repr(run.lmin_m), str(run.seed), "False",
-                               f"'{run.folder}'"]))
+                               "False", "False", f"'{run.folder}'"]))
     path = pathlib.Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n")

@@ -34,7 +34,7 @@ def test_named_error(tmp_path, argv, name):
     assert not out.exists()
 
 
-@pytest.mark.parametrize("name", ["acoustics", "energy"])
+@pytest.mark.parametrize("name", ["acoustics", "figures", "energy"])
 def test_switches_are_true_or_false(tmp_path, name):
     """A table could give 1 or 'no': YADE's eval would make them truthy, or text."""
     for value in (1, "no"):

@@ -187,15 +187,19 @@ def test_same_seed_same_breaks_and_a_record_of_the_whole_test(run, tmp_path_fact
     assert not record.p_pa[n:].any()
 
 
-def test_without_the_energy_tracker_the_same_breaks_and_no_balance(run, tmp_path_factory):
+def test_a_study_run_without_energy_tracker_or_figures_breaks_the_same(run, tmp_path_factory):
+    """The identification's runs: no energy balance, no figures, the same crack."""
     out, _ = run
     d = tmp_path_factory.mktemp("no_energy")
-    run_yade(SCRIPT, *ARGS, "--no-energy", "--out", d / "out", cwd=d)
+    run_yade(SCRIPT, *ARGS, "--no-energy", "--no-figures", "--out", d / "out", cwd=d)
     assert (d / "out" / "breaks.csv").read_bytes() == (out / "breaks.csv").read_bytes()
     assert (d / "out" / "history.csv").read_bytes() == (out / "history.csv").read_bytes()
-    e = read_run_json(d / "out" / "run.json", complete=True)["energy"]
+    info = read_run_json(d / "out" / "run.json", complete=True)
+    e = info["energy"]
     assert e["damping_j"] is e["sum_of_terms_j"] is e["relative_imbalance"] is None
     assert "--no-energy" in e["not_computed"] and e["jack_work_j"] > 0
+    assert info["parameters"]["figures"] is False and "figures_s" not in info["stages_s"]
+    assert not (d / "out" / "figures").exists()
 
 
 def test_yade_batch_table(tmp_path):

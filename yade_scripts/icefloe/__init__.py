@@ -15,6 +15,7 @@ The modules follow the data flow of a run:
 - :mod:`icefloe.energy`    the energy balance's terms (jack work, links, kinetic)
 - :mod:`icefloe.crackpath` how closely the breaks follow the symmetry line, and how fast
 - :mod:`icefloe.record`    ``run.json`` and ``history.csv``, their one writer
+- :mod:`icefloe.stack`     the ice-water-seafloor stack of the run's sound; the hydrophone in it
 - :mod:`icefloe.sound`     the hydrophone record, by icefrac_acoustics
 - :mod:`icefloe.vtk`       ParaView frames of the particles and the links
 - :mod:`icefloe.plots`     figures of the particle system, the cracks and the load

@@ -35,6 +35,9 @@ def parser():
         elif name == "acoustics":
             p.add_argument("--no-acoustics", dest="acoustics", action="store_false",
                            default=None, help="skip the hydrophone record")
+        elif name == "figures":
+            p.add_argument("--no-figures", dest="figures", action="store_false", default=None,
+                           help="draw no figures (figures/ is not written)")
         elif name == "energy":
             p.add_argument("--no-energy", dest="energy", action="store_false", default=None,
                            help="YADE's energy tracker off: a cheaper step, no energy balance")

@@ -18,8 +18,8 @@ import time
 
 import numpy as np
 
-from icefrac_acoustics.floerun import BREAKS_FILE, HISTORY_COLUMNS, HISTORY_FILE, RUN_FILE
-from icefrac_acoustics.output import json_default
+from icefrac_acoustics.floerun import (BREAKS_FILE, HISTORY_COLUMNS, HISTORY_FILE, RUN_FILE,
+                                       json_default)
 
 from . import __version__, crackpath
 from . import model as floe_model

@@ -15,7 +15,7 @@ import time
 from icefrac_acoustics.events import read_breaks
 from icefrac_acoustics.floerun import read_history
 
-from . import breaklog, loop, plots, scene, sound
+from . import breaklog, loop, plots, scene
 from .model import prepare
 from .record import RunRecord
 
@@ -54,9 +54,13 @@ def run(spec, model=None, model_s=None, progress=print):
         breaks = read_breaks(record.breaks_path)
         rows = read_history(record.history_path)
         results = record.results(counts, breaks, rows)
-    with record.stage("figures"):
-        plots.all_figures(model, breaks, rows, results, os.path.join(spec.out, "figures"))
+    if spec.figures:
+        with record.stage("figures"):
+            plots.all_figures(model, breaks, rows, results, os.path.join(spec.out, "figures"))
     if spec.acoustics:
+        # imported only here: the field's compiled kernels and FFTs cost a second
+        # of start-up that a run without acoustics (every study run) need not pay
+        from . import sound
         with record.stage("acoustics"):
             acoustics = sound.make_record(spec, breaks, record.info, progress)
     else:

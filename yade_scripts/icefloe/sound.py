@@ -1,8 +1,7 @@
 """The run's hydrophone record, made with icefrac_acoustics' API (docs/acoustics.md).
 
 The sound crosses the default ice-water-seafloor stack with the floe's own
-ice, elastic or fluid as the run's ``ice`` says
-(:func:`icefrac_acoustics.medium.medium_for_run`), from a crack source
+ice, elastic or fluid as the run's ``ice`` says (:func:`icefloe.stack.medium`), from a crack source
 that runs at the speed the floe's crack ran
 (:func:`icefrac_acoustics.source.source_for_run`).  The record covers the
 whole test, from t = 0 to the run's ``duration``, and every jump's window to
@@ -11,27 +10,11 @@ test, and a record copied out of a run folder is an observation as it stands.
 """
 import numpy as np
 
-from icefrac_acoustics.hydrophones import check_in_water
-from icefrac_acoustics.medium import medium_for_run
 from icefrac_acoustics.output import write_record
 from icefrac_acoustics.source import source_for_run
 from icefrac_acoustics.synthesis import Record, synthesize
 
-
-def medium(spec):
-    """The stack the run's sound crosses: the default one with the floe's ice
-    (the one the hydrophone is checked in and the record made in)."""
-    return medium_for_run({"ice_thickness_m": spec.thickness, "ice_density_kg_m3": spec.density},
-                          spec.ice)
-
-
-def check_hydrophone(spec):
-    """Raise ``ValueError("hydrophone: ...")`` unless the run's hydrophone is in
-    the water of the stack its record will be made in."""
-    try:
-        check_in_water(np.array([spec.hydrophone], dtype=float), medium(spec), one_channel=True)
-    except ValueError as error:
-        raise ValueError(f"hydrophone: {error}") from None
+from .stack import medium
 
 
 def whole_test(record, duration_s):

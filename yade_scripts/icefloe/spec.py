@@ -14,7 +14,7 @@ import os
 from icefrac_acoustics.medium import DEFAULT_ICE, ICE_MODELS
 
 from .packing import GENERATORS, PAPER_DENSITY_PER_M2, PAPER_LMIN, max_particles
-from .sound import check_hydrophone
+from .stack import check_hydrophone
 
 #: The minimum particle distance of the model, m: half the paper's PAPER_LMIN, the
 #: coarsest at which the 30 m floe's crack runs along its ligament (docs/floe.md).
@@ -78,6 +78,8 @@ class FloeSpec:
     Output: ``out`` folder (history rows at every servo update),
     ``hydrophone`` position (None: on the symmetry line 1.75 m beyond the far
     edge, 5 m deep), ``acoustics`` whether to synthesise the pressure record,
+    ``figures`` whether to draw the run's figures (a study's runs skip them:
+    they cost half a small floe's simulation),
     ``ice`` the ice its sound crosses ("elastic": a solid plate, each jump a
     tensile crack; "fluid": the paper's; docs/acoustics.md),
     ``energy`` whether YADE tracks the energy its local damping takes (the
@@ -115,6 +117,7 @@ class FloeSpec:
     out: str = "out/floe30m"
     hydrophone: list = None
     acoustics: bool = True
+    figures: bool = True
     ice: str = DEFAULT_ICE
     energy: bool = True
     vtk: float = 0.0
@@ -150,7 +153,7 @@ class FloeSpec:
             value = getattr(self, name)
             if not _is_real(value) or value < 0:
                 raise ValueError(f"{name}: must be a number >= 0, got {value!r}")
-        for name in ("acoustics", "energy"):
+        for name in ("acoustics", "figures", "energy"):
             value = getattr(self, name)
             if not isinstance(value, bool):
                 raise ValueError(f"{name}: must be True or False, got {value!r}")
