@@ -12,10 +12,10 @@ from one wavenumber integral for all hydrophone depths
 frequency), summed at each jump's own range, or, when there are more ranges
 than its range grid has points, interpolated from that grid (one Bessel table
 for every depth and hydrophone, one table of the field per depth). Per jump
-and hydrophone there remain an interpolation, the directivity and the delay
-(one compiled loop, :func:`.windows.pair_spectra`, for all the hydrophones
-at a depth at once), a share of a batched inverse FFT, and the window's
-addition into the record (:func:`.windows.overlap_add`).
+and hydrophone there remain an interpolation, the directivity and the delay,
+the window's inverse FFT and its addition into the record, all in one
+compiled loop (:func:`.windows.pair_records`) over all the hydrophones at a
+depth at once, each pair's spectrum and window kept in cache.
 """
 from dataclasses import asdict, dataclass, field
 import math
@@ -24,6 +24,7 @@ import time
 import warnings
 
 import numpy as np
+from numba.typed import List
 import pyfftw
 import scipy
 
@@ -36,12 +37,12 @@ from .progress import Progress
 from .source import (CrackSource, crack_azimuthal_weight, crack_normals, directivity_times,
                      jump_rate_spectrum, uniform_phasor)
 from .wavenumber import WavenumberIntegral, lagrange_weights
-from .windows import overlap_add, pair_spectra
+from .windows import WindowTransform, pair_records
 
 # Samples the window starts before the earliest possible arrival, so that the
 # band-limited onset is not cut.
 _LEAD_SAMPLES = 32
-_BATCH = 256  # spectra per batch of FFTs
+_BATCH = 256  # jumps whose emission is computed together
 # What of a jump's response outlives its window comes back onto the window's
 # start at most this much weakened (see the complex frequency in synthesize).
 _WRAP_SUPPRESSION = 0.03
@@ -224,7 +225,8 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
     freq = np.fft.rfftfreq(n_window, dt)
     omega = 2.0 * np.pi * freq + 1j * damping
     undamp = np.exp(damping * np.arange(n_window) * dt)
-    phasor = uniform_phasor(freq.size, 2.0 * np.pi * (freq[1] - freq[0]), damping)
+    spacing = 2.0 * np.pi * (freq[1] - freq[0])
+    phasor = uniform_phasor(freq.size, spacing, damping)
     setup_s = time.perf_counter() - clock
     clock = time.perf_counter()
     # One wavenumber integral for every hydrophone depth (the kernel once per
@@ -261,65 +263,60 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
 
     clock = time.perf_counter()
     pressure = np.zeros((n_channels, n_samples))
-    # The hydrophones at one depth share its range table: their pairs are
-    # interpolated together, in range order, each hydrophone's into its own
-    # slot of spectra, about _BATCH in all. A multiple of 4 rows of 16-byte
-    # numbers keeps every slot on FFTW's alignment.
-    slots = max(m.size for m in members)
-    batch_size = max(4, _BATCH // slots // 4 * 4)
-    spectra = pyfftw.empty_aligned((slots, batch_size, freq.size), dtype="complex128")
-    inverses = [pyfftw.builders.irfft(spectra[i], n=n_window, axis=1, threads=1,
-                                      planner_effort="FFTW_ESTIMATE", avoid_copy=True)
-                for i in range(slots)]
-    pair_rows = spectra.reshape(slots * batch_size, freq.size)
-    spacing = 2.0 * np.pi * (freq[1] - freq[0])
-    identity = np.ones((batch_size, 1))
+    transform = WindowTransform(n_window)
     orders = 1 if integral is None else len(integral.orders)
-    slot_jumps = np.tile(np.arange(batch_size), slots)
+    everything = np.arange(freq.size)
+    if on_grid:
+        # per depth: its tables (one per stride), their columns per order,
+        # their frequencies, and each's stride and first column
+        grid = integral.range_grid()
+        layouts = []
+        for depth, span in zip(depths, spans):
+            groups = grid.tables(depth, span)
+            layouts.append((List([rows for _, _, rows, _ in groups]),
+                            np.array([rows.shape[0] // orders for _, _, rows, _ in groups]),
+                            List([everything[freqs] for _, freqs, _, _ in groups]),
+                            [(stride, first) for stride, _, _, first in groups]))
     bar = Progress(n_events * n_channels, "synthesis", enabled=progress)
-    for first in range(0, n_events, batch_size):
-        batch = slice(first, min(first + batch_size, n_events))
+    for first_jump in range(0, n_events, _BATCH):
+        batch = slice(first_jump, min(first_jump + _BATCH, n_events))
         count = batch.stop - batch.start
-        jumps = np.arange(count)
         # numpy's and FFTW's transforms use exp(−iωt) forward, the conjugate
-        # of this package's convention; 1/dt turns the spectrum into samples.
+        # of this package's convention; 1/dt turns the spectrum into samples,
+        # 1/n_window is the normalisation FFTW's inverse leaves out.
         emitted = jump_rate_spectrum(omega, table["length_m"][batch, None],
                                      table["opening_m"][batch, None], medium, source, phasor)
-        emitted *= filter_response / dt
+        emitted *= filter_response / (dt * n_window)
         for d, depth in enumerate(depths):
-            # per pair, row slot · batch_size + jump of pair_rows
-            shift, tau = np.zeros((2, slots * batch_size))
-            weights = np.ones((slots * batch_size, orders))  # m = 0, and m = 2
-            ranges = np.zeros(slots * batch_size)
-            for i, channel in enumerate(members[d]):
-                own = slice(i * batch_size, i * batch_size + count)
-                shift[own], tau[own] = directivity_times(
-                    table["length_m"][batch], cos_angle[channel, batch], medium, source,
-                    table["t_s"][batch] - start[channel, batch] * dt)
-                if orders > 1:
-                    weights[own, 1] = twice[channel, batch]
-                ranges[own] = r[channel, batch]
+            # the depth's pairs, hydrophone by hydrophone: (channel, jump)
+            channel = np.repeat(members[d], count)
+            jump = np.tile(np.arange(count), members[d].size)
+            pair = (channel, batch.start + jump)
+            shift, tau = directivity_times(table["length_m"][batch][jump], cos_angle[pair],
+                                           medium, source,
+                                           table["t_s"][batch][jump] - start[pair] * dt)
             if on_grid:
-                grid = integral.range_grid()
-                used = (np.arange(members[d].size)[:, None] * batch_size + jumps).ravel()
-                by_range = used[np.argsort(ranges[used], kind="stable")]
-                for stride, freqs, rows, first in grid.tables(depth, spans[d]):
-                    at, stencil = lagrange_weights(ranges / (stride * grid.spacing_m))
-                    at -= first
-                    pair_spectra(rows, rows.shape[0] // orders, at, stencil, weights, shift,
-                                 tau, slot_jumps, emitted, omega[freqs.start], spacing,
-                                 freqs.start, by_range, pair_rows)
-            else:
-                for i in range(members[d].size):
-                    own = slice(i * batch_size, i * batch_size + count)
-                    pair_spectra(heard_all[d][i, batch], count, jumps, identity[:count],
-                                 identity[:count], shift[own], tau[own], jumps, emitted,
-                                 omega[0], spacing, 0, jumps, spectra[i])
-            for i, channel in enumerate(members[d]):
-                spectra[i, count:] = 0.0
-                overlap_add(pressure[channel], inverses[i]()[:count], start[channel, batch],
-                            undamp)
-                bar.advance(count)
+                weights = np.ones((channel.size, orders))  # m = 0, and m = 2
+                if orders > 1:
+                    weights[:, 1] = twice[pair]
+                tables, columns, frequencies, strides = layouts[d]
+                firsts, stencils = List(), List()
+                for stride, first in strides:
+                    at, stencil = lagrange_weights(r[pair] / (stride * grid.spacing_m))
+                    firsts.append(at - first)
+                    stencils.append(stencil)
+                by_range = np.argsort(r[pair], kind="stable")
+            else:  # each pair's own field, a row of one table
+                rows = heard_all[d][:, batch].reshape(channel.size, freq.size)
+                tables, columns = List([rows]), np.array([channel.size])
+                frequencies = List([everything])
+                weights = np.ones((channel.size, 1))
+                firsts, stencils = List([np.arange(channel.size)]), List([weights])
+                by_range = np.arange(channel.size)
+            pair_records(tables, columns, frequencies, firsts, stencils, weights, shift, tau,
+                         jump, emitted, omega[0], spacing, by_range, channel, start[pair],
+                         undamp, transform.plan, transform.spectrum, transform.window, pressure)
+            bar.advance(channel.size)
     bar.close()
     synthesis_s = time.perf_counter() - clock
     evaluation = ("stationary phase" if integral is None else

@@ -1,22 +1,31 @@
-"""The inner loops of the synthesis, compiled: each jump's window at each hydrophone.
+"""The inner loop of the synthesis, compiled: each jump's window at each hydrophone.
 
 Per (jump, hydrophone) pair the record needs the field at the pair's range
 (an interpolation in a range table, :class:`.wavenumber.RangeGrid`), the
 moving crack's directivity and delay (:func:`.source.moving_crack_factor`),
 and the jump's own emission (:func:`.source.jump_rate_spectrum`), multiplied
-at every frequency; then an inverse FFT (batched, in :mod:`.synthesis`) and
-the window's addition into the record. As numpy passes over (pairs ×
-frequencies) arrays these are a dozen trips through memory; here they are one
-loop per pair that keeps its row in cache, after one matrix product per group
-of pairs near in range (each table row read once for the group). The phasors
-e^{iωs} run as products along the uniform frequency grid, as
+at every frequency; then the window's inverse FFT and its addition into the
+record. As numpy passes over (pairs × frequencies) arrays these are a dozen
+trips through memory, and as batches of spectra, then of FFTs, then of
+windows, three trips through the last-level cache; here they are one loop
+(:func:`pair_records`), after one matrix product per group of pairs near in
+range (each table row read once for the group), that takes each pair's
+spectrum through FFTW's inverse transform, called from the compiled code on
+buffers that stay in cache, and into the record. The phasors e^{iωs} run as
+products along the uniform frequency grid, as
 :func:`.source.uniform_phasor`'s do, to a relative error of about m·2⁻⁵³ at
 the m-th frequency.
 """
+import ctypes
+import ctypes.util
 import math
+import re
+import threading
 
+import llvmlite.binding as llvm
 import numba
 import numpy as np
+import pyfftw
 
 
 # Reassociation and fused multiply-adds let the compiler vectorise the sums;
@@ -88,89 +97,175 @@ def _crack_factor(out, omega_first, spacing_rad_s, s, tau):
 # stencils share), and how many rows beyond one stencil such a group may span.
 _GROUP_PAIRS = 16
 _GROUP_SLACK = 8
+# FFTW's flags: FFTW_ESTIMATE (a plan without trial runs, the same every
+# time) and FFTW_DESTROY_INPUT (each spectrum is written anew for each pair).
+_FFTW_ESTIMATE = 1 << 6
+_FFTW_DESTROY_INPUT = 1
+
+
+def _fftw_library_path():
+    """The double-precision FFTW library pyfftw runs on: the one this process
+    has loaded (a wheel's own copy), else the system's."""
+    import pyfftw  # noqa: F401  (loads its FFTW)
+    try:
+        with open("/proc/self/maps") as maps:
+            loaded = {line.split()[-1] for line in maps if "/libfftw3" in line}
+    except OSError:
+        loaded = set()
+    double = sorted(path for path in loaded
+                    if re.search(r"/libfftw3(-[0-9a-f]+)?\.so", path))
+    path = double[0] if double else ctypes.util.find_library("fftw3")
+    if path is None:
+        raise ImportError("icefrac_acoustics.windows needs FFTW's double-precision library "
+                          "(libfftw3), which pyfftw is built on; none was found")
+    return path
+
+
+_FFTW_PATH = _fftw_library_path()
+llvm.load_library_permanently(_FFTW_PATH)
+_FFTW = ctypes.CDLL(_FFTW_PATH)
+_FFTW.fftw_plan_dft_c2r_1d.restype = ctypes.c_void_p
+_FFTW.fftw_plan_dft_c2r_1d.argtypes = [ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p,
+                                       ctypes.c_uint]
+_FFTW.fftw_destroy_plan.argtypes = [ctypes.c_void_p]
+# FFTW's planner is not thread-safe; executing distinct plans is.
+_PLANNER = threading.Lock()
+# Called by name from compiled code, resolved in the library loaded above.
+_fftw_execute = numba.types.ExternalFunction("fftw_execute", numba.types.void(numba.types.intp))
+
+
+class WindowTransform:
+    """FFTW's inverse real transform of ``n_window`` samples on its own
+    64-byte-aligned buffers: ``spectrum`` (n_window/2 + 1 complex) in,
+    ``window`` (n_window real) out, unnormalised (n times numpy's irfft).
+    :func:`pair_records` runs ``plan`` on them for each pair."""
+
+    def __init__(self, n_window):
+        self.spectrum = pyfftw.empty_aligned(n_window // 2 + 1, dtype="complex128", n=64)
+        self.window = pyfftw.empty_aligned(n_window, dtype="float64", n=64)
+        with _PLANNER:
+            self.plan = _FFTW.fftw_plan_dft_c2r_1d(n_window, self.spectrum.ctypes.data,
+                                                   self.window.ctypes.data,
+                                                   _FFTW_ESTIMATE | _FFTW_DESTROY_INPUT)
+        if not self.plan:
+            raise RuntimeError(f"FFTW made no plan for an inverse transform of {n_window} samples")
+
+    def __del__(self):
+        if getattr(self, "plan", None):
+            with _PLANNER:
+                _FFTW.fftw_destroy_plan(self.plan)
+            self.plan = None
+
+
+@numba.njit(cache=True)
+def _stencil_rows(first, n_stencil, pair):
+    """The rows lo..hi a pair's stencil reads (rows below r = 0 are their
+    mirror images)."""
+    a = first[pair]
+    b = a + n_stencil - 1
+    return (a if a >= 0 else (-b if b <= 0 else 0)), max(abs(a), abs(b))
 
 
 @numba.njit(cache=True, fastmath=_FAST)
-def pair_spectra(table, columns, first, stencil, order_weights, start_s, delay_s, jump,
-                 emitted, omega_first, spacing_rad_s, f0, order, out):
-    """Write conj(G · D · E) into ``out[p, f0:f0 + table.shape[1]]`` for each pair p.
+def pair_records(tables, columns, freq_index, firsts, stencils, order_weights, start_s,
+                 delay_s, jump, emitted, omega_first, spacing_rad_s, order, channel, start,
+                 undamp, transform_plan, spectrum, window, pressure):
+    """Add each (jump, hydrophone) pair's window into its channel of ``pressure``.
 
-    G = Σ_o w_po Σ_q l_pq table[o·columns + |first_p + q|] (the field, an
-    interpolation in range; ``table`` C-contiguous; ``stencil`` l of shape (pairs, stencil),
-    ``order_weights`` w of shape (pairs, orders)); D = (e^{iω s} − e^{iω(s+τ)})/τ
-    (−iω e^{iωs} at τ = 0), s = ``start_s``, τ = ``delay_s``; E = ``emitted``
-    row ``jump_p``. ω = ``omega_first`` + (f − f0)Δω. The conjugate is the
-    exp(+iωt) spectrum FFTW's inverse transform expects. Pairs are visited in
-    ``order`` (by range): up to ``_GROUP_PAIRS`` consecutive ones whose
-    stencils lie within ``_GROUP_SLACK`` rows more than one stencil are
-    interpolated together, as one matrix product (BLAS, on the real view: the
-    weights are real), so that each table row is read once for all of them.
+    Per pair p, at each frequency: the field G = Σ_o w_po Σ_q l_pq
+    T[o·columns + |first_p + q|], interpolated in the range table T of the
+    frequency's group (``tables[s]``, C-contiguous, (orders · columns[s],
+    frequencies ``freq_index[s]``); ``firsts[s]``, ``stencils[s]`` of shape
+    (pairs,), (pairs, stencil); ``order_weights`` w of shape (pairs, orders));
+    the moving crack's D = (e^{iωs} − e^{iω(s+τ)})/τ (−iω e^{iωs} at τ = 0),
+    s = ``start_s``, τ = ``delay_s``, ω = ``omega_first`` + fΔω; the
+    emission E = ``emitted`` row ``jump_p``. conj(G·D·E) (the exp(+iωt)
+    spectrum FFTW's inverse expects) goes into ``spectrum``, ``transform_plan``
+    turns it into ``window`` (:class:`WindowTransform`), and the window, times
+    ``undamp`` (e^{σt}: the complex frequency's damping undone), is added
+    into ``pressure[channel_p]`` from sample ``start_p`` on; what falls outside
+    the record is dropped.
+
+    Pairs are visited in ``order`` (by range): up to ``_GROUP_PAIRS``
+    consecutive ones whose stencils lie within ``_GROUP_SLACK`` rows more
+    than one stencil in every table are interpolated together, one matrix
+    product per table (BLAS, on the real view: the weights are real), so that
+    each table row is read once for all of them; then each pair's spectrum,
+    transform and addition, with its spectrum and window in cache.
     """
-    n_freq = table.shape[1]
-    n_stencil = stencil.shape[1]
+    n_freq = emitted.shape[1]
     n_orders = order_weights.shape[1]
-    rows = table.view(np.float64)
-    span_max = n_stencil + _GROUP_SLACK
-    weights = np.zeros((n_orders, _GROUP_PAIRS, span_max))
-    factor = np.empty(n_freq, dtype=np.complex128)
+    n_tables = len(tables)
     n_pairs = order.size
+    n_samples = pressure.shape[1]
+    width = window.size
+    span_max = 0
+    for s in range(n_tables):
+        span_max = max(span_max, stencils[s].shape[1] + _GROUP_SLACK)
+    weights = np.zeros((n_orders, _GROUP_PAIRS, span_max))
+    fields = [np.empty((_GROUP_PAIRS, 2 * freq_index[s].size)) for s in range(n_tables)]
+    factor = np.empty(n_freq, dtype=np.complex128)
+    lows, highs = np.empty(n_tables, dtype=np.int64), np.empty(n_tables, dtype=np.int64)
     begin = 0
     while begin < n_pairs:
-        # rows lo..hi that the group's stencils touch (rows below r = 0 are
-        # their mirror images)
-        lo, hi, end = 0, 0, begin
+        for s in range(n_tables):
+            lows[s], highs[s] = _stencil_rows(firsts[s], stencils[s].shape[1], order[begin])
+        end = begin + 1
         while end < n_pairs and end - begin < _GROUP_PAIRS:
-            a = first[order[end]]
-            b = a + n_stencil - 1
-            low = a if a >= 0 else (-b if b <= 0 else 0)
-            high = max(abs(a), abs(b))
-            if end > begin:
-                low, high = min(lo, low), max(hi, high)
-                if high - low + 1 > span_max:
+            fits = True
+            for s in range(n_tables):
+                low, high = _stencil_rows(firsts[s], stencils[s].shape[1], order[end])
+                if (max(high, highs[s]) - min(low, lows[s]) + 1
+                        > stencils[s].shape[1] + _GROUP_SLACK):
+                    fits = False
                     break
-            lo, hi = low, high
+            if not fits:
+                break
+            for s in range(n_tables):
+                low, high = _stencil_rows(firsts[s], stencils[s].shape[1], order[end])
+                lows[s], highs[s] = min(low, lows[s]), max(high, highs[s])
             end += 1
-        count, span = end - begin, hi - lo + 1
-        weights[:, :count, :span] = 0.0
+        count = end - begin
+        for s in range(n_tables):
+            rows = tables[s].view(np.float64)
+            first, stencil = firsts[s], stencils[s]
+            n_stencil = stencil.shape[1]
+            lo = lows[s]
+            span = highs[s] - lo + 1
+            weights[:, :count, :span] = 0.0
+            for i in range(count):
+                p = order[begin + i]
+                for q in range(n_stencil):
+                    row = abs(first[p] + q) - lo
+                    for o in range(n_orders):
+                        weights[o, i, row] += order_weights[p, o] * stencil[p, q]
+            field = fields[s][:count]
+            np.dot(np.ascontiguousarray(weights[0, :count, :span]), rows[lo:lo + span], field)
+            for o in range(1, n_orders):
+                top = o * columns[s] + lo
+                field += np.dot(np.ascontiguousarray(weights[o, :count, :span]),
+                                rows[top:top + span])
         for i in range(count):
             p = order[begin + i]
-            for q in range(n_stencil):
-                row = abs(first[p] + q) - lo
-                for o in range(n_orders):
-                    weights[o, i, row] += order_weights[p, o] * stencil[p, q]
-        field = np.dot(np.ascontiguousarray(weights[0, :count, :span]), rows[lo:lo + span])
-        for o in range(1, n_orders):
-            field += np.dot(np.ascontiguousarray(weights[o, :count, :span]),
-                            rows[o * columns + lo:o * columns + lo + span])
-        for i in range(count):
-            p = order[begin + i]
-            g_row = field[i]
             _crack_factor(factor, omega_first, spacing_rad_s, start_s[p], delay_s[p])
             e = emitted[jump[p]]
-            target = out[p]
-            for f in range(n_freq):
-                g = g_row[2 * f] + 1j * g_row[2 * f + 1]
-                target[f0 + f] = np.conj(g * factor[f] * e[f0 + f])
+            for s in range(n_tables):
+                g = fields[s][i]
+                index = freq_index[s]
+                for j in range(index.size):
+                    f = index[j]
+                    spectrum[f] = np.conj((g[2 * j] + 1j * g[2 * j + 1]) * factor[f] * e[f])
+            _fftw_execute(transform_plan)
+            n0 = start[p]
+            lo, hi = max(n0, 0), min(n0 + width, n_samples)
+            if hi <= lo:
+                continue
+            # slices first, so that the loop has no bounds of its own to check
+            target = pressure[channel[p], lo:hi]
+            part, damping = window[lo - n0:hi - n0], undamp[lo - n0:hi - n0]
+            for j in range(hi - lo):
+                target[j] += part[j] * damping[j]
         begin = end
-
-
-@numba.njit(cache=True, fastmath=_FAST)
-def overlap_add(pressure, windows, starts, undamp):
-    """Add each window, times ``undamp`` (e^{σt}, the complex frequency's
-    damping undone), into ``pressure`` from sample ``starts[i]`` on; what
-    falls outside the record is dropped."""
-    n = pressure.size
-    width = windows.shape[1]
-    for i in range(starts.size):
-        n0 = starts[i]
-        lo, hi = max(n0, 0), min(n0 + width, n)
-        if hi <= lo:
-            continue
-        # slices first, so that the loop has no bounds of its own to check
-        target = pressure[lo:hi]
-        window, factor = windows[i, lo - n0:hi - n0], undamp[lo - n0:hi - n0]
-        for j in range(hi - lo):
-            target[j] += window[j] * factor[j]
 
 
 @numba.njit(cache=True)
@@ -293,3 +388,4 @@ def plate_coefficients(omega, k, g2, bottom, alpha, beta, lam, mu, rho, rho2, th
                 w1 = (n22 * r1 - n12 * r2) * per_det
                 w2 = (n11 * r2 - n21 * r1) * per_det
                 out[m, i, j] = scales[m] * (t1 * w1 + t2 * w2)
+

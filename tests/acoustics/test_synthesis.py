@@ -227,35 +227,53 @@ def test_bad_arrays_are_refused_naming_the_hydrophone(array, message):
         synthesize(jumps(0.01, 20.0), Medium.default(), array, fs_hz=FS)
 
 
-def test_compiled_pair_spectra_are_field_times_directivity_times_emission():
-    """windows.pair_spectra against the numpy expression it replaces: the
-    interpolated field, the moving crack's (e^{iωs} − e^{iω(s+τ)})/τ (and
-    −iω e^{iωs} at τ = 0), the jump's emission, conjugated; pairs far apart,
-    folded at r = 0, and more near one another than one group takes."""
+def test_compiled_pair_records_are_the_windows_of_field_times_directivity_times_emission():
+    """windows.pair_records against the numpy expression it replaces: per
+    pair the field interpolated in two tables (two frequency groups, two
+    orders), the moving crack's (e^{iωs} − e^{iω(s+τ)})/τ (and −iω e^{iωs} at
+    τ = 0), the jump's emission, conjugated, inverse-transformed and added,
+    times e^{σt}, into its channel from its first sample on; pairs far
+    apart, folded at r = 0, more near one another than one group takes, and
+    windows cut at both ends of the record."""
+    from numba.typed import List
     from icefrac_acoustics.source import moving_crack_factor
-    from icefrac_acoustics.windows import pair_spectra
+    from icefrac_acoustics.windows import WindowTransform, pair_records
     rng = np.random.default_rng(2)
-    n_freq, rows, stencil_points, spacing, damping = 96, 40, 6, 2 * np.pi * 5.0, 17.0
+    n_window, spacing, damping = 64, 2 * np.pi * 5.0, 17.0
+    n_freq = n_window // 2 + 1
     omega = spacing * np.arange(n_freq) + 1j * damping
-    table = rng.normal(size=(2 * rows, n_freq)) + 1j * rng.normal(size=(2 * rows, n_freq))
+    groups = [np.arange(0, 12), np.arange(12, n_freq)]  # the frequencies of each table
+    columns = [40, 25]
+    tables = [rng.normal(size=(2 * c, g.size)) + 1j * rng.normal(size=(2 * c, g.size))
+              for c, g in zip(columns, groups)]
+    stencil_points = [6, 4]
     # the first folds onto rows 2, 1, 0, 1, …; then 37 within a few rows
-    first = np.concatenate([[-2, 5, 30], rng.integers(-3, 12, 37)])
+    first = np.concatenate([[-2, 5, 20], rng.integers(-3, 12, 37)])
     pairs = first.size
-    stencil = rng.normal(size=(pairs, stencil_points))
+    firsts = [first, first // 2]
+    stencils = [rng.normal(size=(pairs, n)) for n in stencil_points]
     order_weights = rng.normal(size=(pairs, 2))
     start, tau = rng.uniform(-0.005, 0.02, pairs), rng.uniform(0.0, 2e-3, pairs)
     tau[1::4] = 0.0
     emitted = rng.normal(size=(2, n_freq)) + 1j * rng.normal(size=(2, n_freq))
-    jump = rng.integers(0, 2, pairs)
-    out = np.zeros((pairs, n_freq), dtype=complex)
-    f0 = 10  # the table's columns are frequencies f0, f0 + 1, …
-    pair_spectra(table[:, f0:].copy(), rows, first, stencil, order_weights, start, tau, jump,
-                 emitted, omega[f0], spacing, f0, np.argsort(first, kind="stable"), out)
+    jump, channel = rng.integers(0, 2, pairs), rng.integers(0, 2, pairs)
+    first_sample = rng.integers(-40, 300, pairs)
+    undamp = np.exp(damping * np.arange(n_window) / 1000.0)
+    pressure = np.zeros((2, 320))
+    transform = WindowTransform(n_window)
+    pair_records(List(tables), np.array(columns), List(groups), List(firsts), List(stencils),
+                 order_weights, start, tau, jump, emitted, omega[0], spacing,
+                 np.argsort(first, kind="stable"), channel, first_sample, undamp,
+                 transform.plan, transform.spectrum, transform.window, pressure)
+    expected = np.zeros((2, 320 + 2 * n_window))
     for p in range(pairs):
-        rows_used = np.abs(first[p] + np.arange(stencil_points))
-        field = sum(order_weights[p, o] * (stencil[p] @ table[o * rows + rows_used])
-                    for o in range(2))
-        expected = np.conj(field[f0:] * moving_crack_factor(omega[f0:], tau[p], start[p])
-                           * emitted[jump[p], f0:])
-        assert np.allclose(out[p, f0:], expected, rtol=1e-12, atol=0)
-        assert np.all(out[p, :f0] == 0)
+        field = np.empty(n_freq, dtype=complex)
+        for t, c, g, f, l in zip(tables, columns, groups, firsts, stencils):
+            rows_used = np.abs(f[p] + np.arange(l.shape[1]))
+            field[g] = sum(order_weights[p, o] * (l[p] @ t[o * c + rows_used]) for o in range(2))
+        spectrum = np.conj(field * moving_crack_factor(omega, tau[p], start[p]) * emitted[jump[p]])
+        at = first_sample[p] + n_window
+        expected[channel[p], at:at + n_window] += np.fft.irfft(spectrum, n_window) * n_window * undamp
+    expected = expected[:, n_window:n_window + 320]
+    assert np.abs(expected).max() > 0
+    assert np.allclose(pressure, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
