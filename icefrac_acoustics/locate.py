@@ -28,7 +28,11 @@
    some channels can join seafloor paths on others in one candidate. The
    picks of a candidate that fall, on two channels or more, on a located
    jump's own seafloor paths predicted within their errors are used up as
-   heard again, and the rest tried again.
+   heard again, and the rest tried again. Either way, a candidate that
+   locates and whose own seafloor paths follow, picked on all channels but
+   one, is a jump (:meth:`_HeardAgain.own_paths_heard`): a jump can come
+   where an earlier one's seafloor paths do, and on a line of hydrophones
+   its picks then fit those paths at some node.
 5. What is not located is said, not guessed. A candidate whose picks fit no
    single source at ``confidence`` (overlapping jumps), or whose position
    falls outside the region, gives way to the window's next (another seed's
@@ -306,8 +310,8 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
     failure = {}
     found, members_of = [], []
     unlocated = {name: [] for name in UNLOCATED_COLUMNS}
-    later = _HeardAgain(medium, xyz, grid, locator, source_depth_m, picks, sigma, picker,
-                        (jump_length_m, source))
+    later = _HeardAgain(medium, xyz, grid, model, locator, source_depth_m, picks, sigma,
+                        picker, (jump_length_m, source))
     fitter = _Fitter(picks, sigma, model, locator, need)
     bar = Progress(len(picks), "association", enabled=progress)
     t = picks.time_s
@@ -332,36 +336,62 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
         # earliest: a jump's later sound can mimic a source only after it.
         # One that cannot be located gives way to the next (another seed's
         # group may hold the right pick where its own took a wrong one).
-        tried, reasons = set(), []
+        ranked = []  # the window's distinct candidates, up to locator.candidates
         for best in np.lexsort((origin, -count)):
-            group = members[best]
-            if count[best] < need or len(tried) == locator.candidates:
+            if count[best] < need or len(ranked) == locator.candidates:
                 break
-            if frozenset(group.tolist()) in tried:
-                continue
-            tried.add(frozenset(group.tolist()))
-            solution = fitter.fit(group, grid.x_m[node[best]], grid.y_m[node[best]], pool)
+            if all(set(members[best].tolist()) != set(members[b].tolist()) for b in ranked):
+                ranked.append(best)
+        fits = {}
+
+        def fit(b):
+            if b not in fits:
+                fits[b] = fitter.fit(members[b], grid.x_m[node[b]], grid.y_m[node[b]], pool)
+            return fits[b]
+
+        def inside(solution):
+            x, y = solution[1][:2]
+            return x_lo <= x <= x_hi and y_lo <= y <= y_hi
+
+        def heard_as_jump():
+            """The first candidate that locates and whose own seafloor paths
+            were heard: it is a jump, whatever earlier sound it also fits."""
+            for b in ranked:
+                solution = fit(b)
+                if not isinstance(solution, str) and inside(solution) and \
+                        later.own_paths_heard(solution[0], *solution[1][:4], state == _FREE):
+                    return solution
+            return None
+
+        reasons = []
+        for best in ranked:
+            solution = fit(best)
             taken = (state != _HEARD_AGAIN) & (state != _FREE)
-            fitted = group if isinstance(solution, str) else solution[0]
+            fitted = members[best] if isinstance(solution, str) else solution[0]
             echoes = later.echoes(fitted)
-            if echoes.size:
-                # Seafloor paths of a located jump on some channels: they go,
-                # and what is left is tried again (with other picks, or alone).
-                state[echoes] = _HEARD_AGAIN
-                break
-            if later.explains(fitted, taken):
-                # Only its earliest pick is taken for heard again: a later
-                # jump's first arrivals on some channels may have joined
-                # seafloor paths on others, and are tried again in their own.
-                state[fitted[np.argmin(t[fitted])]] = _HEARD_AGAIN
-                break
+            if echoes.size or later.explains(fitted, taken):
+                jump = heard_as_jump()
+                if jump is None and echoes.size:
+                    # Seafloor paths of a located jump on some channels: they
+                    # go, and what is left is tried again (with other picks,
+                    # or alone).
+                    state[echoes] = _HEARD_AGAIN
+                    break
+                if jump is None:
+                    # Only its earliest pick is taken for heard again: a later
+                    # jump's first arrivals on some channels may have joined
+                    # seafloor paths on others, and are tried again in their own.
+                    state[fitted[np.argmin(t[fitted])]] = _HEARD_AGAIN
+                    break
+                solution = jump
             if isinstance(solution, str):
                 reasons.append(solution)
                 continue
-            group, (x, y, t0, covariance, residual, _) = solution
-            if not (x_lo <= x <= x_hi and y_lo <= y <= y_hi):
+            if not inside(solution):
+                x, y = solution[1][:2]
                 reasons.append(f"located at ({x:.1f}, {y:.1f}) m, outside the search region")
                 continue
+            group, (x, y, t0, covariance, residual, _) = solution
             state[group] = _JUMP
             later.add(t0, model(x, y), group, x, y, covariance)
             found.append((t0, x, y, np.sqrt(covariance[0, 0]), np.sqrt(covariance[1, 1]),
@@ -369,7 +399,7 @@ def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
                           float(np.median(picks.snr_db[group]))))
             members_of.append(np.sort(group))
             break
-        if reasons and len(reasons) == len(tried):
+        if reasons and len(reasons) == len(ranked):
             # None could be located: the earliest pick of the best is let go,
             # with the best's reason; the rest are tried again without it.
             group = members[int(np.lexsort((origin, -count))[0])]
@@ -474,10 +504,17 @@ class _HeardAgain:
     later jump's first arrivals on the others: :meth:`echoes` finds the picks
     that a located jump's own seafloor paths, predicted from where and when
     it was located, explain on two channels or more.
+
+    Timing and loudness cannot always tell a jump from an earlier jump's
+    seafloor paths (on a line of hydrophones some node fits any four
+    picks); what follows can: :meth:`own_paths_heard` says whether a
+    candidate's own seafloor paths, predicted from where and when it
+    locates, were picked on as many channels as a source heard before needs.
     """
 
-    def __init__(self, medium, xyz, grid, locator, source_depth_m, picks, sigma, picker, jump):
-        self.grid, self.picks, self.sigma = grid, picks, sigma
+    def __init__(self, medium, xyz, grid, model, locator, source_depth_m, picks, sigma, picker,
+                 jump):
+        self.grid, self.model, self.picks, self.sigma = grid, model, picks, sigma
         self.multiple_sigma = locator.multiple_sigma_s
         self.burst_s, self.confidence = locator.burst_s, locator.confidence
         self.evidence = xyz.shape[0] - 1
@@ -512,6 +549,14 @@ class _HeardAgain:
         channel (s), its picks, position (m), covariance of (x, y, t₀)."""
         self.located.append((t0, first_s, x_m, y_m, self.n_sigma * np.sqrt(
             np.linalg.eigvalsh(covariance[:2, :2]).max())))
+        self.predicted.append(self._own_paths(t0, first_s, group, x_m, y_m, covariance))
+
+    def _own_paths(self, t0, first_s, group, x_m, y_m, covariance):
+        """A jump's seafloor paths predicted from where and when it is
+        located: their times (C, 2·orders) (s), those times' variances (the
+        location's covariance carried through the paths' gradients, s²), and
+        how loud each pair may be heard (C, orders), dB over the noise: the
+        jump's first arrival on the channel plus the field's bound."""
         step = 0.05
         paths = self._paths_at(x_m, y_m)
         gradient = np.stack([self._paths_at(x_m + step, y_m) - self._paths_at(x_m - step, y_m),
@@ -526,7 +571,41 @@ class _HeardAgain:
         r = np.hypot(x_m - self.xyz[:, 0], y_m - self.xyz[:, 1])
         bound = np.array([[np.interp(r[j], self.bound_ranges_m, self.excess[j, n])
                            for n in range(self.orders)] for j in range(r.size)])
-        self.predicted.append((t0 + paths, variance, level[:, None] + bound - self.margin_db))
+        return t0 + paths, variance, level[:, None] + bound - self.margin_db
+
+    def _on_paths(self, predicted, candidates):
+        """Which of ``candidates`` (pick indices) lie on one pair of the
+        predicted seafloor paths (:meth:`_own_paths`): within ``n_sigma`` of
+        a path's time (the pick's error and the prediction's in quadrature),
+        no louder than the pair may be; (m, orders) booleans."""
+        arrival, variance, loudest = predicted
+        picks = self.picks
+        t, c, snr = (picks.time_s[candidates], picks.channel[candidates],
+                     picks.snr_db[candidates])
+        gap = np.abs(t[:, None] - arrival[c])                                  # (m, 2K)
+        tolerance = self.n_sigma * np.sqrt(self.sigma[candidates, None] ** 2 + variance[c])
+        quiet = snr[:, None] <= np.repeat(loudest[c], 2, axis=1)
+        fits = (gap <= tolerance) & quiet
+        return fits.reshape(fits.shape[0], self.orders, 2).any(axis=2)
+
+    def own_paths_heard(self, group, x_m, y_m, t0, covariance, free):
+        """Whether a candidate jump, located at (x, y) (m) at ``t0`` (s) from
+        the picks ``group``, was heard again: one pair of its own seafloor
+        paths picked (among the ``free`` picks, a boolean mask) on as many
+        channels as :meth:`explains` asks of a source heard before (all but
+        one). A group of picks that fits both a jump and the seafloor paths
+        of something earlier is the jump when its own paths were heard."""
+        first_s = self.model(x_m, y_m)
+        predicted = self._own_paths(t0, first_s, group, x_m, y_m, covariance)
+        arrival = predicted[0]
+        t = self.picks.time_s
+        candidates = np.flatnonzero(free & (t >= arrival.min() - self.span)
+                                    & (t <= arrival.max() + self.span))
+        if candidates.size == 0:
+            return False
+        on = self._on_paths(predicted, candidates)
+        c = self.picks.channel[candidates]
+        return any(np.unique(c[on[:, n]]).size >= self.evidence for n in range(self.orders))
 
     def echoes(self, group):
         """The picks of ``group`` that are a located jump's seafloor paths.
@@ -544,20 +623,17 @@ class _HeardAgain:
         burst's sound), whatever the group's other picks are: returned as
         indices into the picks, none if no jump explains two.
         """
-        picks, group = self.picks, np.asarray(group)
-        t, c, snr = picks.time_s[group], picks.channel[group], picks.snr_db[group]
+        group = np.asarray(group)
+        t, c = self.picks.time_s[group], self.picks.channel[group]
         out = np.zeros(group.size, dtype=bool)
-        for arrival, variance, loudest in self.predicted:
+        for predicted in self.predicted:
+            arrival = predicted[0]
             if t.max() < arrival.min() - self.burst_s or t.min() > arrival.max() + self.burst_s:
                 continue
-            gap = np.abs(t[:, None] - arrival[c])                              # (m, 2K)
-            tolerance = self.n_sigma * np.sqrt(self.sigma[group, None] ** 2 + variance[c])
-            quiet = snr[:, None] <= np.repeat(loudest[c], 2, axis=1)
-            fits = (gap <= tolerance) & quiet
+            on = self._on_paths(predicted, group)
             for n in range(self.orders):
-                pair = fits[:, 2 * n:2 * n + 2].any(axis=1)
-                if np.unique(c[pair]).size >= 2:
-                    out |= pair
+                if np.unique(c[on[:, n]]).size >= 2:
+                    out |= on[:, n]
         return group[out]
 
     def explains(self, group, taken):

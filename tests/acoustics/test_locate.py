@@ -379,3 +379,38 @@ def test_seafloor_paths_on_two_channels_do_not_join_a_later_jump(monkeypatch, se
     else:
         assert found["t0_s"].size == 2
         assert np.hypot(found["x_m"][1] - x_f, found["y_m"][1] - y_f) < 0.1
+
+
+@pytest.mark.parametrize("own_paths_heard", [False, True])
+def test_a_jump_where_seafloor_paths_come_is_located_when_its_own_follow(monkeypatch,
+                                                                        own_paths_heard):
+    """A jump at the middle of the edge array is heard on its four channels
+    at one time, and so is its first pair of seafloor paths: the four picks
+    of those paths fit, to the microsecond, a second jump at the same place
+    heard where they come. With nothing after them they are the first
+    jump heard again, and one jump is located. When that second jump's own
+    seafloor paths are picked too, on every channel, the picks are that
+    jump, and it is located, its seafloor paths heard again."""
+    import sys
+    medium = Medium.default()
+    t0, x, y = 0.05, 15.0, 15.0
+    first, _ = first_arrival(medium, np.hypot(x - EDGES[:, 0], y - EDGES[:, 1]), EDGES[0, 2])
+    path = water_leg_times(medium, np.hypot(x - EDGES[:, 0], y - EDGES[:, 1]),
+                           EDGES[0, 2], 3)[0]
+    t0_second = t0 + path[0] - first[0]
+    times = [t0 + first, t0 + path]
+    if own_paths_heard:
+        times.append(t0_second + path)
+    picks = _picks_of(list(range(4)) * len(times), np.concatenate(times),
+                      [35.0] * 4 + [24.0] * 4 + [13.0] * (4 * len(times) - 8), channels=4)
+    monkeypatch.setattr(sys.modules["icefrac_acoustics.locate"], "pick_record",
+                        lambda record, picker: picks)
+    record = Record(t_s=np.arange(int(0.3 * FS)) / FS, p_pa=np.zeros((4, int(0.3 * FS))),
+                    fs_hz=FS, hydrophones_xyz_m=EDGES)
+    location = locate(record, medium, region=FLOE, progress=False)
+    found = location.located
+    assert found["t0_s"].size == 1 + own_paths_heard
+    assert np.all(np.hypot(found["x_m"] - x, found["y_m"] - y) < 0.5)
+    assert np.allclose(found["t0_s"], [t0, t0_second][:found["t0_s"].size], atol=2e-4)
+    last = np.isin(picks.time_s, times[-1])
+    assert [PICK_STATES[k] for k in location.pick_state[last]] == ["heard again"] * 4
