@@ -317,3 +317,28 @@ def test_fluid_only_models_refuse_elastic_ice_and_water_sources():
         point_source_field(DEFAULT, 100.0, 10.0, 1.75, RECEIVER)
     with pytest.raises(ValueError, match="ElasticLayer"):
         ElasticIceSource(Medium.default())
+
+
+def test_elastic_range_grid_interpolation_equals_the_direct_sum():
+    """The crack's field through the range grid (wavenumber.RangeGrid), each
+    order alone, against the direct sum at ranges on and between grid points,
+    near r = 0 and at the largest, at the synthesis's complex frequencies to
+    Nyquist at 20 kHz, 5 m deep: the plate's field is strong up to the
+    water's wavenumber, near the grid's band, and the grid gives 3e-8 (order
+    0) and 5e-7 (order 2) of the largest |G| at a frequency above 8 kHz
+    (beyond the records' anti-alias corner), 5e-9 below; a grid 10 % sparser
+    or with shorter stencils loses more than a factor 2."""
+    from icefrac_acoustics.wavenumber import WavenumberIntegral
+    freq = np.fft.rfftfreq(512, 1 / 20000.0)  # four blocks of 64
+    omega = 2 * np.pi * freq + 1j * 17.1
+    integral = WavenumberIntegral(ElasticIceSource(DEFAULT, "crack"), omega, [RECEIVER], 22.0)
+    ranges = np.concatenate([[1e-3, 0.01, 22.0], np.random.default_rng(3).uniform(0, 22, 60)])
+    direct = integral.direct(RECEIVER, ranges)
+    grid = integral.range_grid()
+    above = freq > 8000.0
+    for o, (high, low) in enumerate([(1e-7, 2e-8), (1e-6, 2e-8)]):
+        alone = np.zeros((2, ranges.size))
+        alone[o] = 1.0
+        error = (np.abs(grid(RECEIVER, ranges, alone).T - direct[o]).max(axis=1)
+                 / np.abs(direct[o]).max(axis=1))
+        assert error[above].max() < high and error[~above].max() < low
