@@ -376,8 +376,14 @@ class RangeGrid:
                     width, split = weighted.shape[1], corner.stop - corner.start
                     for i in range(orders):
                         j = bessel[int(s)][i, :, first:last]
-                        part = j[corner].T @ weighted[i, :, :split].T
-                        part += j[main].T @ weighted[i, :, split:].T
+                        if corner.stop == main.start:
+                            # the one-panel corner lies just before the main
+                            # nodes: one product (a second, of 32 nodes, and
+                            # the sum of the two cost 10 % more)
+                            part = j[corner.start:main.stop].T @ weighted[i].T
+                        else:
+                            part = j[corner].T @ weighted[i, :, :split].T
+                            part += j[main].T @ weighted[i, :, split:].T
                         table[i, :, col:col + width] = part
                     col += width
                 if np.array_equal(freqs, np.arange(freqs[0], freqs[0] + freqs.size)):
