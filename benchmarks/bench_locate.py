@@ -26,7 +26,7 @@ Errors are to where each jump's first sound comes from. One core.
 - ``--cases``: cases the tests do not hold (other noise seeds and spectra,
   depths, sixteen hydrophones, three, another floe seed if given by --run2);
 - ``--losses``: which stage loses the well-heard bursts not located, at
-  every array, 80 dB: the picker (their first arrivals picked on fewer
+  every array, 80 and 70 dB: the picker (their first arrivals picked on fewer
   than four channels), seafloor paths (a pick taken for one), another event
   (a pick in an event located elsewhere), the location refused (the
   detection's reason), or association (no source explains four of them).
@@ -308,7 +308,12 @@ def lost_stage(found, floe, xyz, snr, picked_within_s=1e-3, late_s=3e-3):
     return lost
 
 
-def losses(floe, arrays, level=80.0):
+def losses(floe, arrays, levels=(80.0, 70.0)):
+    for level in levels:
+        losses_at(floe, arrays, level)
+
+
+def losses_at(floe, arrays, level):
     print(f"\nWhere the well-heard bursts not located are lost, {level:g} dB flat\n")
     print("| array | well-heard not located | " + " | ".join(STAGES) + " | other |")
     print("|---|---|" + "---|" * (len(STAGES) + 1))
@@ -331,8 +336,8 @@ def cost(floe):
     xyz = ARRAYS["8 on a ring of 17 m, 5 and 8 m deep"]
     print("\nCost of a 12 s, 8-channel record at 20 kHz, one core\n")
     print("| record | picks | located | picking (s) | association and location (s) | "
-          "sizes (s) | whole catalogue (s) |")
-    print("|---|---|---|---|---|---|---|")
+          "sizes (s) | whole catalogue (s) | whole catalogue, CPU (s) |")
+    print("|---|---|---|---|---|---|---|---|")
     rng = np.random.default_rng(1)
     n = 1000
     angle = rng.uniform(0, 2 * np.pi, n)
@@ -342,7 +347,8 @@ def cost(floe):
                     "length_m": rng.uniform(0.4, 0.8, n), "nx": np.cos(angle),
                     "ny": np.sin(angle), "opening_m": rng.uniform(0.5e-4, 1.5e-4, n),
                     "energy_j": np.ones(n)}
-    for label, events in (("the floe's 160 jumps", None), ("1,000 random jumps", random_jumps)):
+    for label, events in ((f"the floe's {floe.breaks['t_s'].size} jumps", None),
+                          ("1,000 random jumps", random_jumps)):
         if events is None:
             record = floe.record("8 on a ring of 17 m, 5 and 8 m deep", xyz,
                                  AmbientNoise(80.0, "flat", seed=1))
@@ -352,17 +358,17 @@ def cost(floe):
                 record = add_noise(synthesize(events, floe.medium, xyz, fs_hz=FS,
                                               duration_s=12.0, progress=False),
                                    AmbientNoise(80.0, "flat", seed=1))
-        clock = time.perf_counter()
+        clock, cpu = time.perf_counter(), time.process_time()
         found = catalogue(record, floe.medium, region=(0.0, 30.0, 0.0, 30.0), progress=False)
-        whole = time.perf_counter() - clock
+        whole, cpu = time.perf_counter() - clock, time.process_time() - cpu
         t = found.location.meta["timings_s"]
         print(f"| {label} | {found.location.meta['picks']} | {found.location.meta['located']} | "
               f"{t['picking']:.1f} | {t['association_and_location']:.1f} | {t['sizes']:.1f} | "
-              f"{whole:.1f} |")
+              f"{whole:.1f} | {cpu:.1f} |")
 
 
 def cases(floe, extra_runs):
-    table(floe, CASES, (80.0,), "Other arrays, 80 dB flat")
+    table(floe, CASES, (70.0, 80.0, 90.0), "Other arrays, 70-90 dB flat")
     default = {"4 off the edges' middles, 5 m deep (default)":
                ARRAYS["4 off the edges' middles, 5 m deep (default)"]}
     print("\nOther noise, default array\n")

@@ -19,7 +19,9 @@ it: an energy ratio (ObsPy's ``energy_ratio``, here with a floor). A trigger
 Each trigger is picked to a fraction of a sample by Akaike's information
 criterion on a window before the trigger's steepest rise (and after the pick
 before it): the onset k that best splits the window into two stretches of
-different variance, AIC(k) = k log σ²(x₀…x_k) + (N − k − 1) log σ²(x_{k+1}…x_N)
+different variance (where that is no onset, as where the sound of an earlier
+jump in the window began, AIC looks again after it, up to the steepest
+rise), AIC(k) = k log σ²(x₀…x_k) + (N − k − 1) log σ²(x_{k+1}…x_N)
 (Maeda 1985, J. Seismol. Soc. Japan 38, 365–379), refined by a parabola
 through the minimum. AIC is −2 log L of the two-variance model up to a
 constant, so its rise by 1 on either side of the minimum bounds a 68 %
@@ -235,13 +237,24 @@ def _pick_channel(x, t_first, fs, picker):
         # not picked at the other's onset).
         rise = on + int(np.argmax(ratio[on:off + 1]))
         lo, hi = max(rise - before, previous, 0), min(rise + n_sta + margin, x.size)
-        onset, sigma = aic_pick(x[lo:hi], noise)
+        while True:
+            onset, sigma = aic_pick(x[lo:hi], noise)
+            if onset is None:
+                break
+            at = lo + int(onset)
+            peak = sta[at:at + 2 * n_sta + 1].max()
+            rise_db = 10 * np.log10(peak / max(sta[at], noise))
+            if peak >= loud and sigma / fs <= picker.max_sigma_s and \
+                    rise_db >= picker.min_rise_db:
+                break
+            if at >= rise:
+                onset = None
+                break
+            # No onset there, but where the sound of an earlier jump in the
+            # window began (the greatest change of variance in it): the
+            # onset that triggered lies after it, and AIC looks again there.
+            lo = at + 1
         if onset is None:
-            continue
-        at = lo + int(onset)
-        peak = sta[at:at + 2 * n_sta + 1].max()
-        rise_db = 10 * np.log10(peak / max(sta[at], noise))
-        if peak < loud or sigma / fs > picker.max_sigma_s or rise_db < picker.min_rise_db:
             continue  # no clear onset where the energy rose
         sigma = np.hypot(sigma / fs, picker.emergence_s * 10 ** (-rise_db / 20))
         previous = at + 1

@@ -534,7 +534,7 @@ class _HeardAgain:
         self.span = float(self.paths.max() + locator.burst_s)
         self.crack_speed_m_s = jump[1].crack_speed_m_s
         self.medium, self.xyz, self.source_depth_m = medium, xyz, source_depth_m
-        self.orders, self.margin_db = locator.multiple_orders, locator.excess_margin_db
+        self.orders = locator.multiple_orders
         self.located = []  # (t0, first-arrival times at each channel, x, y, 3σ reach)
         self.predicted = []  # each located jump's seafloor paths: see echoes
 
@@ -556,7 +556,8 @@ class _HeardAgain:
         located: their times (C, 2·orders) (s), those times' variances (the
         location's covariance carried through the paths' gradients, s²), and
         how loud each pair may be heard (C, orders), dB over the noise: the
-        jump's first arrival on the channel plus the field's bound."""
+        jump's first arrival on the channel plus the field's bound and
+        ``excess_margin_db`` (see :meth:`echoes`)."""
         step = 0.05
         paths = self._paths_at(x_m, y_m)
         gradient = np.stack([self._paths_at(x_m + step, y_m) - self._paths_at(x_m - step, y_m),
@@ -571,22 +572,22 @@ class _HeardAgain:
         r = np.hypot(x_m - self.xyz[:, 0], y_m - self.xyz[:, 1])
         bound = np.array([[np.interp(r[j], self.bound_ranges_m, self.excess[j, n])
                            for n in range(self.orders)] for j in range(r.size)])
-        return t0 + paths, variance, level[:, None] + bound - self.margin_db
+        return t0 + paths, variance, level[:, None] + bound
 
-    def _on_paths(self, predicted, candidates):
-        """Which of ``candidates`` (pick indices) lie on one pair of the
-        predicted seafloor paths (:meth:`_own_paths`): within ``n_sigma`` of
-        a path's time (the pick's error and the prediction's in quadrature),
-        no louder than the pair may be; (m, orders) booleans."""
+    def _misfits(self, predicted, candidates):
+        """How far each of ``candidates`` (pick indices) lies from each pair
+        of the predicted seafloor paths (:meth:`_own_paths`), in standard
+        errors (the pick's and the prediction's in quadrature; the nearer
+        path of the pair), infinite where it is louder than the pair may be;
+        (m, orders)."""
         arrival, variance, loudest = predicted
         picks = self.picks
         t, c, snr = (picks.time_s[candidates], picks.channel[candidates],
                      picks.snr_db[candidates])
-        gap = np.abs(t[:, None] - arrival[c])                                  # (m, 2K)
-        tolerance = self.n_sigma * np.sqrt(self.sigma[candidates, None] ** 2 + variance[c])
-        quiet = snr[:, None] <= np.repeat(loudest[c], 2, axis=1)
-        fits = (gap <= tolerance) & quiet
-        return fits.reshape(fits.shape[0], self.orders, 2).any(axis=2)
+        misfit = np.abs(t[:, None] - arrival[c]) / np.sqrt(
+            self.sigma[candidates, None] ** 2 + variance[c])                   # (m, 2K)
+        misfit[snr[:, None] > np.repeat(loudest[c], 2, axis=1)] = np.inf
+        return misfit.reshape(misfit.shape[0], self.orders, 2).min(axis=2)
 
     def own_paths_heard(self, group, x_m, y_m, t0, covariance, free):
         """Whether a candidate jump, located at (x, y) (m) at ``t0`` (s) from
@@ -603,9 +604,16 @@ class _HeardAgain:
                                     & (t <= arrival.max() + self.span))
         if candidates.size == 0:
             return False
-        on = self._on_paths(predicted, candidates)
+        misfit = self._misfits(predicted, candidates)
+        # A pick that a located jump's own seafloor paths explain as well is
+        # no evidence of another's.
+        for earlier in self.predicted:
+            if earlier[0].max() + self.burst_s >= t[candidates].min():
+                misfit[self._misfits(earlier, candidates).min(axis=1)
+                       <= misfit.min(axis=1)] = np.inf
         c = self.picks.channel[candidates]
-        return any(np.unique(c[on[:, n]]).size >= self.evidence for n in range(self.orders))
+        return any(np.unique(c[misfit[:, n] <= self.n_sigma]).size >= self.evidence
+                   for n in range(self.orders))
 
     def echoes(self, group):
         """The picks of ``group`` that are a located jump's seafloor paths.
@@ -615,9 +623,12 @@ class _HeardAgain:
         when the jump was located (the pick's standard error and the
         location's covariance carried through the path's gradient in
         quadrature), and is no louder against the jump's first arrival on j
-        than :func:`seafloor_path_excess_db` lets it be. Neither allows for a
-        burst, as :meth:`explains` does (``multiple_sigma_s``,
-        ``excess_margin_db``): these are the located jump's own paths. Picks
+        than :func:`seafloor_path_excess_db` plus ``excess_margin_db`` lets
+        it be: the jump differs in length and direction from the one the
+        bound is made with, the picks' levels are read in noise, and the
+        paths of a burst's jumps are heard on top of one another. The timing
+        does not allow for a burst, as :meth:`explains` does
+        (``multiple_sigma_s``): these are the located jump's own paths. Picks
         so explained on two channels or more, by one jump and one pair, are
         its seafloor paths (on one, such a window can hold any pick of the
         burst's sound), whatever the group's other picks are: returned as
@@ -630,7 +641,7 @@ class _HeardAgain:
             arrival = predicted[0]
             if t.max() < arrival.min() - self.burst_s or t.min() > arrival.max() + self.burst_s:
                 continue
-            on = self._on_paths(predicted, group)
+            on = self._misfits(predicted, group) <= self.n_sigma
             for n in range(self.orders):
                 if np.unique(c[on[:, n]]).size >= 2:
                     out |= on[:, n]

@@ -223,6 +223,37 @@ def test_aic_picks_a_change_of_variance_to_a_sample():
         assert abs(picked - onset) <= 2 and 0.5 <= sigma <= 3
 
 
+def test_a_jump_in_the_sound_of_a_burst_is_picked():
+    """Six jumps of the 30 m floe's record (its breaks 9-14, the times less
+    0.95 s): a burst of four within 3 ms, then two 7.5 and 9.3 ms after it,
+    heard at the hydrophone off the south edge in elastic ice, 80 dB of flat
+    noise. The burst is picked, and so is the fifth jump in its sound, within
+    three of its standard errors of its first arrival: AIC, on a window that
+    reaches back into the burst's sound, first splits it where that sound
+    began, where nothing rises, and looks again after it."""
+    n = 6
+    events = {"t_s": np.array([0.01515, 0.016469, 0.016774, 0.018195, 0.025705, 0.027532]),
+              "x_m": np.array([13.084, 13.463, 13.245, 12.860, 13.985, 14.594]),
+              "y_m": np.array([13.999, 14.159, 14.106, 13.907, 14.229, 14.038]),
+              "length_m": np.array([0.503, 0.424, 0.401, 0.515, 0.497, 0.389]),
+              "opening_m": np.array([10.1, 7.4, 5.7, 9.9, 9.6, 7.4]) * 1e-5,
+              "nx": np.array([0.083, 0.368, 0.698, -0.787, 0.301, 0.771]),
+              "ny": np.array([0.997, 0.930, -0.716, 0.617, 0.954, 0.637]),
+              "iter": np.arange(n, dtype=float), "id1": np.arange(n, dtype=float),
+              "id2": np.arange(n) + 1.0, "energy_j": np.ones(n)}
+    medium, hydrophone = Medium.default(ice="elastic"), np.array([15.0, -1.75, 5.0])
+    clean = synthesize(events, medium, hydrophone, fs_hz=FS, duration_s=0.08, progress=False)
+    x, y = first_sound_points(events, medium)
+    arrival = events["t_s"] + first_arrival(medium, np.hypot(x - hydrophone[0],
+                                                             y - hydrophone[1]),
+                                            hydrophone[2])[0]
+    for seed in (1, 2, 3):
+        picks = pick_record(add_noise(clean, AmbientNoise(80.0, "flat", seed=seed)))
+        for jump in (0, 4):
+            gap = np.abs(picks.time_s - arrival[jump]) / picks.sigma_s
+            assert gap.min() <= 3.0
+
+
 @pytest.mark.parametrize("hydrophones, message", [
     (EDGES[0], "one channel; locating needs at least 3"),
     (EDGES[:2], "2 hydrophone\\(s\\); locating needs at least 3"),
