@@ -49,7 +49,7 @@ from icefrac_acoustics import read_breaks, source_for_run, synthesize  # noqa: E
 from icefrac_acoustics.catalogue import catalogue  # noqa: E402
 from icefrac_acoustics.compare import (bursts as burst_numbers,  # noqa: E402
                                        catalogue_comparison, first_sound_points, jump_snr_db)
-from icefrac_acoustics.detect import Picker, pick_record  # noqa: E402
+from icefrac_acoustics.detect import CATALOGUE_PICKER, Picker, pick_record  # noqa: E402
 from icefrac_acoustics.locate import PICK_STATES, locate  # noqa: E402
 from icefrac_acoustics.medium import medium_for_run  # noqa: E402
 from icefrac_acoustics.noise import AmbientNoise, add_noise  # noqa: E402
@@ -203,7 +203,8 @@ def picks(floe):
     for name in list(ARRAYS)[:2]:
         xyz = ARRAYS[name]
         for level in (70.0, 80.0, 90.0):
-            found = pick_record(floe.record(name, xyz, AmbientNoise(level, "flat", seed=1)))
+            found = pick_record(floe.record(name, xyz, AmbientNoise(level, "flat", seed=1)),
+                                CATALOGUE_PICKER)
             x, y = first_sound_points(floe.breaks, floe.medium)
             for c in range(len(xyz)):
                 arrival, _ = first_arrival(floe.medium, np.hypot(x - xyz[c, 0], y - xyz[c, 1]),

@@ -13,7 +13,7 @@ import numpy as np
 
 from .compare import catalogue_comparison
 from .crackfront import compare_fronts, crack_front, crack_speed
-from .detect import Picker
+from .detect import CATALOGUE_PICKER
 from .gutenberg import (GutenbergRichter, loading_windows, sliding_b, statistics,
                         windowed_statistics)
 from .locate import LOCATED_COLUMNS, Locator, locate
@@ -49,7 +49,7 @@ class Catalogue:
 
 
 def catalogue(record, medium, region=None, breaks=None, history=None, notch_tip_xy=None,
-              picker=Picker(), locator=Locator(), sizes=SizeModel(),
+              picker=CATALOGUE_PICKER, locator=Locator(), sizes=SizeModel(),
               gutenberg=GutenbergRichter(), snr_db=None, progress=True, source_depth_m=None):
     """Locate, size and count the crack jumps of a multichannel record.
 

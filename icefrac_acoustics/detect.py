@@ -20,8 +20,8 @@ Each trigger is picked to a fraction of a sample by Akaike's information
 criterion on a window before the trigger's steepest rise (and after the pick
 before it): the onset k that best splits the window into two stretches of
 different variance (where that is no onset, as where the sound of an earlier
-jump in the window began, AIC looks again after it, up to the steepest
-rise), AIC(k) = k log σ²(x₀…x_k) + (N − k − 1) log σ²(x_{k+1}…x_N)
+jump in the window began, AIC can look again after it, up to the steepest
+rise: ``Picker.aic_again``), AIC(k) = k log σ²(x₀…x_k) + (N − k − 1) log σ²(x_{k+1}…x_N)
 (Maeda 1985, J. Seismol. Soc. Japan 38, 365–379), refined by a parabola
 through the minimum. AIC is −2 log L of the two-variance model up to a
 constant, so its rise by 1 on either side of the minimum bounds a 68 %
@@ -87,6 +87,14 @@ class Picker:
         sound of another jump) is not seen, so a pick comes late by up to
         this times the amplitude ratio of that level to the peak; that is
         added to the pick's standard error (see the module docstring).
+    aic_again : bool
+        Where AIC's onset in a trigger's window is no onset (the start of
+        an earlier jump's sound in the window, where nothing rises; or too
+        weak, or unclear), look again after it, up to the steepest rise: a
+        jump in the sound of a burst is picked. The catalogue's picker does
+        (:data:`CATALOGUE_PICKER`); without it such a trigger is dropped, as
+        the identification's features (``icefrac_study.features``) are
+        measured.
     """
 
     highpass_hz: float = 1000.0
@@ -101,6 +109,7 @@ class Picker:
     max_sigma_s: float = 0.001
     min_rise_db: float = 3.0
     emergence_s: float = 0.003
+    aic_again: bool = False
 
     def __post_init__(self):
         for name in ("highpass_hz", "sta_s", "before_s", "aic_before_s", "aic_after_s",
@@ -111,6 +120,10 @@ class Picker:
         if not self.trigger_ratio > self.detrigger_ratio >= 1.0:
             raise ValueError("Picker: need trigger_ratio > detrigger_ratio >= 1, got "
                              f"{self.trigger_ratio!r} and {self.detrigger_ratio!r}")
+
+
+#: The picker of the acoustic-emission catalogue (:func:`.locate.locate`).
+CATALOGUE_PICKER = Picker(aic_again=True)
 
 
 @dataclass
@@ -247,7 +260,7 @@ def _pick_channel(x, t_first, fs, picker):
             if peak >= loud and sigma / fs <= picker.max_sigma_s and \
                     rise_db >= picker.min_rise_db:
                 break
-            if at >= rise:
+            if not picker.aic_again or at >= rise:
                 onset = None
                 break
             # No onset there, but where the sound of an earlier jump in the

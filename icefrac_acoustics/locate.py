@@ -62,7 +62,7 @@ import numpy as np
 from scipy import optimize, signal, stats
 
 from .associate import SourceGrid, best_sources
-from .detect import Picker, pick_record, short_term_average
+from .detect import CATALOGUE_PICKER, Picker, pick_record, short_term_average
 from .hydrophones import check_in_water, hydrophone_array
 from .progress import Progress
 from .source import CrackSource
@@ -256,7 +256,7 @@ def check_array(record, medium):
     return xyz
 
 
-def locate(record, medium, region=None, picker=Picker(), locator=Locator(),
+def locate(record, medium, region=None, picker=CATALOGUE_PICKER, locator=Locator(),
            source_depth_m=None, progress=True, jump_length_m=0.55, source=CrackSource()):
     """Detect and locate crack jumps in a multichannel record.
 

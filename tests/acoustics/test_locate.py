@@ -6,7 +6,7 @@ import pytest
 
 from icefrac_acoustics import Medium, cli, synthesize
 from icefrac_acoustics.compare import catalogue_comparison, first_sound_points, match_breaks
-from icefrac_acoustics.detect import aic_pick, pick_record
+from icefrac_acoustics.detect import CATALOGUE_PICKER, Picker, aic_pick, pick_record
 from icefrac_acoustics.detect import short_term_average
 from icefrac_acoustics.locate import PICK_STATES, Locator, locate, seafloor_path_excess_db
 from icefrac_acoustics.noise import AmbientNoise, add_noise
@@ -230,7 +230,8 @@ def test_a_jump_in_the_sound_of_a_burst_is_picked():
     noise. The burst is picked, and so is the fifth jump in its sound, within
     three of its standard errors of its first arrival: AIC, on a window that
     reaches back into the burst's sound, first splits it where that sound
-    began, where nothing rises, and looks again after it."""
+    began, where nothing rises, and looks again after it
+    (``Picker.aic_again``, on in the catalogue's picker)."""
     n = 6
     events = {"t_s": np.array([0.01515, 0.016469, 0.016774, 0.018195, 0.025705, 0.027532]),
               "x_m": np.array([13.084, 13.463, 13.245, 12.860, 13.985, 14.594]),
@@ -248,10 +249,14 @@ def test_a_jump_in_the_sound_of_a_burst_is_picked():
                                                              y - hydrophone[1]),
                                             hydrophone[2])[0]
     for seed in (1, 2, 3):
-        picks = pick_record(add_noise(clean, AmbientNoise(80.0, "flat", seed=seed)))
+        record = add_noise(clean, AmbientNoise(80.0, "flat", seed=seed))
+        picks = pick_record(record, CATALOGUE_PICKER)
         for jump in (0, 4):
             gap = np.abs(picks.time_s - arrival[jump]) / picks.sigma_s
             assert gap.min() <= 3.0
+        # without looking again, the trigger of the fifth jump is dropped
+        once = pick_record(record, Picker())
+        assert np.all(np.abs(once.time_s - arrival[4]) / once.sigma_s > 3.0)
 
 
 @pytest.mark.parametrize("hydrophones, message", [
