@@ -6,7 +6,7 @@ import pytest
 
 from icefrac_acoustics import Medium, cli, synthesize
 from icefrac_acoustics.compare import catalogue_comparison, first_sound_points, match_breaks
-from icefrac_acoustics.detect import aic_pick, pick_record
+from icefrac_acoustics.detect import CATALOGUE_PICKER, Picker, aic_pick, pick_record
 from icefrac_acoustics.detect import short_term_average
 from icefrac_acoustics.locate import PICK_STATES, Locator, locate, seafloor_path_excess_db
 from icefrac_acoustics.noise import AmbientNoise, add_noise
@@ -221,6 +221,42 @@ def test_aic_picks_a_change_of_variance_to_a_sample():
         x[onset:] += rng.normal(0, 8.0, 400 - onset)
         picked, sigma = aic_pick(x, noise=1.0)
         assert abs(picked - onset) <= 2 and 0.5 <= sigma <= 3
+
+
+def test_a_jump_in_the_sound_of_a_burst_is_picked():
+    """Six jumps of the 30 m floe's record (its breaks 9-14, the times less
+    0.95 s): a burst of four within 3 ms, then two 7.5 and 9.3 ms after it,
+    heard at the hydrophone off the south edge in elastic ice, 80 dB of flat
+    noise. The burst is picked, and so is the fifth jump in its sound, within
+    three of its standard errors of its first arrival: AIC, on a window that
+    reaches back into the burst's sound, first splits it where that sound
+    began, where nothing rises, and looks again after it
+    (``Picker.aic_again``, on in the catalogue's picker)."""
+    n = 6
+    events = {"t_s": np.array([0.01515, 0.016469, 0.016774, 0.018195, 0.025705, 0.027532]),
+              "x_m": np.array([13.084, 13.463, 13.245, 12.860, 13.985, 14.594]),
+              "y_m": np.array([13.999, 14.159, 14.106, 13.907, 14.229, 14.038]),
+              "length_m": np.array([0.503, 0.424, 0.401, 0.515, 0.497, 0.389]),
+              "opening_m": np.array([10.1, 7.4, 5.7, 9.9, 9.6, 7.4]) * 1e-5,
+              "nx": np.array([0.083, 0.368, 0.698, -0.787, 0.301, 0.771]),
+              "ny": np.array([0.997, 0.930, -0.716, 0.617, 0.954, 0.637]),
+              "iter": np.arange(n, dtype=float), "id1": np.arange(n, dtype=float),
+              "id2": np.arange(n) + 1.0, "energy_j": np.ones(n)}
+    medium, hydrophone = Medium.default(ice="elastic"), np.array([15.0, -1.75, 5.0])
+    clean = synthesize(events, medium, hydrophone, fs_hz=FS, duration_s=0.08, progress=False)
+    x, y = first_sound_points(events, medium)
+    arrival = events["t_s"] + first_arrival(medium, np.hypot(x - hydrophone[0],
+                                                             y - hydrophone[1]),
+                                            hydrophone[2])[0]
+    for seed in (1, 2, 3):
+        record = add_noise(clean, AmbientNoise(80.0, "flat", seed=seed))
+        picks = pick_record(record, CATALOGUE_PICKER)
+        for jump in (0, 4):
+            gap = np.abs(picks.time_s - arrival[jump]) / picks.sigma_s
+            assert gap.min() <= 3.0
+        # without looking again, the trigger of the fifth jump is dropped
+        once = pick_record(record, Picker())
+        assert np.all(np.abs(once.time_s - arrival[4]) / once.sigma_s > 3.0)
 
 
 @pytest.mark.parametrize("hydrophones, message", [
