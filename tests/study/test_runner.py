@@ -192,7 +192,11 @@ def test_a_worker_killed_during_a_row_still_yields_the_row(references, tmp_path,
         while time.monotonic() < deadline and not killed:
             for p in psutil.Process().children(recursive=True):
                 try:
-                    if "runs/s1" in p.cmdline() and p.create_time() < time.time() - 0.5:
+                    # only once the wrapper has noted the start: on a loaded
+                    # machine its shell may not have run its echo 0.5 s after
+                    # it was made, and a start killed unnoted is not counted
+                    if "runs/s1" in p.cmdline() and p.create_time() < time.time() - 0.5 \
+                            and "runs/s1" in starts(tmp_path):
                         killed.update(worker=p.parent().pid, yade=p,
                                       scratch=list(scratch.glob("icefrac-line3-*")))
                         os.kill(killed["worker"], signal.SIGKILL)
