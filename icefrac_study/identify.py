@@ -35,7 +35,7 @@ import time
 import numpy as np
 
 from .features import FEATURES, NAMES, channel_features, combine, untransform
-from .misfit import fit
+from .misfit import FINE_SPEEDS_PER_STEP, fit
 from .observation import read_observation
 from .refine import at_edge, next_grid, reasons, settled_round
 from .simulate import (KEYS, PARAMETERS, UNITS, Hearing, check_points, floe_name, plan_runs,
@@ -456,13 +456,13 @@ def write_misfit_csv(path, fitted, simulations, observed):
 
 
 def _nearest_variance(variance, speeds, speed):
-    """The seeds' variances (features,) at the fine speed nearest ``speed``:
-    ``variance`` (fine speeds, features) spans the speeds heard."""
+    """The seeds' variances (features,) at the speed heard nearest ``speed``:
+    ``variance`` (fine speeds, features) is the fit's, at
+    :func:`.misfit.fine_speeds` of the speeds heard."""
     if speed is None:
         return variance[0]
-    fine = np.geomspace(speeds[0], speeds[-1], len(variance))
-    nearest = speeds[int(np.argmin(np.abs(np.log(speeds / speed[0]))))]
-    return variance[int(np.argmin(np.abs(np.log(fine / nearest))))]
+    nearest = int(np.argmin(np.abs(np.log(speeds / speed[0]))))
+    return variance[nearest * FINE_SPEEDS_PER_STEP]
 
 
 def summary(fitted, truth=None, prefix="identified: "):

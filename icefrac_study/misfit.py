@@ -126,6 +126,20 @@ def seed_means(samples):
         return np.nansum(samples, axis=1) / counts
 
 
+def fine_speeds(log_speeds):
+    """The log crack speeds a fit is evaluated at: :data:`FINE_SPEEDS_PER_STEP`
+    per step between the speeds heard, and each of those itself (the k-th at
+    ``k * FINE_SPEEDS_PER_STEP``), so that at a speed heard the fit's scatter
+    is its runs' own, not a blend of two neighbours' (the speeds heard are
+    rounded, not exactly geometric)."""
+    log_speeds = np.asarray(log_speeds, float)
+    if log_speeds.size < 2:
+        return log_speeds
+    steps = [np.linspace(a, b, FINE_SPEEDS_PER_STEP, endpoint=False)
+             for a, b in zip(log_speeds[:-1], log_speeds[1:])]
+    return np.concatenate(steps + [log_speeds[-1:]])
+
+
 def pooled_covariance(samples):
     """The seeds' covariance about each point's mean, pooled over the points:
     ``samples`` (points, seeds, …, features), NaN for a missing run. Returns
@@ -322,9 +336,7 @@ def fit(points, grids, simulated, observed, names, speeds_m_s=(430.0,), derived=
     fine_points = mesh[supported]
     x_fine = _scaled(fine_points, axes, varied)
     log_speeds = np.log(np.asarray(speeds_m_s, float))
-    fine_log_speeds = (np.linspace(log_speeds[0], log_speeds[-1],
-                                   FINE_SPEEDS_PER_STEP * (log_speeds.size - 1) + 1)
-                       if log_speeds.size > 1 else log_speeds)
+    fine_log_speeds = fine_speeds(log_speeds)
 
     quads, logdets, features_used, scatter_dof = {}, {}, {}, {}
     left_out, variances, rhos, calibrations, model = {}, {}, {}, {}, {}

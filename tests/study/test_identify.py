@@ -81,7 +81,9 @@ def test_misfit_csv_holds_every_run_with_its_features_and_misfits(identified):
     for runs in points.values():
         assert sorted(int(r["seed"]) for r in runs) == [1, 2, 3]
         assert len({r["point_misfit"] for r in runs}) == 1
-    # the misfits are what the features say: recomputed from the file itself
+    # the misfits are what the features say: recomputed from the file itself, to
+    # what its six significant digits allow (a scatter taken at a speed between
+    # two of those heard was 1e-3 off)
     observed = {n: transform(n, v) for n, v in result["observations"][0]["features"].items()}
     values = np.array([[transform(n, float(r[n])) for n in NAMES] for r in rows])
     keys = [(r["strength_pa"], r["lmin_m"]) for r in rows]
@@ -91,9 +93,9 @@ def test_misfit_csv_holds_every_run_with_its_features_and_misfits(identified):
     y = np.array([observed[n] for n in NAMES])
     for i, row in enumerate(rows):
         point = np.sum((y - means[keys[i]]) ** 2 / variance) / (1 + 1 / 3)
-        assert float(row["point_misfit"]) == pytest.approx(point, rel=1e-3)
+        assert float(row["point_misfit"]) == pytest.approx(point, rel=1e-4)
         run = np.sum((y - values[i]) ** 2 / (2 * variance))
-        assert float(row["misfit"]) == pytest.approx(run, rel=1e-3)
+        assert float(row["misfit"]) == pytest.approx(run, rel=1e-4)
 
 
 def test_the_figure_progress_and_cost_are_written(identified):

@@ -3,9 +3,10 @@ import numpy as np
 import pytest
 from scipy.stats import t as student_t
 
-from icefrac_study.misfit import (UnsupportedFit, fit, pooled_covariance,
-                                  shared_packing_correlation, shrink_correlations)
-from icefrac_study.simulate import make_grid
+from icefrac_study.misfit import (FINE_SPEEDS_PER_STEP, UnsupportedFit, fine_speeds, fit,
+                                  pooled_covariance, shared_packing_correlation,
+                                  shrink_correlations)
+from icefrac_study.simulate import SPEEDS_M_S, make_grid
 
 GRID = make_grid(np.linspace(3e5, 5e5, 4), np.linspace(0.2, 0.3, 4))
 POINTS = np.array(GRID.points)
@@ -144,3 +145,16 @@ def test_a_missing_point_far_from_the_fit_is_done_without_one_next_to_it_is_refu
     with pytest.raises(UnsupportedFit, match=r"grid points \(strength 300000 Pa, lmin 0.2 m\)"):
         fit(POINTS, [GRID], {"floe": near}, {"floe": observed}, NAMES, SPEEDS,
             missing=[tuple(POINTS[0])])
+
+
+def test_the_fit_is_evaluated_at_every_speed_heard_and_between_them():
+    """The speeds heard are rounded to four digits, not geometric: the fine
+    speeds must pass through each (a geometric fine grid missed them by up to
+    half a percent of a step, and blended two speeds' scatters)."""
+    heard = np.log(SPEEDS_M_S)
+    fine = fine_speeds(heard)
+    assert fine.size == FINE_SPEEDS_PER_STEP * (heard.size - 1) + 1
+    assert np.array_equal(fine[::FINE_SPEEDS_PER_STEP], heard)
+    assert np.all(np.diff(fine) > 0)
+    assert np.array_equal(fine_speeds(heard[:1]), heard[:1])
+
