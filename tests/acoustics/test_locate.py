@@ -1,5 +1,6 @@
 """Crack jumps detected, located and sized from synthetic multichannel records."""
 import json
+import sys
 
 import numpy as np
 import pytest
@@ -371,6 +372,15 @@ def _picks_of(channel, time_s, snr_db, channels, duration_s=0.3):
                  fs_hz=FS, sta_samples=40)
 
 
+def _locate_picks(monkeypatch, picks, medium):
+    """``locate`` on a silent 0.3 s record of the edge array whose picks are ``picks``."""
+    monkeypatch.setattr(sys.modules["icefrac_acoustics.locate"], "pick_record",
+                        lambda record, picker: picks)
+    record = Record(t_s=np.arange(int(0.3 * FS)) / FS, p_pa=np.zeros((4, int(0.3 * FS))),
+                    fs_hz=FS, hydrophones_xyz_m=EDGES)
+    return locate(record, medium, region=FLOE, progress=False)
+
+
 @pytest.mark.parametrize("seafloor_db", [20.0, 50.0])
 def test_seafloor_paths_on_two_channels_do_not_join_a_later_jump(monkeypatch, seafloor_db):
     """A jump heard on all four channels of the edge array; its first pair of
@@ -382,7 +392,6 @@ def test_seafloor_paths_on_two_channels_do_not_join_a_later_jump(monkeypatch, se
     jump with them. As loud as no seafloor path can be (50 dB), they are
     first arrivals, and the four picks are located as a second jump where
     its source was."""
-    import sys
     from icefrac_acoustics.traveltime import ArrayTravelTimes
     from scipy import optimize
     medium = Medium.default()
@@ -401,11 +410,7 @@ def test_seafloor_paths_on_two_channels_do_not_join_a_later_jump(monkeypatch, se
     picks = _picks_of([0, 1, 2, 3, 0, 1, 2, 3],
                       np.r_[first, seafloor[:2], second[2:]],
                       [35.0] * 4 + [seafloor_db] * 2 + [35.0] * 2, channels=4)
-    monkeypatch.setattr(sys.modules["icefrac_acoustics.locate"], "pick_record",
-                        lambda record, picker: picks)
-    record = Record(t_s=np.arange(int(0.3 * FS)) / FS, p_pa=np.zeros((4, int(0.3 * FS))),
-                    fs_hz=FS, hydrophones_xyz_m=EDGES)
-    location = locate(record, medium, region=FLOE, progress=False)
+    location = _locate_picks(monkeypatch, picks, medium)
     found = location.located
     if seafloor_db < 30.0:
         assert found["t0_s"].size == 1
@@ -427,7 +432,6 @@ def test_a_jump_where_seafloor_paths_come_is_located_when_its_own_follow(monkeyp
     jump heard again, and one jump is located. When that second jump's own
     seafloor paths are picked too, on every channel, the picks are that
     jump, and it is located, its seafloor paths heard again."""
-    import sys
     medium = Medium.default()
     t0, x, y = 0.05, 15.0, 15.0
     first, _ = first_arrival(medium, np.hypot(x - EDGES[:, 0], y - EDGES[:, 1]), EDGES[0, 2])
@@ -439,11 +443,7 @@ def test_a_jump_where_seafloor_paths_come_is_located_when_its_own_follow(monkeyp
         times.append(t0_second + path)
     picks = _picks_of(list(range(4)) * len(times), np.concatenate(times),
                       [35.0] * 4 + [24.0] * 4 + [13.0] * (4 * len(times) - 8), channels=4)
-    monkeypatch.setattr(sys.modules["icefrac_acoustics.locate"], "pick_record",
-                        lambda record, picker: picks)
-    record = Record(t_s=np.arange(int(0.3 * FS)) / FS, p_pa=np.zeros((4, int(0.3 * FS))),
-                    fs_hz=FS, hydrophones_xyz_m=EDGES)
-    location = locate(record, medium, region=FLOE, progress=False)
+    location = _locate_picks(monkeypatch, picks, medium)
     found = location.located
     assert found["t0_s"].size == 1 + own_paths_heard
     assert np.all(np.hypot(found["x_m"] - x, found["y_m"] - y) < 0.5)
