@@ -12,7 +12,7 @@ setup(
                  "icefrac_study": "icefrac_study",
                  "icefloe": "yade_scripts/icefloe"},
     python_requires=">=3.10",
-    install_requires=["numpy", "scipy", "pyfftw", "numba", "matplotlib", "obspy"],
+    install_requires=["numpy", "scipy", "pyfftw", "numba", "llvmlite", "matplotlib", "obspy"],
     extras_require={"test": ["pytest"]},
     entry_points={"console_scripts": ["icefrac-acoustics=icefrac_acoustics.cli:main",
                                       "icefrac-study=icefrac_study.cli:main"]},

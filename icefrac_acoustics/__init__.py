@@ -9,7 +9,8 @@ simulated by particle system", with its formulas derived again:
   by :mod:`.wavenumber` for many depths and ranges at once;
 - :mod:`.source`: Haskell's roughened ramp and the moving crack (eqs. 8–11);
 - :mod:`.synthesis`: crack jumps → pressure history at one hydrophone or an
-  array (eqs. 9, 12), its inner loops compiled in :mod:`.windows`;
+  array (eqs. 9, 12), its inner loops compiled in :mod:`.windows`, their
+  inverse FFTs by :mod:`.fftw`;
   :mod:`.hydrophones`: their positions;
 - :mod:`.noise`: the sea's ambient noise added to a record;
 - :mod:`.analysis`: RMS history (Fig. 13), spectrum, spectrogram;

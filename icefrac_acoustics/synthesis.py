@@ -37,7 +37,8 @@ from .progress import Progress
 from .source import (CrackSource, crack_azimuthal_weight, crack_normals, directivity_times,
                      jump_rate_spectrum, uniform_phasor)
 from .wavenumber import WavenumberIntegral, lagrange_weights
-from .windows import WindowTransform, pair_records
+from .fftw import WindowTransform
+from .windows import pair_records
 
 # Samples the window starts before the earliest possible arrival, so that the
 # band-limited onset is not cut.

@@ -11,21 +11,17 @@ windows, three trips through the last-level cache; here they are one loop
 (:func:`pair_records`), after one matrix product per group of pairs near in
 range (each table row read once for the group), that takes each pair's
 spectrum through FFTW's inverse transform, called from the compiled code on
-buffers that stay in cache, and into the record. The phasors e^{iωs} run as
+buffers that stay in cache (:mod:`.fftw`), and into the record. The phasors e^{iωs} run as
 products along the uniform frequency grid, as
 :func:`.source.uniform_phasor`'s do, to a relative error of about m·2⁻⁵³ at
 the m-th frequency.
 """
-import ctypes
-import ctypes.util
 import math
-import re
-import threading
 
-import llvmlite.binding as llvm
 import numba
 import numpy as np
-import pyfftw
+
+from .fftw import fftw_execute
 
 
 # Reassociation and fused multiply-adds let the compiler vectorise the sums;
@@ -97,66 +93,6 @@ def _crack_factor(out, omega_first, spacing_rad_s, s, tau):
 # stencils share), and how many rows beyond one stencil such a group may span.
 _GROUP_PAIRS = 16
 _GROUP_SLACK = 8
-# FFTW's flags: FFTW_ESTIMATE (a plan without trial runs, the same every
-# time) and FFTW_DESTROY_INPUT (each spectrum is written anew for each pair).
-_FFTW_ESTIMATE = 1 << 6
-_FFTW_DESTROY_INPUT = 1
-
-
-def _fftw_library_path():
-    """The double-precision FFTW library pyfftw runs on: the one this process
-    has loaded (a wheel's own copy), else the system's."""
-    import pyfftw  # noqa: F401  (loads its FFTW)
-    try:
-        with open("/proc/self/maps") as maps:
-            loaded = {line.split()[-1] for line in maps if "/libfftw3" in line}
-    except OSError:
-        loaded = set()
-    double = sorted(path for path in loaded
-                    if re.search(r"/libfftw3(-[0-9a-f]+)?\.so", path))
-    path = double[0] if double else ctypes.util.find_library("fftw3")
-    if path is None:
-        raise ImportError("icefrac_acoustics.windows needs FFTW's double-precision library "
-                          "(libfftw3), which pyfftw is built on; none was found")
-    return path
-
-
-_FFTW_PATH = _fftw_library_path()
-llvm.load_library_permanently(_FFTW_PATH)
-_FFTW = ctypes.CDLL(_FFTW_PATH)
-_FFTW.fftw_plan_dft_c2r_1d.restype = ctypes.c_void_p
-_FFTW.fftw_plan_dft_c2r_1d.argtypes = [ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p,
-                                       ctypes.c_uint]
-_FFTW.fftw_destroy_plan.argtypes = [ctypes.c_void_p]
-# FFTW's planner is not thread-safe; executing distinct plans is.
-_PLANNER = threading.Lock()
-# Called by name from compiled code, resolved in the library loaded above.
-_fftw_execute = numba.types.ExternalFunction("fftw_execute", numba.types.void(numba.types.intp))
-
-
-class WindowTransform:
-    """FFTW's inverse real transform of ``n_window`` samples on its own
-    64-byte-aligned buffers: ``spectrum`` (n_window/2 + 1 complex) in,
-    ``window`` (n_window real) out, unnormalised (n times numpy's irfft).
-    :func:`pair_records` runs ``plan`` on them for each pair."""
-
-    def __init__(self, n_window):
-        self.spectrum = pyfftw.empty_aligned(n_window // 2 + 1, dtype="complex128", n=64)
-        self.window = pyfftw.empty_aligned(n_window, dtype="float64", n=64)
-        with _PLANNER:
-            self.plan = _FFTW.fftw_plan_dft_c2r_1d(n_window, self.spectrum.ctypes.data,
-                                                   self.window.ctypes.data,
-                                                   _FFTW_ESTIMATE | _FFTW_DESTROY_INPUT)
-        if not self.plan:
-            raise RuntimeError(f"FFTW made no plan for an inverse transform of {n_window} samples")
-
-    def __del__(self):
-        if getattr(self, "plan", None):
-            with _PLANNER:
-                _FFTW.fftw_destroy_plan(self.plan)
-            self.plan = None
-
-
 @numba.njit(cache=True)
 def _stencil_rows(first, n_stencil, pair):
     """The rows lo..hi a pair's stencil reads (rows below r = 0 are their
@@ -255,7 +191,7 @@ def pair_records(tables, columns, freq_index, firsts, stencils, order_weights, s
                 for j in range(index.size):
                     f = index[j]
                     spectrum[f] = np.conj((g[2 * j] + 1j * g[2 * j + 1]) * factor[f] * e[f])
-            _fftw_execute(transform_plan)
+            fftw_execute(transform_plan)
             n0 = start[p]
             lo, hi = max(n0, 0), min(n0 + width, n_samples)
             if hi <= lo:

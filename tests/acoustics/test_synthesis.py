@@ -237,7 +237,8 @@ def test_compiled_pair_records_are_the_windows_of_field_times_directivity_times_
     windows cut at both ends of the record."""
     from numba.typed import List
     from icefrac_acoustics.source import moving_crack_factor
-    from icefrac_acoustics.windows import WindowTransform, pair_records
+    from icefrac_acoustics.fftw import WindowTransform
+    from icefrac_acoustics.windows import pair_records
     rng = np.random.default_rng(2)
     n_window, spacing, damping = 64, 2 * np.pi * 5.0, 17.0
     n_freq = n_window // 2 + 1
