@@ -131,7 +131,9 @@ def fine_speeds(log_speeds):
     per step between the speeds heard, and each of those itself (the k-th at
     ``k * FINE_SPEEDS_PER_STEP``), so that at a speed heard the fit's scatter
     is its runs' own, not a blend of two neighbours' (the speeds heard are
-    rounded, not exactly geometric)."""
+    rounded, not exactly geometric). The speed's marginal counts every fine
+    speed alike, which is a uniform prior in log speed for speeds heard
+    equally spaced in log, as :data:`.simulate.SPEEDS_M_S` are."""
     log_speeds = np.asarray(log_speeds, float)
     if log_speeds.size < 2:
         return log_speeds

@@ -157,4 +157,3 @@ def test_the_fit_is_evaluated_at_every_speed_heard_and_between_them():
     assert np.array_equal(fine[::FINE_SPEEDS_PER_STEP], heard)
     assert np.all(np.diff(fine) > 0)
     assert np.array_equal(fine_speeds(heard[:1]), heard[:1])
-
