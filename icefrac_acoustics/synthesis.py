@@ -266,7 +266,7 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
     pressure = np.zeros((n_channels, n_samples))
     transform = WindowTransform(n_window)
     orders = 1 if integral is None else len(integral.orders)
-    everything = np.arange(freq.size)
+    frequency_index = np.arange(freq.size)
     if on_grid:
         # per depth: its tables (one per stride), their columns per order,
         # their frequencies, and each's stride and first column
@@ -276,7 +276,7 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
             groups = grid.tables(depth, span)
             layouts.append((List([rows for _, _, rows, _ in groups]),
                             np.array([rows.shape[0] // orders for _, _, rows, _ in groups]),
-                            List([everything[freqs] for _, freqs, _, _ in groups]),
+                            List([frequency_index[freqs] for _, freqs, _, _ in groups]),
                             [(stride, first) for stride, _, _, first in groups]))
     bar = Progress(n_events * n_channels, "synthesis", enabled=progress)
     for first_jump in range(0, n_events, _BATCH):
@@ -310,7 +310,7 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
             else:  # each pair's own field, a row of one table
                 rows = heard_all[d][:, batch].reshape(channel.size, freq.size)
                 tables, columns = List([rows]), np.array([channel.size])
-                frequencies = List([everything])
+                frequencies = List([frequency_index])
                 weights = np.ones((channel.size, 1))
                 firsts, stencils = List([np.arange(channel.size)]), List([weights])
                 by_range = np.arange(channel.size)
