@@ -336,11 +336,13 @@ def locate(record, medium, region=None, picker=CATALOGUE_PICKER, locator=Locator
         # earliest: a jump's later sound can mimic a source only after it.
         # One that cannot be located gives way to the next (another seed's
         # group may hold the right pick where its own took a wrong one).
-        ranked = []  # the window's distinct candidates, up to locator.candidates
+        ranked, seen = [], set()  # the window's distinct candidates, up to locator.candidates
         for best in np.lexsort((origin, -count)):
             if count[best] < need or len(ranked) == locator.candidates:
                 break
-            if all(set(members[best].tolist()) != set(members[b].tolist()) for b in ranked):
+            group = frozenset(members[best].tolist())
+            if group not in seen:
+                seen.add(group)
                 ranked.append(best)
         fits = {}
 
