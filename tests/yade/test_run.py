@@ -54,6 +54,8 @@ def test_outputs_and_run_record(run):
     assert rec["ice_thickness_m"] == 1.75 and rec["seed"] == 1
     assert rec["parameters"]["lmin"] == 0.5
     assert rec["versions"]["yade"].startswith("2023")
+    # the kernels the time step's last bits follow (Debian's numpy and scipy run OpenBLAS)
+    assert rec["versions"]["blas"].startswith("OpenBLAS ")
     assert rec["model"]["particles"] > 0 and rec["model"]["links"] > 0
     assert rec["model"]["dt_s"] < rec["model"]["dt_stable_s"]
     assert {"model_s", "scene_s", "simulate_s", "figures_s", "run_s"} <= set(rec["stages_s"])

@@ -8,6 +8,7 @@ with a ``failure``: the stage and the reason.  Each write is an atomic
 rename, so the file is always whole.
 """
 import contextlib
+import ctypes
 import datetime
 import json
 import os
@@ -25,13 +26,30 @@ from . import __version__, crackpath
 from . import model as floe_model
 
 
+def blas():
+    """The BLAS this process runs, with the kernels OpenBLAS chose for the
+    processor ("OpenBLAS 0.3.21 … Haswell …"): the time step's last bits
+    follow them (docs/floe.md, "The same seed, the same events"). None when
+    the BLAS is not an OpenBLAS found in the process's memory map."""
+    try:
+        with open("/proc/self/maps") as maps:
+            rows = (line.split(maxsplit=5) for line in maps)
+            paths = sorted({row[5].strip() for row in rows
+                            if len(row) == 6 and "/libopenblas" in row[5]})
+        library = ctypes.CDLL(paths[0])
+        library.openblas_get_config.restype = ctypes.c_char_p
+        return library.openblas_get_config().decode()
+    except (OSError, IndexError, AttributeError):
+        return None
+
+
 def versions():
     """Versions of the software a run used."""
     import matplotlib
     import scipy
     out = {"icefloe": __version__, "python": sys.version.split()[0], "numpy": np.__version__,
            "scipy": scipy.__version__, "matplotlib": matplotlib.__version__,
-           "platform": platform.platform()}
+           "blas": blas(), "platform": platform.platform()}
     try:
         import yade.config
         out["yade"] = yade.config.version
