@@ -12,13 +12,14 @@ FFTW's planner is not thread-safe: plans are made under one lock here, and
 nothing else in icefrac plans with pyfftw while a record is made.
 """
 import ctypes
-import re
 import threading
 import weakref
 
 import llvmlite.binding as llvm
 import numba
 import pyfftw
+
+from .libraries import loaded_libraries
 
 # FFTW_ESTIMATE (a plan without trial runs, the same every time) and
 # FFTW_DESTROY_INPUT (each spectrum is written anew for each pair).
@@ -27,21 +28,14 @@ _FFTW_DESTROY_INPUT = 1
 
 
 def _loaded_fftw():
-    """The path of the double-precision FFTW that pyfftw runs on, from this
-    process's memory map (a wheel's own copy is named libfftw3-<hash>.so)."""
-    try:
-        with open("/proc/self/maps") as maps:
-            # the path is the sixth field and may hold spaces
-            paths = {fields[5].strip() for fields in (line.split(maxsplit=5) for line in maps)
-                     if len(fields) == 6 and "/libfftw3" in fields[5]}
-    except OSError:
-        paths = set()
-    double = sorted(path for path in paths if not path.endswith("(deleted)")
-                    and re.search(r"/libfftw3(-[0-9a-f]+)?\.so", path))
+    """The path of the double-precision FFTW that pyfftw runs on (a wheel's
+    own copy is named libfftw3-<hash>.so)."""
+    double = loaded_libraries(r"/libfftw3(-[0-9a-f]+)?\.so")
     if len(double) != 1:
         found = ", ".join(double) or "none"
         raise ImportError("icefrac_acoustics.fftw needs the one double-precision FFTW "
-                          f"(libfftw3) that pyfftw {pyfftw.__version__} has loaded; found: {found}")
+                          f"(libfftw3) that pyfftw {pyfftw.__version__} has loaded; "
+                          f"found: {found}")
     return double[0]
 
 

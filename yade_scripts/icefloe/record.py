@@ -21,6 +21,7 @@ import numpy as np
 
 from icefrac_acoustics.floerun import (BREAKS_FILE, HISTORY_COLUMNS, HISTORY_FILE, RUN_FILE,
                                        json_default)
+from icefrac_acoustics.libraries import loaded_libraries
 
 from . import __version__, crackpath
 from . import model as floe_model
@@ -32,11 +33,7 @@ def blas():
     follow them (docs/floe.md, "The same seed, the same events"). None when
     the BLAS is not an OpenBLAS found in the process's memory map."""
     try:
-        with open("/proc/self/maps") as maps:
-            rows = (line.split(maxsplit=5) for line in maps)
-            paths = sorted({row[5].strip() for row in rows
-                            if len(row) == 6 and "/libopenblas" in row[5]})
-        library = ctypes.CDLL(paths[0])
+        library = ctypes.CDLL(loaded_libraries(r"/libopenblas")[0])
         library.openblas_get_config.restype = ctypes.c_char_p
         return library.openblas_get_config().decode()
     except (OSError, IndexError, AttributeError):
