@@ -46,6 +46,9 @@ FEATURES_VERSION = 4
 #: times slower than the field records' 430 m/s (Xie 1994; the model's 8 m
 #: floes measure 130 m/s and less) to one near the ice's Rayleigh-wave speed.
 SPEEDS_M_S = tuple(float(f"{v:.4g}") for v in np.geomspace(60.0, 1600.0, 10))
+#: What an identification's floe run goes without: its own record (made on the
+#: worker as each observation hears it), figures and the energy balance.
+RUN_SWITCHES = {"acoustics": False, "figures": False, "energy": False}
 #: The parameters identified, their keys and units.
 PARAMETERS = ("strength", "lmin")
 KEYS = {"strength": "strength_pa", "lmin": "lmin_m"}
@@ -150,7 +153,7 @@ def floe_spec(setup, strength_pa, lmin_m, seed=1):
     folder one that exists)."""
     from icefloe.spec import FloeSpec
     return FloeSpec(**setup.floe_options(), strength=strength_pa, lmin=lmin_m, seed=seed,
-                    acoustics=False, figures=False, energy=False, out=tempfile.gettempdir())
+                    **RUN_SWITCHES, out=tempfile.gettempdir())
 
 
 def allowed_range(name):
@@ -245,8 +248,7 @@ def write_table(path, runs, setups):
     """The runs as a ``yade-batch`` table (columns named like FloeSpec fields)."""
     by_floe = {floe_name(setup): setup for setup in setups.values()}
     fixed = list(next(iter(by_floe.values())).floe_options())
-    columns = ("description", *fixed, "strength", "lmin", "seed", "acoustics", "figures",
-               "energy", "out")
+    columns = ("description", *fixed, "strength", "lmin", "seed", *RUN_SWITCHES, "out")
     lines = ["# identification runs: each observed floe's geometry and loading at every",
              "# parameter point (strength, lmin) and seed; records are made after each run",
              "# (no figures, no energy balance: the features need neither)",
@@ -254,8 +256,8 @@ def write_table(path, runs, setups):
     for run in runs:
         options = by_floe[run.floe].floe_options()
         lines.append(" ".join([run.description, *(repr(options[name]) for name in fixed),
-                               repr(run.strength_pa), repr(run.lmin_m), str(run.seed), "False",
-                               "False", "False", f"'{run.folder}'"]))
+                               repr(run.strength_pa), repr(run.lmin_m), str(run.seed),
+                               *map(repr, RUN_SWITCHES.values()), f"'{run.folder}'"]))
     path = pathlib.Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n")
