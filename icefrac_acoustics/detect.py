@@ -21,7 +21,8 @@ criterion on a window before the trigger's steepest rise (and after the pick
 before it): the onset k that best splits the window into two stretches of
 different variance (where that is no onset, as where the sound of an earlier
 jump in the window began, AIC can look again after it, up to the steepest
-rise: ``Picker.aic_again``), AIC(k) = k log σ²(x₀…x_k) + (N − k − 1) log σ²(x_{k+1}…x_N)
+rise: ``Picker.aic_again``),
+AIC(k) = k log σ²(x₀…x_k) + (N − k − 1) log σ²(x_{k+1}…x_N)
 (Maeda 1985, J. Seismol. Soc. Japan 38, 365–379), refined by a parabola
 through the minimum. AIC is −2 log L of the two-variance model up to a
 constant, so its rise by 1 on either side of the minimum bounds a 68 %

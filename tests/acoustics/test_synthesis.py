@@ -274,7 +274,8 @@ def test_compiled_pair_records_are_the_windows_of_field_times_directivity_times_
             field[g] = sum(order_weights[p, o] * (l[p] @ t[o * c + rows_used]) for o in range(2))
         spectrum = np.conj(field * moving_crack_factor(omega, tau[p], start[p]) * emitted[jump[p]])
         at = first_sample[p] + n_window
-        expected[channel[p], at:at + n_window] += np.fft.irfft(spectrum, n_window) * n_window * undamp
+        window = np.fft.irfft(spectrum, n_window) * n_window
+        expected[channel[p], at:at + n_window] += window * undamp
     expected = expected[:, n_window:n_window + 320]
     assert np.abs(expected).max() > 0
     assert np.allclose(pressure, expected, rtol=0, atol=1e-12 * np.abs(expected).max())

@@ -79,7 +79,7 @@ class FloeSpec:
     ``hydrophone`` position (None: on the symmetry line 1.75 m beyond the far
     edge, 5 m deep), ``acoustics`` whether to synthesise the pressure record,
     ``figures`` whether to draw the run's figures (a study's runs skip them:
-    they cost half a small floe's simulation),
+    a small floe's take as long as its simulation),
     ``ice`` the ice its sound crosses ("elastic": a solid plate, each jump a
     tensile crack; "fluid": the paper's; docs/acoustics.md),
     ``energy`` whether YADE tracks the energy its local damping takes (the
