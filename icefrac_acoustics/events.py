@@ -55,7 +55,8 @@ def validate_breaks(table, source="events"):
     ``table`` is any mapping from column name to array (a dict, a numpy
     structured array via its field names, a pandas DataFrame). Every column
     of :data:`COLUMNS` must be present; values must be finite, lengths
-    positive, openings non-negative, times non-negative and sorted; if given,
+    positive, openings non-negative, times non-negative and sorted, the crack
+    normals (nx, ny) unit vectors (to 1e-3: a table's rounding); if given,
     (tx, ty) must be unit vectors.
     """
     names = table.dtype.names if hasattr(table, "dtype") and table.dtype.names else table.keys()
@@ -85,6 +86,13 @@ def validate_breaks(table, source="events"):
     if out["t_s"].size > 1:
         _require(np.diff(out["t_s"]) >= 0, source, "t_s must be sorted in time order",
                  offset=1)
+    # The normal gives the elastic crack's orientation and, without (tx, ty),
+    # the jump's direction (jump_directions): a wrong one is no jump at all.
+    bad = np.flatnonzero(~(np.abs(np.hypot(out["nx"], out["ny"]) - 1.0) < 1e-3))
+    if bad.size:
+        row = bad[0]
+        raise ValueError(f"{source}: the crack normal (nx, ny) of row {row + 1} is not a unit "
+                         f"vector: ({out['nx'][row]!r}, {out['ny'][row]!r})")
     if "tx" in out:
         norm = np.hypot(out["tx"], out["ty"])
         _require(np.abs(norm - 1.0) < 1e-6, source, "(tx, ty) must be a unit vector")

@@ -76,6 +76,16 @@ def test_corrupt_breaks_file_names_the_line(run_folder):
         cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(run_folder / "o")])
 
 
+def test_a_crack_normal_that_is_not_unit_is_refused_naming_the_file(run_folder):
+    rows = [ROWS[0], ROWS[1][:7] + (0.5, 0.5) + ROWS[1][9:]]
+    write_breaks(run_folder / "breaks.csv", rows)
+    with pytest.raises(SystemExit, match=r"breaks.csv: the crack normal \(nx, ny\) of row 2 "
+                                         r"is not a unit vector"):
+        cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(run_folder / "o"),
+                  "--ice", "fluid"])
+    assert not (run_folder / "o").exists()
+
+
 @pytest.mark.parametrize("binary", [lambda text: bytes(range(256)) * 4, gzip.compress],
                          ids=["bytes", "gzip"])
 def test_a_binary_breaks_file_is_refused_by_name(run_folder, binary):

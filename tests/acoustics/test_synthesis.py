@@ -148,6 +148,9 @@ def _broken(column, value, row=1):
     (_broken("length_m", -1.0), "length_m must be positive.*row 2"),
     (_broken("opening_m", -1e-4), "opening_m must be non-negative"),
     (_broken("t_s", 0.001), "sorted in time order"),
+    # fluid ice too: a jump's direction across its link is read from (nx, ny)
+    (_broken("nx", 0.6), r"crack normal \(nx, ny\) of row 2 is not a unit vector"),
+    (_broken("ny", 0.0), r"crack normal \(nx, ny\) of row 2 is not a unit vector"),
 ])
 def test_bad_events_are_refused_naming_what_is_wrong(events, message):
     with pytest.raises(ValueError, match=message):
