@@ -151,7 +151,9 @@ def catalogue_comparison(located, breaks, medium, snr_db=None, burst_gap_s=0.01,
     slack = np.maximum(max_dt_s, 3 * np.asarray(located.get("st0_s", np.zeros(t_loc.size))))
     inside = (t_loc[:, None] >= first[None, :] - slack[:, None]) & \
         (t_loc[:, None] <= last[None, :] + slack[:, None])
-    of_burst = np.where(inside.any(axis=1), np.argmax(inside, axis=1), -1)
+    # each event's first burst, -1 for none (all of them when nothing broke)
+    of_burst = (np.where(inside.any(axis=1), np.argmax(inside, axis=1), -1) if n_bursts
+                else np.full(t_loc.size, -1))
     size = np.bincount(burst, minlength=n_bursts)
     false = of_burst < 0
     for b in range(n_bursts):

@@ -116,6 +116,16 @@ def test_located_where_the_first_sound_comes_from():
     assert 0.7 < np.median(matches["error_m"]) < 1.5
 
 
+def test_against_a_break_log_without_jumps_every_located_event_is_false():
+    located = {"t0_s": np.array([0.1, 0.3]), "x_m": np.array([5.0, 6.0]),
+               "y_m": np.array([15.0, 15.0]), "sx_m": np.ones(2), "sy_m": np.ones(2),
+               "cov_xy_m2": np.zeros(2), "st0_s": np.full(2, 1e-4)}
+    nothing = {name: np.empty(0) for name in separated_jumps(1, 0.55, seed=1)}
+    comparison = catalogue_comparison(located, nothing, Medium.default())
+    assert comparison["jumps"] == comparison["bursts"] == 0
+    assert comparison["false_events"] == 2 and comparison["all"]["located"] == 0
+
+
 def test_jumps_15_ms_apart_are_told_apart_and_a_burst_is_one_event():
     """Pairs of jumps: 15 ms apart, both are located; 0.5 ms apart (the
     second lost in the first's sound), one event per pair and none made up."""
