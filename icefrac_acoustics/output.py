@@ -18,6 +18,9 @@ from .plots import catalogue_figures, record_figures
 from .synthesis import Record
 from .wav import write_wav
 
+#: Relative mismatch between ``fs_hz`` and the spacing of ``t_s`` that is refused.
+RATE_TOLERANCE = 1e-6
+
 
 def write_record(record, out_dir, rms_window_s=0.012):
     """Write ``record`` into ``out_dir``; return the paths written.
@@ -67,7 +70,10 @@ def read_record(path):
     ``pressure.npz``) back into a :class:`.synthesis.Record`.
 
     ``hydrophones_xyz_m`` is None when the file has none (a one-channel
-    record). Raises ValueError naming the file and what is missing.
+    record). Raises ValueError naming the file and what is missing or wrong:
+    ``fs_hz`` not a positive number, ``p_pa`` not (samples,) or (channels,
+    samples) of finite values, ``t_s`` not one time per sample, uniformly
+    spaced at 1/``fs_hz`` (to :data:`RATE_TOLERANCE`).
     """
     path = pathlib.Path(path)
     npz = path / "pressure.npz" if path.is_dir() else path
@@ -81,10 +87,43 @@ def read_record(path):
             meta = json.loads(str(data["meta_json"])) if "meta_json" in data else {}
             hydrophones = (np.array(data["hydrophones_xyz_m"], dtype=float)
                            if "hydrophones_xyz_m" in data else None)
-            return Record(t_s=np.array(data["t_s"]), p_pa=np.array(data["p_pa"], dtype=float),
-                          fs_hz=float(data["fs_hz"]), meta=meta, hydrophones_xyz_m=hydrophones)
+            t_s, p_pa, fs_hz = (np.array(data[key]) for key in ("t_s", "p_pa", "fs_hz"))
     except (OSError, EOFError, zipfile.BadZipFile) as error:
         raise ValueError(f"{npz}: cannot read it ({error})") from None
+    _check_samples(npz, t_s, p_pa, fs_hz)
+    return Record(t_s=t_s.astype(float), p_pa=p_pa.astype(float), fs_hz=float(fs_hz), meta=meta,
+                  hydrophones_xyz_m=hydrophones)
+
+
+def _check_samples(npz, t_s, p_pa, fs_hz):
+    """Refuse, naming ``npz``, a record whose arrays are not one (see :func:`read_record`):
+    each later step (the picker's filters, the sample of an arrival) trusts them."""
+    try:
+        fs, p, t = float(fs_hz), p_pa.astype(float), t_s.astype(float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{npz}: t_s, p_pa and fs_hz must be numbers") from None
+    if fs_hz.ndim != 0 or not (np.isfinite(fs) and fs > 0):
+        raise ValueError(f"{npz}: fs_hz must be a positive number, got {fs_hz.tolist()!r}")
+    if p.ndim not in (1, 2):
+        raise ValueError(f"{npz}: p_pa must be (samples,) or (channels, samples), got shape "
+                         f"{p.shape}")
+    channels = np.atleast_2d(p)
+    if channels.shape[1] == 0:
+        raise ValueError(f"{npz}: p_pa has no samples")
+    bad = np.flatnonzero(~np.isfinite(channels).all(axis=1))
+    if bad.size:
+        raise ValueError(f"{npz}: p_pa has values that are not finite (channel {bad[0]})")
+    if t.ndim != 1 or t.size != channels.shape[1]:
+        raise ValueError(f"{npz}: t_s has {t.size} times for {channels.shape[1]} samples")
+    if t.size > 1:
+        steps = np.diff(t)
+        step = float(np.median(steps))
+        if not step > 0 or np.max(np.abs(steps - step)) > 1e-3 * step:
+            raise ValueError(f"{npz}: t_s is not uniformly sampled (steps from "
+                             f"{steps.min():.6g} s to {steps.max():.6g} s)")
+        if abs(step * fs - 1.0) > RATE_TOLERANCE:
+            raise ValueError(f"{npz}: fs_hz = {fs:g} Hz does not match t_s, which is "
+                             f"sampled at {1.0 / step:.6g} Hz")
 
 
 def write_catalogue(found, out_dir, floe=None, breaks=None, inputs=None):

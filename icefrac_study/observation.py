@@ -20,8 +20,9 @@ too: its geometry, loading and duration are in ``run.json``.
 :func:`read_observation` refuses, naming the problem: missing keys, values that
 are not positive numbers, a noise level that is not a finite number, a
 hydrophone outside the water, a record that does
-not cover ``0 ≤ t < duration_s``, a sampling rate that does not match ``t_s``,
-channels that do not match the hydrophones.
+not cover ``0 ≤ t < duration_s``, channels that do not match the hydrophones;
+and, through :func:`icefrac_acoustics.output.read_record`, a record that is
+not one (a sampling rate that does not match ``t_s``, values that are not finite).
 """
 from dataclasses import dataclass, field
 import hashlib
@@ -43,8 +44,6 @@ from .noiselevel import noise_level_db
 OBSERVATION_FILE = "observation.json"
 RECORD_FILE = "pressure.npz"
 KEYS = ("size_m", "notch_m", "thickness_m", "hydrophone_xyz_m", "cod_rate_m_s", "duration_s")
-#: Relative mismatch between ``fs_hz`` and the spacing of ``t_s`` that is refused.
-RATE_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -154,7 +153,7 @@ def read_observation(folder):
     hydrophones = _hydrophones(facts["hydrophone_xyz_m"], folder / where, medium)
     record = read_record(folder / RECORD_FILE)
     p = _channels(record, hydrophones, folder / RECORD_FILE, where)
-    fs = _sampling_rate(record, folder / RECORD_FILE)
+    fs = record.fs_hz
     p = _window(record, p, fs, facts["duration_s"], folder / RECORD_FILE, where)
     setup = Setup(size_m=facts["size_m"], notch_m=facts["notch_m"],
                   thickness_m=facts["thickness_m"],
@@ -266,10 +265,7 @@ def _hydrophones(xyz, path, medium):
 
 
 def _channels(record, hydrophones, path, where):
-    p = np.atleast_2d(np.asarray(record.p_pa, dtype=float))
-    if p.ndim != 2 or p.shape[1] == 0:
-        raise ValueError(f"{path}: p_pa must be (samples,) or (channels, samples), got "
-                         f"shape {np.shape(record.p_pa)}")
+    p = np.atleast_2d(np.asarray(record.p_pa, dtype=float))  # its shape read_record checked
     if p.shape[0] != hydrophones.shape[0]:
         raise ValueError(f"{path}: p_pa has {p.shape[0]} channel(s) but {where} gives "
                          f"{hydrophones.shape[0]} hydrophone(s)")
@@ -282,30 +278,7 @@ def _channels(record, hydrophones, path, where):
                                                                  atol=1e-6):
             raise ValueError(f"{path}: hydrophones_xyz_m {listed.tolist()} differ from "
                              f"{where}'s hydrophone_xyz_m {hydrophones.tolist()}")
-    bad = np.flatnonzero(~np.isfinite(p).all(axis=1))
-    if bad.size:
-        raise ValueError(f"{path}: p_pa has values that are not finite (channel {bad[0]})")
     return p
-
-
-def _sampling_rate(record, path):
-    fs = float(record.fs_hz)
-    if not (math.isfinite(fs) and fs > 0):
-        raise ValueError(f"{path}: fs_hz must be a positive number, got {record.fs_hz!r}")
-    t = np.asarray(record.t_s, dtype=float)
-    if t.ndim != 1 or t.size != np.atleast_2d(record.p_pa).shape[1]:
-        raise ValueError(f"{path}: t_s has {t.size} times for "
-                         f"{np.atleast_2d(record.p_pa).shape[1]} samples")
-    if t.size > 1:
-        steps = np.diff(t)
-        step = float(np.median(steps))
-        if not step > 0 or np.max(np.abs(steps - step)) > 1e-3 * step:
-            raise ValueError(f"{path}: t_s is not uniformly sampled (steps from "
-                             f"{steps.min():.6g} s to {steps.max():.6g} s)")
-        if abs(step * fs - 1.0) > RATE_TOLERANCE:
-            raise ValueError(f"{path}: fs_hz = {fs:g} Hz does not match t_s, which is "
-                             f"sampled at {1.0 / step:.6g} Hz")
-    return fs
 
 
 def _window(record, p, fs, duration, path, where):

@@ -368,6 +368,31 @@ def test_locate_command_refuses_bad_records_and_writes_nothing(tmp_path):
                   "--medium-from", str(tmp_path / "run.json")])
 
 
+def _bad(**change):
+    arrays = {"t_s": np.arange(2000) / FS, "p_pa": np.zeros((4, 2000)), "fs_hz": np.float64(FS),
+              "hydrophones_xyz_m": EDGES}
+    arrays["p_pa"][1, 500] = np.nan if change.pop("nan", False) else 0.0
+    return dict(arrays, **change)
+
+
+@pytest.mark.parametrize("arrays, message", [
+    (_bad(nan=True), r"p_pa has values that are not finite \(channel 1\)"),
+    (_bad(t_s=np.arange(1990) / FS), "t_s has 1990 times for 2000 samples"),
+    (_bad(fs_hz=np.float64(-FS)), "fs_hz must be a positive number, got -20000.0"),
+    (_bad(fs_hz=np.float64(FS / 2)), "fs_hz = 10000 Hz does not match t_s, which is sampled "
+                                     "at 20000 Hz"),
+    (_bad(t_s=np.r_[np.arange(1000), np.arange(1001, 2001)] / FS), "t_s is not uniformly sampled"),
+    (_bad(p_pa=np.zeros((4, 2000, 1))), r"p_pa must be \(samples,\) or \(channels, samples\)"),
+    (_bad(p_pa=np.zeros((4, 0)), t_s=np.zeros(0)), "p_pa has no samples"),
+], ids=["nan", "t_s short", "fs negative", "fs not t_s's", "t_s uneven", "3-D", "empty"])
+def test_a_record_that_is_not_one_is_refused_by_name_and_nothing_written(tmp_path, arrays,
+                                                                          message):
+    np.savez(tmp_path / "pressure.npz", **arrays)
+    with pytest.raises(SystemExit, match="pressure.npz: " + message):
+        cli.main(["locate", str(tmp_path), "--out", str(tmp_path / "o")])
+    assert not (tmp_path / "o").exists()
+
+
 def _picks_of(channel, time_s, snr_db, channels, duration_s=0.3):
     """Picks at the given times (in time order), each 0.2 ms in error, rising
     ``snr_db`` out of silence; a record that held nothing else."""
