@@ -1,4 +1,8 @@
-"""The README and the manual in docs/: every link leads somewhere, the README stays short."""
+"""The README and the manual in docs/: every link leads somewhere, the README stays short,
+its Python snippets stand alone."""
+import ast
+import builtins
+import importlib
 import pathlib
 import re
 
@@ -8,6 +12,9 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 # [text](target) and ![alt](target); a target ends at whitespace or ")".
 LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
+PYTHON = re.compile(r"^```python\n(.*?)^```", re.S | re.M)
+SNIPPETS = [(page, page.read_text()[:m.start()].count("\n") + 1, m.group(1))
+            for page in PAGES for m in PYTHON.finditer(page.read_text())]
 
 
 def anchors(page):
@@ -59,3 +66,26 @@ def test_every_page_a_docstring_cites_is_in_docs():
                                                                   path.read_text())}
     missing = sorted(f"{path}: {page}" for path, page in cited if not (ROOT / page).is_file())
     assert cited and not missing, missing
+
+
+@pytest.mark.parametrize("page, line, code", SNIPPETS,
+                         ids=[f"{p.name}:{n}" for p, n, _ in SNIPPETS])
+def test_every_python_snippet_of_the_manual_runs_on_its_own(page, line, code):
+    """A reader copies one snippet: every name it reads, it imports or makes
+    itself, and what it imports is there (the files it reads are the runs
+    the manual's commands make)."""
+    tree = ast.parse(code)
+    made = set(dir(builtins))
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            made |= {(alias.asname or alias.name).split(".")[0] for alias in node.names}
+        elif isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+            made.add(node.id)
+    read = {node.id for node in ast.walk(tree)
+            if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Load)}
+    assert not read - made, f"{page.name}:{line}: {sorted(read - made)} not defined"
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            module = importlib.import_module(node.module)
+            missing = [a.name for a in node.names if not hasattr(module, a.name)]
+            assert not missing, f"{page.name}:{line}: {node.module} has no {missing}"
