@@ -235,6 +235,7 @@ def plot_b_against_time(rows, true_rows=None, history=None, windows=None, ax=Non
     ax.set_xlabel("time t (s)")
     ax.set_ylabel("b-value")
     ax.grid(alpha=0.3)
+    axes = [ax]
     if history is not None:
         load = ax.twinx()
         load.plot(history["t_s"], np.asarray(history["jack_force_n"]) / 1e6, color="0.3",
@@ -242,9 +243,14 @@ def plot_b_against_time(rows, true_rows=None, history=None, windows=None, ax=Non
         load.set_ylabel("jack load (MN)")
         for _, start, _ in (windows or [])[1:]:
             ax.axvline(start, color="0.5", ls="--", lw=0.8)
+        axes.append(load)
     ax.set_title("b-value along the loading (windows of consecutive events; dashed: "
                  "peak load, 50 % post-peak)", fontsize=9)
-    ax.legend(fontsize=7, loc="upper left")
+    # one legend for both axes (the load is on its own), none when nothing is drawn
+    handles, labels = (sum(parts, []) for parts in
+                       zip(*(a.get_legend_handles_labels() for a in axes)))
+    if handles:
+        ax.legend(handles, labels, fontsize=7, loc="upper left")
     return ax
 
 

@@ -107,3 +107,18 @@ def test_the_acoustics_package_stands_alone_and_defines_the_floes_crack_speed():
     assert done.returncode == 0, done.stderr
     from icefloe import crackpath
     assert crackpath.crack_speed is crack_speed
+
+
+@pytest.mark.parametrize("events", [0, 120])
+def test_the_b_value_figures_legend_names_the_jack_load_however_few_the_events(events, caplog):
+    """Fewer events than a window (a short floe's catalogue): no b to draw, but
+    the load is, and the legend says so without matplotlib's complaint."""
+    from icefrac_acoustics.plots import plot_b_against_time
+    t = np.linspace(0.0, 2.0, events)
+    rows = sliding_b(t, gutenberg_richter(events, 1.0, -1.0, seed=3)) if events else []
+    history = {"t_s": np.linspace(0.0, 2.0, 50), "jack_force_n": np.linspace(0.0, 5e5, 50)}
+    with caplog.at_level("WARNING"):
+        ax = plot_b_against_time(rows, None, history, loading_windows(history))
+    labels = [text.get_text() for text in ax.get_legend().get_texts()]
+    assert "jack load" in labels and ("b, record" in labels) == bool(events)
+    assert not [r for r in caplog.records if "legend" in r.getMessage()]
