@@ -103,24 +103,37 @@ def _read_json(path):
 
 
 def _hydrophones(args, run):
+    """The hydrophone positions, and which option or file gave them."""
     if args.array:
         try:
-            return read_array(args.array)
+            return read_array(args.array), f"--array {args.array}"
         except ValueError as error:
             raise SystemExit(f"icefrac_acoustics: {error}") from None
     if args.hydrophone:
         # One --hydrophone keeps the one-channel files of old.
-        return args.hydrophone[0] if len(args.hydrophone) == 1 else args.hydrophone
+        return (args.hydrophone[0] if len(args.hydrophone) == 1 else args.hydrophone,
+                "--hydrophone")
     if run.get("hydrophone_xyz_m") is None:
         raise SystemExit("icefrac_acoustics: no hydrophone position: pass --hydrophone X,Y,Z "
                          f"or --array, or give hydrophone_xyz_m in "
                          f"{args.breaks.with_name('run.json')}")
-    return run["hydrophone_xyz_m"]
+    return run["hydrophone_xyz_m"], "run.json"
+
+
+def _ice_from(args, run):
+    """Which choice set the ice (the order of medium_for_run's)."""
+    if args.ice:
+        return "--ice"
+    if args.model != "exact":
+        return f"--model {args.model} (the paper's fluid ice)"
+    if "ice" in (run.get("parameters") or {}):
+        return "run.json (parameters.ice)"
+    return "the default (DEFAULT_ICE)"
 
 
 def _synth(args):
     run = _run_json(args.breaks)
-    hydrophones = _hydrophones(args, run)
+    hydrophones, hydrophones_from = _hydrophones(args, run)
     ice = args.ice or ("fluid" if args.model != "exact" else None)
     medium = medium_for_run(run, ice)
     try:
@@ -131,6 +144,11 @@ def _synth(args):
                             duration_s=args.duration, model=args.model, source=source,
                             window_s=args.window)
         record.meta["source"]["crack_speed_from"] = speed_from
+        beside = args.breaks.with_name("run.json")
+        record.meta["inputs"] = {"breaks": str(args.breaks),
+                                 "run_json": str(beside) if beside.is_file() else None,
+                                 "hydrophones_from": hydrophones_from,
+                                 "ice_from": _ice_from(args, run)}
         paths = write_record(record, args.clean_out) if args.clean_out else []
         if noise is not None:
             record = add_noise(record, noise)

@@ -135,6 +135,27 @@ def test_array_csv_gives_a_multichannel_record_with_noise_and_a_clean_copy(run_f
     assert (out / "figures" / "spectrogram.png").stat().st_size > 20000
 
 
+def test_synth_json_says_what_made_the_record(run_folder, tmp_path):
+    array = tmp_path / "line.csv"
+    array.write_text("x_m,y_m,z_m\n31.75,15,3\n25,15,12\n")
+    out = run_folder / "line"
+    cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(out), "--array",
+              str(array), "--ice", "fluid", "--window", "0.1"])
+    inputs = json.loads((out / "synth.json").read_text())["inputs"]
+    assert inputs == {"breaks": str(run_folder / "breaks.csv"),
+                      "run_json": str(run_folder / "run.json"),
+                      "hydrophones_from": f"--array {array}", "ice_from": "--ice"}
+    # Nothing beside the breaks: the stack and the ice are the defaults.
+    alone = tmp_path / "alone"
+    alone.mkdir()
+    write_breaks(alone / "breaks.csv", ROWS)
+    cli.main(["synth", str(alone / "breaks.csv"), "--out", str(alone / "o"), "--hydrophone",
+              "25,15,10", "--window", "0.1"])
+    inputs = json.loads((alone / "o" / "synth.json").read_text())["inputs"]
+    assert inputs["run_json"] is None and inputs["hydrophones_from"] == "--hydrophone"
+    assert inputs["ice_from"] == "the default (DEFAULT_ICE)"
+
+
 def test_repeated_hydrophone_option_makes_an_array(run_folder):
     out = run_folder / "two"
     cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(out), "--hydrophone",
