@@ -74,7 +74,7 @@ Numerics (tests/acoustics/test_plate.py):
   loses digits (1e-2 at the synthesis's lowest, damped frequency). There the
   five interface conditions on (P↓, S↓, P↑, S↑, T) are solved together by
   Gaussian elimination (:meth:`_Plate.matrix`), which keeps 1e-11; above it
-  the compiled reflection form (:func:`.windows.plate_coefficients`) is used.
+  the compiled reflection form (:func:`.platekernel.plate_coefficients`) is used.
 - A plate has complex modes, in conjugate pairs near its thickness
   resonances; the ones below the real k axis must stay below the contour
   (:func:`plate_contour_depth`), and the fluid stack's depth of 11/r_max
@@ -100,7 +100,7 @@ waves the ice and the seabed send back (:class:`WaterMonopole`).
 import numpy as np
 
 from .wavenumber import depth_factor, vertical_wavenumber, water_waves
-from .windows import plate_coefficients
+from .platekernel import plate_coefficients
 
 SOURCES = ("explosion", "crack")
 
@@ -278,18 +278,15 @@ class ElasticIceSource:
         omega_b = np.broadcast_to(omega, shape)
         if omega_b.ndim == 2 and np.all(omega_b == omega_b[:, :1]) and np.all(
                 np.broadcast_to(k, shape) == np.broadcast_to(k, shape)[:1]):
-            out = np.empty((len(self.orders),) + shape, dtype=complex)
             alpha, beta = ice.complex_speeds()
-            lam, mu = ice.lame()
-            plate_coefficients(np.ascontiguousarray(omega_b[:, 0], dtype=complex),
-                               np.ascontiguousarray(np.broadcast_to(k, shape)[0], dtype=complex),
-                               *(np.ascontiguousarray(np.broadcast_to(x, shape), dtype=complex)
-                                 for x in waves),
-                               complex(alpha), complex(beta), complex(lam), complex(mu),
-                               ice.density_kg_m3, self.medium.water.density_kg_m3,
-                               ice.thickness_m,
-                               -1.0 if self.source_depth_m is None else self.source_depth_m,
-                               jumps, scales, out)
+            out = plate_coefficients(np.ascontiguousarray(omega_b[:, 0], dtype=complex),
+                                     np.ascontiguousarray(np.broadcast_to(k, shape)[0],
+                                                          dtype=complex),
+                                     *(np.ascontiguousarray(np.broadcast_to(x, shape),
+                                                            dtype=complex) for x in waves),
+                                     complex(alpha), complex(beta), complex(ice.lame()[1]),
+                                     ice.density_kg_m3, self.medium.water.density_kg_m3,
+                                     ice.thickness_m, self.source_depth_m, jumps, scales)
         else:
             out = np.stack([s * self._transmitted(omega, k, waves, ju, 1j * k * jt)
                             for s, (ju, jt) in zip(scales, jumps)])
