@@ -43,7 +43,12 @@ from .windows import pair_records
 # Samples the window starts before the earliest possible arrival, so that the
 # band-limited onset is not cut.
 _LEAD_SAMPLES = 32
-_BATCH = 256  # jumps whose emission is computed together
+_BATCH = 256  # jumps whose windows are made together
+# Jumps whose emission spectra numpy computes at once: its temporaries (2 MB
+# at 20 kHz and 0.2 s windows) stay in the cache and in the process's heap,
+# where 256 at once (8 MB each) went back to the system at each free and
+# were faulted in again, 1,000 jumps' emission taking 30 to 110 ms.
+_EMISSION_ROWS = 64
 # What of a jump's response outlives its window comes back onto the window's
 # start at most this much weakened (see the complex frequency in synthesize).
 _WRAP_SUPPRESSION = 0.03
@@ -278,16 +283,22 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
                             np.array([rows.shape[0] // orders for _, _, rows, _ in groups]),
                             List([frequency_index[freqs] for _, freqs, _, _ in groups]),
                             [(stride, first) for stride, _, _, first in groups]))
+    emission = np.empty((min(_BATCH, n_events), freq.size), dtype=complex)
+    # numpy's and FFTW's transforms use exp(−iωt) forward, the conjugate of
+    # this package's convention; 1/dt turns the spectrum into samples,
+    # 1/n_window is the normalisation FFTW's inverse leaves out.
+    scale = filter_response / (dt * n_window)
     bar = Progress(n_events * n_channels, "synthesis", enabled=progress)
     for first_jump in range(0, n_events, _BATCH):
         batch = slice(first_jump, min(first_jump + _BATCH, n_events))
         count = batch.stop - batch.start
-        # numpy's and FFTW's transforms use exp(−iωt) forward, the conjugate
-        # of this package's convention; 1/dt turns the spectrum into samples,
-        # 1/n_window is the normalisation FFTW's inverse leaves out.
-        emitted = jump_rate_spectrum(omega, table["length_m"][batch, None],
-                                     table["opening_m"][batch, None], medium, source, phasor)
-        emitted *= filter_response / (dt * n_window)
+        emitted = emission[:count]
+        for row in range(0, count, _EMISSION_ROWS):
+            rows = slice(batch.start + row, min(batch.start + row + _EMISSION_ROWS, batch.stop))
+            emitted[row:row + rows.stop - rows.start] = jump_rate_spectrum(
+                omega, table["length_m"][rows, None], table["opening_m"][rows, None], medium,
+                source, phasor)
+        emitted *= scale
         for d, depth in enumerate(depths):
             # the depth's pairs, hydrophone by hydrophone: (channel, jump)
             channel = np.repeat(members[d], count)
