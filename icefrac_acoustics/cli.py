@@ -102,6 +102,22 @@ def _read_json(path):
         raise SystemExit(f"icefrac_acoustics: {error}") from None
 
 
+def _run_stack(run, run_path, ice=None, crack_speed_m_s=None):
+    """The medium and the crack source of a run's ``run.json`` (``medium_for_run``,
+    ``source_for_run``), one that cannot be refused naming the file (or
+    --crack-speed, when it gave the speed)."""
+    try:
+        medium = medium_for_run(run, ice)
+    except ValueError as error:
+        raise SystemExit(f"icefrac_acoustics: {run_path}: {error}") from None
+    try:
+        source, speed_from = source_for_run(run, crack_speed_m_s)
+    except ValueError as error:
+        where = run_path if crack_speed_m_s is None else "--crack-speed"
+        raise SystemExit(f"icefrac_acoustics: {where}: {error}") from None
+    return medium, source, speed_from
+
+
 def _hydrophones(args, run):
     """The hydrophone positions, and which option or file gave them."""
     if args.array:
@@ -135,9 +151,9 @@ def _synth(args):
     run = _run_json(args.breaks)
     hydrophones, hydrophones_from = _hydrophones(args, run)
     ice = args.ice or ("fluid" if args.model != "exact" else None)
-    medium = medium_for_run(run, ice)
+    medium, source, speed_from = _run_stack(run, args.breaks.with_name("run.json"), ice,
+                                            args.crack_speed)
     try:
-        source, speed_from = source_for_run(run, args.crack_speed)
         noise = (None if args.noise is None else
                  AmbientNoise(args.noise, args.noise_spectrum, args.noise_seed))
         record = synthesize(args.breaks, medium, hydrophones, fs_hz=args.fs,
@@ -176,7 +192,10 @@ def _locate(args):
     if args.medium_from and not run_path.is_file():
         raise SystemExit(f"icefrac_acoustics: {run_path}: no such file")
     run = _read_json(run_path) if run_path.is_file() else None
-    medium = medium_for_run(run) if run is not None else Medium.default()
+    if run is None:
+        medium, (source, speed_from) = Medium.default(), source_for_run({})
+    else:
+        medium, source, speed_from = _run_stack(run, run_path)
     breaks_path = args.breaks or args.record / "breaks.csv"
     if args.breaks and not breaks_path.is_file():
         raise SystemExit(f"icefrac_acoustics: {breaks_path}: no such file")
@@ -195,7 +214,6 @@ def _locate(args):
     region = None if floe is None else (0.0, floe[0], 0.0, floe[0])
     try:
         hydrophones = check_array(record, medium)
-        source, speed_from = source_for_run(run or {})
         length = ((run or {}).get("model") or {}).get("mean_link_length_m")
         sizes = SizeModel(source=source, **({"jump_length_m": length} if length else {}))
         found = catalogue(record, medium, region=region, breaks=breaks, history=history,

@@ -86,6 +86,21 @@ def test_a_crack_normal_that_is_not_unit_is_refused_naming_the_file(run_folder):
     assert not (run_folder / "o").exists()
 
 
+@pytest.mark.parametrize("run, message", [
+    ({"parameters": {"ice": "plastic"}}, "ice must be one of"),
+    ({"ice_thickness_m": 40.0}, r"total_depth_m \(30.0 m\) must exceed ice_thickness_m"),
+    ({"crack_path": {"whole_record": {"speed_m_s": -4.0}}}, "crack_speed_m_s must be positive"),
+])
+@pytest.mark.parametrize("command", ["synth", "locate"])
+def test_a_run_json_whose_ice_or_crack_cannot_be_is_refused_by_name(run_folder, run, message,
+                                                                     command):
+    (run_folder / "run.json").write_text(json.dumps(dict(run, hydrophone_xyz_m=[31.75, 15, 5])))
+    target = run_folder / ("breaks.csv" if command == "synth" else "")
+    with pytest.raises(SystemExit, match=f"{run_folder / 'run.json'}: .*{message}"):
+        cli.main([command, str(target), "--out", str(run_folder / "o")])
+    assert not (run_folder / "o").exists()
+
+
 @pytest.mark.parametrize("binary", [lambda text: bytes(range(256)) * 4, gzip.compress],
                          ids=["bytes", "gzip"])
 def test_a_binary_breaks_file_is_refused_by_name(run_folder, binary):
