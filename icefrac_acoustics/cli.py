@@ -78,7 +78,8 @@ def _parser():
                        help="folder holding pressure.npz (with hydrophones_xyz_m)")
     where.add_argument("--out", type=pathlib.Path, required=True, help="output folder")
     where.add_argument("--medium-from", type=pathlib.Path, metavar="run.json",
-                       help="the floe run whose ice the sound crossed, whose floe "
+                       help="the floe run whose ice the sound crossed (unless the "
+                            "record's metadata names its own, as synth writes it), whose floe "
                             "outline is drawn, whose crack speed and link length size the "
                             "jumps, and beside which history.csv gives the load (default: "
                             "run.json in RECORD_DIR, if any; else the default stack)")
@@ -136,12 +137,12 @@ def _hydrophones(args, run):
     return run["hydrophone_xyz_m"], "run.json"
 
 
-def _ice_from(args, run):
+def _ice_from(run, given=None, model="exact"):
     """Which choice set the ice (the order of medium_for_run's)."""
-    if args.ice:
+    if given:
         return "--ice"
-    if args.model != "exact":
-        return f"--model {args.model} (the paper's fluid ice)"
+    if model != "exact":
+        return f"--model {model} (the paper's fluid ice)"
     if "ice" in (run.get("parameters") or {}):
         return "run.json (parameters.ice)"
     return "the default (DEFAULT_ICE)"
@@ -164,7 +165,7 @@ def _synth(args):
         record.meta["inputs"] = {"breaks": str(args.breaks),
                                  "run_json": str(beside) if beside.is_file() else None,
                                  "hydrophones_from": hydrophones_from,
-                                 "ice_from": _ice_from(args, run)}
+                                 "ice_from": _ice_from(run, args.ice, args.model)}
         paths = write_record(record, args.clean_out) if args.clean_out else []
         if noise is not None:
             record = add_noise(record, noise)
@@ -192,10 +193,6 @@ def _locate(args):
     if args.medium_from and not run_path.is_file():
         raise SystemExit(f"icefrac_acoustics: {run_path}: no such file")
     run = _read_json(run_path) if run_path.is_file() else None
-    if run is None:
-        medium, (source, speed_from) = Medium.default(), source_for_run({})
-    else:
-        medium, source, speed_from = _run_stack(run, run_path)
     breaks_path = args.breaks or args.record / "breaks.csv"
     if args.breaks and not breaks_path.is_file():
         raise SystemExit(f"icefrac_acoustics: {breaks_path}: no such file")
@@ -209,6 +206,18 @@ def _locate(args):
                    if history_path is not None else None)
     except ValueError as error:
         raise SystemExit(f"icefrac_acoustics locate: {error}") from None
+    # A synthetic record says the ice its sound crossed (synth --ice); a field
+    # record does not, and is heard in the run's.
+    ice = record.meta.get("ice")
+    if ice is not None and ice not in ICE_MODELS:
+        raise SystemExit(f"icefrac_acoustics locate: {record_path}: its metadata's ice must "
+                         f"be one of {ICE_MODELS}, got {ice!r}")
+    if run is None:
+        medium, (source, speed_from) = Medium.default(ice=ice or "fluid"), source_for_run({})
+    else:
+        medium, source, speed_from = _run_stack(run, run_path, ice)
+    ice_from = ("the record (its metadata)" if ice is not None
+                else _ice_from(run) if run is not None else "the default stack's (fluid)")
     floe = ((run["floe_size_m"], run.get("notch_m", 0.0))
             if run is not None and "floe_size_m" in run else None)
     region = None if floe is None else (0.0, floe[0], 0.0, floe[0])
@@ -224,7 +233,7 @@ def _locate(args):
               "medium_from": str(run_path) if run is not None else "default stack",
               "breaks": str(breaks_path) if breaks is not None else None,
               "history": str(history_path) if history is not None else None,
-              "crack_speed_from": speed_from, "medium": asdict(medium)}
+              "crack_speed_from": speed_from, "ice_from": ice_from, "medium": asdict(medium)}
     try:
         paths = write_catalogue(found, args.out, floe=floe, breaks=breaks, inputs=inputs)
     except (ValueError, OSError) as error:

@@ -95,6 +95,8 @@ def test_a_crack_normal_that_is_not_unit_is_refused_naming_the_file(run_folder):
 def test_a_run_json_whose_ice_or_crack_cannot_be_is_refused_by_name(run_folder, run, message,
                                                                      command):
     (run_folder / "run.json").write_text(json.dumps(dict(run, hydrophone_xyz_m=[31.75, 15, 5])))
+    np.savez(run_folder / "pressure.npz", t_s=np.arange(100) / 8000, p_pa=np.zeros((4, 100)),
+             fs_hz=np.float64(8000))
     target = run_folder / ("breaks.csv" if command == "synth" else "")
     with pytest.raises(SystemExit, match=f"{run_folder / 'run.json'}: .*{message}"):
         cli.main([command, str(target), "--out", str(run_folder / "o")])

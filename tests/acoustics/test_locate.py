@@ -368,6 +368,31 @@ def test_locate_command_refuses_bad_records_and_writes_nothing(tmp_path):
                   "--medium-from", str(tmp_path / "run.json")])
 
 
+@pytest.mark.parametrize("record_ice, run_ice, heard_in", [
+    ("fluid", "elastic", "fluid"), ("elastic", "fluid", "elastic"), (None, "elastic", "elastic"),
+    (None, None, "elastic")])
+def test_a_record_is_located_in_the_ice_it_was_made_in(tmp_path, monkeypatch, record_ice,
+                                                        run_ice, heard_in):
+    """A synthetic record says its ice (synth --ice): its picks' sizes and seafloor
+    paths are those of that ice, whatever the floe run chose; a field record
+    (no ice said) is heard in the run's."""
+    meta = {} if record_ice is None else {"ice": record_ice}
+    np.savez(tmp_path / "pressure.npz", t_s=np.arange(2000) / FS, p_pa=np.zeros((4, 2000)),
+             fs_hz=np.float64(FS), hydrophones_xyz_m=EDGES, meta_json=np.array(json.dumps(meta)))
+    run = {"floe_size_m": 30.0} | ({} if run_ice is None else {"parameters": {"ice": run_ice}})
+    (tmp_path / "run.json").write_text(json.dumps(run))
+    seen = {}
+
+    def stop(record, medium, **settings):
+        seen["medium"] = medium
+        raise ValueError("stopped before locating")
+
+    monkeypatch.setattr(cli, "catalogue", stop)
+    with pytest.raises(SystemExit, match="stopped before locating"):
+        cli.main(["locate", str(tmp_path), "--out", str(tmp_path / "o")])
+    assert seen["medium"].elastic == (heard_in == "elastic")
+
+
 def _bad(**change):
     arrays = {"t_s": np.arange(2000) / FS, "p_pa": np.zeros((4, 2000)), "fs_hz": np.float64(FS),
               "hydrophones_xyz_m": EDGES}
