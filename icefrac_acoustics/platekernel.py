@@ -22,8 +22,8 @@ arranged for the many nodes of a wavenumber integral:
   complex exponential takes tens.
 
 Measured on the synthesis benchmark's blocks (2,049 frequencies, 860,000
-nodes): 86 to 90 ns a node against 121 ns for the form node by node, the same to
-3.5e-13 of each block's largest coefficient.
+nodes): 86 to 90 ns a node against 121 ns for the form node by node, the
+same to 3.5e-13 of each block's largest coefficient.
 """
 import math
 
