@@ -2,8 +2,11 @@
 ``python3 -m icefrac_acoustics locate RECORD_DIR --out DIR``."""
 import argparse
 from dataclasses import asdict
+import os
 import pathlib
 import sys
+
+import numpy as np
 
 from .events import read_breaks
 from .floerun import read_history, read_run_json, run_json_beside
@@ -148,6 +151,39 @@ def _ice_from(run, given=None, model="exact"):
     return "the default (DEFAULT_ICE)"
 
 
+#: Peak memory of synth against its record's float64 samples: 20-24 times them
+#: (measured on 1 and 4 channels, 100-400 s at 20 kHz: the record, its noise,
+#: its files and its figures' spectra).
+SYNTH_MEMORY_PER_SAMPLE_BYTES = 24 * 8
+
+
+def _available_memory_bytes():
+    """What the system says it can give without swapping (MemAvailable), else free memory."""
+    try:
+        for line in pathlib.Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return 1024 * int(line.split()[1])
+    except (OSError, ValueError, IndexError):
+        pass
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES")
+
+
+def _check_record_fits(jumps, hydrophones, args):
+    """Refuse a record too long for this machine's memory before making it (a
+    t_s in ms or in iterations, read as seconds, makes one of days or years)."""
+    last_s = float(jumps["t_s"].max()) if jumps["t_s"].size else 0.0
+    seconds = args.duration if args.duration is not None else last_s + args.window
+    channels = np.atleast_2d(hydrophones).shape[0]
+    need = SYNTH_MEMORY_PER_SAMPLE_BYTES * channels * seconds * args.fs
+    have = _available_memory_bytes()
+    if need > have:
+        raise SystemExit(f"icefrac_acoustics: the record would be {seconds:.3g} s at "
+                         f"{args.fs:g} Hz on {channels} channel(s), needing about "
+                         f"{need / 2 ** 30:.3g} GiB, more than this machine's "
+                         f"{have / 2 ** 30:.3g} GiB available: check t_s in {args.breaks} "
+                         f"(its last jump at t = {last_s:.6g} s), --duration or --fs")
+
+
 def _synth(args):
     run = _run_json(args.breaks)
     hydrophones, hydrophones_from = _hydrophones(args, run)
@@ -157,7 +193,9 @@ def _synth(args):
     try:
         noise = (None if args.noise is None else
                  AmbientNoise(args.noise, args.noise_spectrum, args.noise_seed))
-        record = synthesize(args.breaks, medium, hydrophones, fs_hz=args.fs,
+        jumps = read_breaks(args.breaks)
+        _check_record_fits(jumps, hydrophones, args)
+        record = synthesize(jumps, medium, hydrophones, fs_hz=args.fs,
                             duration_s=args.duration, model=args.model, source=source,
                             window_s=args.window)
         record.meta["source"]["crack_speed_from"] = speed_from

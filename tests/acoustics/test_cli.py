@@ -103,6 +103,20 @@ def test_a_run_json_whose_ice_or_crack_cannot_be_is_refused_by_name(run_folder, 
     assert not (run_folder / "o").exists()
 
 
+@pytest.mark.parametrize("late, options", [((1e9,), []), ((0.05,), ["--duration", "1e9"])],
+                         ids=["a jump at 1e9 s", "--duration 1e9"])
+def test_a_record_longer_than_the_memory_is_refused_before_it_is_made(run_folder, late,
+                                                                       options):
+    """A t_s in the wrong unit (ms, or iterations) makes a record of years."""
+    write_breaks(run_folder / "breaks.csv", [ROWS[0], late + ROWS[1][1:]])
+    with pytest.raises(SystemExit, match=r"the record would be 1e\+09 s at 20000 Hz on 1 "
+                                         r"channel\(s\), needing about .* GiB, more than this "
+                                         r"machine's .* GiB available"):
+        cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(run_folder / "o"),
+                  *options])
+    assert not (run_folder / "o").exists()
+
+
 @pytest.mark.parametrize("binary", [lambda text: bytes(range(256)) * 4, gzip.compress],
                          ids=["bytes", "gzip"])
 def test_a_binary_breaks_file_is_refused_by_name(run_folder, binary):
