@@ -54,7 +54,8 @@ class AmbientNoise:
     seed: int = 0
 
     def __post_init__(self):
-        if not (isinstance(self.level_db, (int, float)) and math.isfinite(self.level_db)):
+        if not (isinstance(self.level_db, (int, float)) and not isinstance(self.level_db, bool)
+                and math.isfinite(self.level_db)):
             raise ValueError(f"AmbientNoise.level_db must be a finite number (dB re 1 µPa²/Hz), "
                              f"got {self.level_db!r}")
         if self.spectrum not in SPECTRA:

@@ -34,7 +34,11 @@ def plot_spectrum(p_pa, fs_hz, ax=None, title="Fourier spectrum", label=None):
     """Amplitude spectrum |P(f)| on log axes (paper's Fig. 8a)."""
     f, spec = spectrum(p_pa, fs_hz)
     ax = ax or plt.figure(figsize=(8, 3.2)).add_subplot()
-    ax.loglog(f[1:], np.abs(spec[1:]), lw=0.6, label=label)
+    if np.any(spec[1:]):
+        ax.loglog(f[1:], np.abs(spec[1:]), lw=0.6, label=label)
+    else:  # a silent record (no jump) has no spectrum to draw on log axes
+        ax.text(0.5, 0.5, "silent record: no spectrum", transform=ax.transAxes,
+                ha="center", va="center")
     ax.set_xlabel("frequency f (Hz)")
     ax.set_ylabel("|P(f)| (Pa/Hz)")
     ax.set_title(title)
@@ -92,7 +96,7 @@ def record_figures(record, out_dir, rms_window_s=0.012):
     ax = None
     for p, label in zip(channels, labels):
         ax = plot_spectrum(p, record.fs_hz, ax=ax, label=label)
-    if not one:
+    if not one and ax.get_legend_handles_labels()[0]:  # none drawn when all are silent
         ax.legend(fontsize=7)
     paths.append(_save(ax.figure, out_dir / "spectrum.png"))
 

@@ -55,6 +55,21 @@ def test_synth_writes_every_output_using_the_run_json_hydrophone(run_folder, cap
         assert "hydrophones_xyz_m" not in data and data["p_pa"].ndim == 1
 
 
+@pytest.mark.parametrize("channels", [1, 3])
+def test_a_break_log_without_jumps_gives_a_silent_record_and_says_so(run_folder, channels,
+                                                                      recwarn, caplog):
+    write_breaks(run_folder / "breaks.csv", [])
+    array = run_folder / "array.csv"
+    array.write_text("x_m,y_m,z_m\n" + "31.75,15,5\n" * channels)
+    out = run_folder / "silent"
+    assert cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(out),
+                     *(["--array", str(array)] if channels > 1 else [])]) == 0
+    with np.load(out / "pressure.npz") as data:
+        assert data["p_pa"].size and not data["p_pa"].any()
+    assert not [w for w in recwarn if "log-scaled" in str(w.message)]
+    assert not [r for r in caplog.records if "legend" in r.getMessage()]
+
+
 def test_command_line_hydrophone_overrides_run_json(run_folder):
     out = run_folder / "moved"
     cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(out), "--hydrophone",

@@ -57,7 +57,8 @@ def test_add_noise_keeps_the_clean_record_and_says_what_it_added():
 
 @pytest.mark.parametrize("kwargs, message", [
     (dict(level_db=float("nan")), "level_db"), (dict(level_db=50.0, spectrum="pink"), "spectrum"),
-    (dict(level_db=50.0, seed=-1), "seed")])
+    (dict(level_db=50.0, seed=-1), "seed"), (dict(level_db=True), "level_db"),
+    (dict(level_db="60"), "level_db")])
 def test_bad_noise_is_refused_by_name(kwargs, message):
     with pytest.raises(ValueError, match=message):
         AmbientNoise(**kwargs)
