@@ -73,7 +73,8 @@ def read_record(path):
     record). Raises ValueError naming the file and what is missing or wrong:
     ``fs_hz`` not a positive number, ``p_pa`` not (samples,) or (channels,
     samples) of finite values, ``t_s`` not one time per sample, uniformly
-    spaced at 1/``fs_hz`` (to :data:`RATE_TOLERANCE`).
+    spaced at 1/``fs_hz`` (to :data:`RATE_TOLERANCE`), ``meta_json`` not a
+    JSON object.
     """
     path = pathlib.Path(path)
     npz = path / "pressure.npz" if path.is_dir() else path
@@ -84,7 +85,7 @@ def read_record(path):
             missing = [key for key in ("t_s", "p_pa", "fs_hz") if key not in data]
             if missing:
                 raise ValueError(f"{npz}: not a pressure record, no {', '.join(missing)}")
-            meta = json.loads(str(data["meta_json"])) if "meta_json" in data else {}
+            meta = _meta(npz, str(data["meta_json"])) if "meta_json" in data else {}
             hydrophones = (np.array(data["hydrophones_xyz_m"], dtype=float)
                            if "hydrophones_xyz_m" in data else None)
             t_s, p_pa, fs_hz = (np.array(data[key]) for key in ("t_s", "p_pa", "fs_hz"))
@@ -93,6 +94,17 @@ def read_record(path):
     _check_samples(npz, t_s, p_pa, fs_hz)
     return Record(t_s=t_s.astype(float), p_pa=p_pa.astype(float), fs_hz=float(fs_hz), meta=meta,
                   hydrophones_xyz_m=hydrophones)
+
+
+def _meta(npz, text):
+    """A record's ``meta_json``: a JSON object, else an error naming ``npz``."""
+    try:
+        meta = json.loads(text)
+    except ValueError as error:
+        raise ValueError(f"{npz}: meta_json is not JSON ({error})") from None
+    if not isinstance(meta, dict):
+        raise ValueError(f"{npz}: meta_json must be a JSON object, got {type(meta).__name__}")
+    return meta
 
 
 def _check_samples(npz, t_s, p_pa, fs_hz):

@@ -409,7 +409,10 @@ def _bad(**change):
     (_bad(t_s=np.r_[np.arange(1000), np.arange(1001, 2001)] / FS), "t_s is not uniformly sampled"),
     (_bad(p_pa=np.zeros((4, 2000, 1))), r"p_pa must be \(samples,\) or \(channels, samples\)"),
     (_bad(p_pa=np.zeros((4, 0)), t_s=np.zeros(0)), "p_pa has no samples"),
-], ids=["nan", "t_s short", "fs negative", "fs not t_s's", "t_s uneven", "3-D", "empty"])
+    (_bad(meta_json=np.array("not json{")), r"meta_json is not JSON \(Expecting value"),
+    (_bad(meta_json=np.array("[1, 2]")), "meta_json must be a JSON object, got list"),
+], ids=["nan", "t_s short", "fs negative", "fs not t_s's", "t_s uneven", "3-D", "empty",
+        "meta not JSON", "meta a list"])
 def test_a_record_that_is_not_one_is_refused_by_name_and_nothing_written(tmp_path, arrays,
                                                                           message):
     np.savez(tmp_path / "pressure.npz", **arrays)
