@@ -1,7 +1,7 @@
 """Command line: ``python3 -m icefrac_acoustics synth BREAKS.csv --out DIR`` and
 ``python3 -m icefrac_acoustics locate RECORD_DIR --out DIR``."""
 import argparse
-from dataclasses import asdict
+from dataclasses import asdict, replace
 import os
 import pathlib
 import sys
@@ -32,6 +32,16 @@ def _hydrophone_arg(text):
     return values
 
 
+def _depth_arg(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a depth in metres, got {text!r}") from None
+    if not (np.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive depth in metres, got {text!r}")
+    return value
+
+
 def _parser():
     parser = argparse.ArgumentParser(prog="python3 -m icefrac_acoustics",
                                      description="Hydrophone records of sea-ice crack jumps.")
@@ -59,6 +69,9 @@ def _parser():
                             "fluid (the paper's) (default: fluid with the paper's models "
                             "asymptotic and two-layer; else the run's own, parameters.ice in "
                             f"run.json, else {DEFAULT_ICE})")
+    synth.add_argument("--seafloor-depth", type=_depth_arg, metavar="M",
+                       help="depth of the seafloor below the top of the ice, m (default 30, "
+                            "the paper's site)")
     synth.add_argument("--window", type=float, default=0.2, metavar="S",
                        help="window per jump, s (default 0.2)")
     synth.add_argument("--crack-speed", type=float, metavar="M_S",
@@ -86,6 +99,9 @@ def _parser():
                             "outline is drawn, whose crack speed and link length size the "
                             "jumps, and beside which history.csv gives the load (default: "
                             "run.json in RECORD_DIR, if any; else the default stack)")
+    where.add_argument("--seafloor-depth", type=_depth_arg, metavar="M",
+                       help="depth of the seafloor below the top of the ice, m (default: the "
+                            "record's own, as synth writes it, else 30, the paper's site)")
     where.add_argument("--breaks", type=pathlib.Path, metavar="BREAKS.csv",
                        help="the true crack jumps, to compare with (default: breaks.csv "
                             "in RECORD_DIR, if any)")
@@ -106,14 +122,20 @@ def _read_json(path):
         raise SystemExit(f"icefrac_acoustics: {error}") from None
 
 
-def _run_stack(run, run_path, ice=None, crack_speed_m_s=None):
+def _run_stack(run, run_path, ice=None, crack_speed_m_s=None, seafloor_depth_m=None):
     """The medium and the crack source of a run's ``run.json`` (``medium_for_run``,
-    ``source_for_run``), one that cannot be refused naming the file (or
-    --crack-speed, when it gave the speed)."""
+    ``source_for_run``; the seafloor at ``seafloor_depth_m``, m, when given),
+    one that cannot be refused naming the file (or the option that set it)."""
     try:
         medium = medium_for_run(run, ice)
     except ValueError as error:
         raise SystemExit(f"icefrac_acoustics: {run_path}: {error}") from None
+    if seafloor_depth_m is not None:
+        if not seafloor_depth_m > medium.ice_bottom_m:
+            raise SystemExit(f"icefrac_acoustics: --seafloor-depth {seafloor_depth_m:g} m must "
+                             f"exceed ice_thickness_m ({medium.ice_bottom_m:g} m)")
+        medium = replace(medium, water=replace(medium.water,
+                                               thickness_m=seafloor_depth_m - medium.ice_bottom_m))
     try:
         source, speed_from = source_for_run(run, crack_speed_m_s)
     except ValueError as error:
@@ -189,7 +211,7 @@ def _synth(args):
     hydrophones, hydrophones_from = _hydrophones(args, run)
     ice = args.ice or ("fluid" if args.model != "exact" else None)
     medium, source, speed_from = _run_stack(run, args.breaks.with_name("run.json"), ice,
-                                            args.crack_speed)
+                                            args.crack_speed, args.seafloor_depth)
     try:
         noise = (None if args.noise is None else
                  AmbientNoise(args.noise, args.noise_spectrum, args.noise_seed))
@@ -226,6 +248,22 @@ def _synth(args):
     return 0
 
 
+def _record_seafloor_m(record, record_path):
+    """The seafloor's depth, m, of the stack a record's metadata gives (synth
+    writes it), or None when it gives none."""
+    stack = record.meta.get("medium")
+    if stack is None:
+        return None
+    try:
+        depth = float(stack["ice"]["thickness_m"]) + float(stack["water"]["thickness_m"])
+    except (TypeError, KeyError, ValueError):
+        depth = float("nan")
+    if not (np.isfinite(depth) and depth > 0):
+        raise SystemExit(f"icefrac_acoustics locate: {record_path}: its metadata's medium "
+                         "must give ice and water thickness_m, positive numbers")
+    return depth
+
+
 def _locate(args):
     run_path = args.medium_from or args.record / "run.json"
     if args.medium_from and not run_path.is_file():
@@ -250,11 +288,12 @@ def _locate(args):
     if ice is not None and ice not in ICE_MODELS:
         raise SystemExit(f"icefrac_acoustics locate: {record_path}: its metadata's ice must "
                          f"be one of {ICE_MODELS}, got {ice!r}")
-    if run is None:
-        medium, (source, speed_from) = Medium.default(ice=ice or "fluid"), source_for_run({})
-    else:
-        medium, source, speed_from = _run_stack(run, run_path, ice)
-    ice_from = ("the record (its metadata)" if ice is not None
+    if run is None and ice is None:
+        ice = "fluid"  # the default stack's, as Medium.default() has it
+    depth = (args.seafloor_depth if args.seafloor_depth is not None
+             else _record_seafloor_m(record, record_path))
+    medium, source, speed_from = _run_stack(run or {}, run_path, ice, None, depth)
+    ice_from = ("the record (its metadata)" if record.meta.get("ice") is not None
                 else _ice_from(run) if run is not None else "the default stack's (fluid)")
     floe = ((run["floe_size_m"], run.get("notch_m", 0.0))
             if run is not None and "floe_size_m" in run else None)

@@ -202,6 +202,20 @@ def test_synth_json_says_what_made_the_record(run_folder, tmp_path):
     assert inputs["ice_from"] == "the default (DEFAULT_ICE)"
 
 
+def test_another_sites_seafloor_depth_is_heard_and_said(run_folder):
+    """The paper's site is 30 m deep; a hydrophone 40 m down needs a deeper one."""
+    out = run_folder / "deep"
+    options = ["synth", str(run_folder / "breaks.csv"), "--out", str(out), "--hydrophone",
+               "25,15,40", "--window", "0.1", "--ice", "fluid"]
+    with pytest.raises(SystemExit, match="receiver depth 40.0 m is not in the water"):
+        cli.main(options)
+    assert cli.main(options + ["--seafloor-depth", "50"]) == 0
+    meta = json.loads((out / "synth.json").read_text())
+    assert meta["medium"]["water"]["thickness_m"] == pytest.approx(50 - 1.75)
+    with pytest.raises(SystemExit, match="--seafloor-depth.*must exceed ice_thickness_m"):
+        cli.main(options + ["--seafloor-depth", "1.5"])
+
+
 def test_repeated_hydrophone_option_makes_an_array(run_folder):
     out = run_folder / "two"
     cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(out), "--hydrophone",

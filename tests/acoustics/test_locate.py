@@ -1,4 +1,5 @@
 """Crack jumps detected, located and sized from synthetic multichannel records."""
+from dataclasses import asdict
 import json
 import sys
 
@@ -391,6 +392,30 @@ def test_a_record_is_located_in_the_ice_it_was_made_in(tmp_path, monkeypatch, re
     with pytest.raises(SystemExit, match="stopped before locating"):
         cli.main(["locate", str(tmp_path), "--out", str(tmp_path / "o")])
     assert seen["medium"].elastic == (heard_in == "elastic")
+
+
+@pytest.mark.parametrize("record_depth, option, heard_at", [
+    (50.0, [], 50.0), (None, [], 30.0), (None, ["--seafloor-depth", "45"], 45.0),
+    (50.0, ["--seafloor-depth", "45"], 45.0)])
+def test_a_record_is_located_over_its_own_seafloor(tmp_path, monkeypatch, record_depth, option,
+                                                   heard_at):
+    """synth --seafloor-depth writes the stack into the record; locate hears it
+    there (or where --seafloor-depth says), else at the paper's 30 m."""
+    medium = Medium.default(total_depth_m=record_depth or 30.0)
+    meta = {} if record_depth is None else {"medium": asdict(medium)}
+    np.savez(tmp_path / "pressure.npz", t_s=np.arange(2000) / FS, p_pa=np.zeros((4, 2000)),
+             fs_hz=np.float64(FS), hydrophones_xyz_m=EDGES, meta_json=np.array(json.dumps(meta)))
+    (tmp_path / "run.json").write_text(json.dumps({"floe_size_m": 30.0}))
+    seen = {}
+
+    def stop(record, medium, **settings):
+        seen["medium"] = medium
+        raise ValueError("stopped before locating")
+
+    monkeypatch.setattr(cli, "catalogue", stop)
+    with pytest.raises(SystemExit, match="stopped before locating"):
+        cli.main(["locate", str(tmp_path), "--out", str(tmp_path / "o"), *option])
+    assert seen["medium"].seabed_m == pytest.approx(heard_at)
 
 
 def _bad(**change):
