@@ -420,7 +420,22 @@ def plate_contour_depth(ice):
     against a contour three times shallower at 17/s and 8.8/s (windows of
     0.2 and 0.4 s). Less damping brings them nearer: at 4.4/s (0.8 s) the
     field near 1.37 kHz is off by 4e-3, so :func:`.synthesis.synthesize`
-    keeps elastic windows to 0.41 s."""
+    keeps elastic windows to 0.41 s.
+
+    Other plates (benchmarks/bench_plate_modes.py, docs/acoustics.md):
+    0.3 to 4 m, Poisson's ratio 0.24 to 0.42, with and without attenuation,
+    under 8, 28 and 100 m of water on mud, sand and rock, at 17.12/s and
+    8.56/s (windows of 0.2 and 0.41 s) every 4.88 and 2.44 Hz to 10 kHz
+    (0.3 and 0.6 m to 24 kHz): no zero of :func:`dispersion` between the
+    axis and the contour (argument principle). In units of 1/H the modes
+    near the contour sit alike on every plate, at Re k H < 0.8 and below
+    the corner's ray (Im k = −Re k/2, the contour's first leg, down to this
+    depth at Re k = 2 × 0.26/H) rather than under the leg beyond: 0.03/H
+    below it at the least (0.3 m plate under 8 m of water, 8.56/s,
+    7,981 Hz, kH = 0.46 − 0.27i; 0.10/H for the default plate), the
+    flexural pole at 0 Hz 0.02/H; none above the ray continued to the
+    reach. The field against a contour three times shallower: 5e-7 of its
+    largest |G| at worst (0 Hz on the 0.3 m plates), 2.4e-9 elsewhere."""
     return 0.26 / ice.thickness_m
 
 
@@ -430,7 +445,11 @@ def complex_mode_reach(ice):
     frequencies (ω + 17.08i and ω + 8.8i, 0–10 kHz, and ω + 17.08i to
     24 kHz): the determinant's zeros in 0 > Im k > −2.2 rad/m (winding
     numbers on a 0.02 rad/m grid), all at Re k ≤ 1.27 rad/m (2.2/H). Beyond
-    that the contour may go as deep as the fluid stack's, 11/r_max."""
+    that the contour may go as deep as the fluid stack's, 11/r_max. On the
+    other plates of :func:`plate_contour_depth` the zeros within twice its
+    depth of the axis lie at Re k H ≤ 0.75, and none lies between the axis
+    and the contour beyond the reach, down to the fluid stack's 0.94 rad/m
+    (r_max = 11.75 m) or its deepest, 2 rad/m."""
     return 2.5 / ice.thickness_m
 
 

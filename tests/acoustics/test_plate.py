@@ -342,3 +342,87 @@ def test_elastic_range_grid_interpolation_equals_the_direct_sum():
         error = (np.abs(grid(RECEIVER, ranges, alone).T - direct[o]).max(axis=1)
                  / np.abs(direct[o]).max(axis=1))
         assert error[above].max() < high and error[~above].max() < low
+
+
+def zeros_above_the_contour(medium, omega, path):
+    """The zeros of the dispersion function between the real axis and a
+    contour (its points in order from k = 0): the argument principle on the
+    axis out to the contour's end and back along it, the samples halved
+    until no step turns the phase by more than 0.5 rad."""
+    start = 1e-6 * path[1]
+    loop = np.concatenate([[abs(start), path[-1].real], path[:0:-1], [start, abs(start)]])
+    k = np.concatenate([np.linspace(a, b, max(2, int(abs(b - a) / 0.01)), endpoint=False)
+                        for a, b in zip(loop[:-1], loop[1:])] + [loop[-1:]])
+    d = dispersion(medium, omega, k)
+    for _ in range(40):
+        coarse = np.flatnonzero(np.abs(np.angle(d[1:] / d[:-1])) > 0.5)
+        if coarse.size == 0:
+            break
+        mid = 0.5 * (k[coarse] + k[coarse + 1])
+        k, d = np.insert(k, coarse + 1, mid), np.insert(d, coarse + 1,
+                                                        dispersion(medium, omega, mid))
+    assert coarse.size == 0
+    return -int(np.rint(np.angle(d[1:] / d[:-1]).sum() / (2 * np.pi)))  # clockwise
+
+
+def contour_path(integral):
+    """An integral's contour from k = 0: its fine corner's nodes, then the rest."""
+    import icefrac_acoustics.wavenumber as wavenumber
+    fine = wavenumber._CORNER_PANELS * wavenumber._NODES_PER_PANEL
+    return np.concatenate([[0.0], integral.nodes[:fine], integral.nodes[integral._main:]])
+
+
+# thickness (m), shear speed (m/s, Poisson's ratio 0.24 and 0.42 with the
+# default's 2,745 m/s), and where benchmarks/bench_plate_modes.py finds the
+# complex mode nearest the contour at 8.56/s (Hz)
+OTHER_PLATES = {"thin": (0.3, 1600.0, 7991.0), "thin, ν 0.42": (0.3, 1019.4, 3391.0),
+                "thick": (4.0, 1600.0, 598.0)}
+
+
+@pytest.mark.parametrize("plate", OTHER_PLATES)
+def test_other_plates_contour_passes_above_their_complex_modes(plate, monkeypatch):
+    """A thin (0.3 m, Poisson's ratio 0.24 and 0.42) and a thick (4 m) plate
+    at 8.56/s (a 0.41 s window, the least damping the synthesis allows), at
+    0 Hz (the flexural pole near the contour's corner), at the complex mode
+    nearest the contour and at the thickness resonances β/2H and α/2H: no
+    zero of the dispersion function between the real axis and the contour
+    (argument principle); and the crack's field against a contour three
+    times shallower everywhere, 48-node panels and a farther end, 1e-6
+    (4.8e-7 measured, at 0 Hz on the thin plate: the flexural pole lies
+    0.02/H below the corner's ray). The fluid stack's contour (a 45° corner
+    0.94 rad/m deep) leaves the nearest mode above it, and its field there
+    is wrong by 27 and 1,100 times its largest |G| (thin plates) and 4 %
+    (thick)."""
+    import icefrac_acoustics.plate as plate_module
+    import icefrac_acoustics.wavenumber as wavenumber
+    thickness, shear, mode_hz = OTHER_PLATES[plate]
+    medium = with_ice(ElasticLayer(thickness, 917.0, 2745.0, shear),
+                      Medium.default(ice_thickness_m=thickness))
+    spacing = 20000.0 / 8192
+    freq = np.rint(np.array([0.0, mode_hz, shear / (2 * thickness), 2745.0 / (2 * thickness)])
+                   / spacing) * spacing
+    omega = 2 * np.pi * freq + 1j * np.log(1 / 0.03) / (8192 / 20000.0)
+    source = ElasticIceSource(medium, "crack")
+    ranges = np.array([1.0, 6.0, 11.75])
+
+    def integral():
+        return wavenumber.WavenumberIntegral(source, omega, [RECEIVER], ranges[-1])
+    own = integral()
+    path = contour_path(own)
+    assert [zeros_above_the_contour(medium, w, path) for w in omega] == [0, 0, 0, 0]
+    with monkeypatch.context() as fluid_rule:  # the fluid stack's contour
+        fluid_rule.setattr(ElasticIceSource, "shallow_contour", None)
+        deep = integral()
+        assert zeros_above_the_contour(medium, omega[1], contour_path(deep)) > 0
+        deep = deep.direct(RECEIVER, ranges)
+    field = own.direct(RECEIVER, ranges)
+    depth = plate_module.plate_contour_depth
+    monkeypatch.setattr(plate_module, "plate_contour_depth", lambda ice: depth(ice) / 3)
+    monkeypatch.setattr(plate_module, "complex_mode_reach", lambda ice: np.inf)
+    monkeypatch.setattr(wavenumber, "_GL_X", np.polynomial.legendre.leggauss(48)[0])
+    monkeypatch.setattr(wavenumber, "_GL_W", np.polynomial.legendre.leggauss(48)[1])
+    monkeypatch.setattr(wavenumber, "_EVANESCENT_EXPONENT", 60.0)
+    reference = integral().direct(RECEIVER, ranges)
+    scale = np.abs(reference).max(axis=(0, 2), keepdims=True)
+    assert np.max(np.abs(field - reference) / scale) < 1e-6
+    assert np.max(np.abs(deep - reference)[:, 1] / scale[:, 1]) > 1e-2
