@@ -2,6 +2,7 @@
 import os
 import subprocess
 
+import numpy as np
 import pytest
 
 from conftest import HERE
@@ -46,3 +47,16 @@ def test_an_interrupt_or_an_error_in_a_stage_is_recorded(tmp_path):
         info = read_run_json(tmp_path / "r" / "run.json")
         assert info["status"] == "failed"
         assert info["failure"] == {"stage": "simulate", "reason": reason}
+
+
+def test_a_run_that_peaks_in_its_first_updates_has_no_servo_error_and_keeps_its_results():
+    """A run as short as a few servo updates (a quick try of the command)
+    peaks at its last one: no update lies in (0.1 t_peak, t_peak] but the
+    peak itself, or none at all, and the servo's error is not defined
+    there; it is null in run.json, not a failure after the time loop."""
+    from icefloe.record import servo_error
+    ramp = {"t_s": np.array([0.0, 1e-4]), "cod_m": np.array([0.0, 1.1e-9]),
+            "cod_target_m": np.array([0.0, 1e-9])}
+    assert servo_error(ramp, 1e-4) == pytest.approx(0.1)
+    assert servo_error(ramp, 5e-5) is None
+    assert servo_error({name: values[:1] for name, values in ramp.items()}, 0.0) is None

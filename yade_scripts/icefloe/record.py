@@ -173,9 +173,13 @@ def load_results(history):
 
 
 def servo_error(history, t_end):
-    """Largest |COD − ramp| over (0.1 t_end, t_end], relative to the ramp there."""
+    """Largest |COD − ramp| over (0.1 t_end, t_end], relative to the ramp
+    there; None when no servo update lies in that window (a run that peaks
+    within its first updates, such as a run of a few steps)."""
     t, cod, goal = history["t_s"], history["cod_m"], history["cod_target_m"]
     window = (t > 0.1 * t_end) & (t <= t_end)
+    if not window.any():
+        return None
     return float(np.max(np.abs(cod[window] - goal[window]) / goal[window]))
 
 
