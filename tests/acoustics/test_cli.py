@@ -55,6 +55,21 @@ def test_synth_writes_every_output_using_the_run_json_hydrophone(run_folder, cap
         assert "hydrophones_xyz_m" not in data and data["p_pa"].ndim == 1
 
 
+@pytest.mark.parametrize("channels", [1, 3])
+def test_a_break_log_without_jumps_gives_a_silent_record_and_says_so(run_folder, channels,
+                                                                      recwarn, caplog):
+    write_breaks(run_folder / "breaks.csv", [])
+    array = run_folder / "array.csv"
+    array.write_text("x_m,y_m,z_m\n" + "31.75,15,5\n" * channels)
+    out = run_folder / "silent"
+    assert cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(out),
+                     *(["--array", str(array)] if channels > 1 else [])]) == 0
+    with np.load(out / "pressure.npz") as data:
+        assert data["p_pa"].size and not data["p_pa"].any()
+    assert not [w for w in recwarn if "log-scaled" in str(w.message)]
+    assert not [r for r in caplog.records if "legend" in r.getMessage()]
+
+
 def test_command_line_hydrophone_overrides_run_json(run_folder):
     out = run_folder / "moved"
     cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(out), "--hydrophone",
@@ -100,6 +115,20 @@ def test_a_run_json_whose_ice_or_crack_cannot_be_is_refused_by_name(run_folder, 
     target = run_folder / ("breaks.csv" if command == "synth" else "")
     with pytest.raises(SystemExit, match=f"{run_folder / 'run.json'}: .*{message}"):
         cli.main([command, str(target), "--out", str(run_folder / "o")])
+    assert not (run_folder / "o").exists()
+
+
+@pytest.mark.parametrize("late, options", [((1e9,), []), ((0.05,), ["--duration", "1e9"])],
+                         ids=["a jump at 1e9 s", "--duration 1e9"])
+def test_a_record_longer_than_the_memory_is_refused_before_it_is_made(run_folder, late,
+                                                                       options):
+    """A t_s in the wrong unit (ms, or iterations) makes a record of years."""
+    write_breaks(run_folder / "breaks.csv", [ROWS[0], late + ROWS[1][1:]])
+    with pytest.raises(SystemExit, match=r"the record would be 1e\+09 s at 20000 Hz on 1 "
+                                         r"channel\(s\), needing about .* GiB, more than this "
+                                         r"machine's .* GiB available"):
+        cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(run_folder / "o"),
+                  *options])
     assert not (run_folder / "o").exists()
 
 
