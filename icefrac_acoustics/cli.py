@@ -2,8 +2,11 @@
 ``python3 -m icefrac_acoustics locate RECORD_DIR --out DIR``."""
 import argparse
 from dataclasses import asdict
+import os
 import pathlib
 import sys
+
+import numpy as np
 
 from .events import read_breaks
 from .floerun import read_history, read_run_json, run_json_beside
@@ -78,7 +81,8 @@ def _parser():
                        help="folder holding pressure.npz (with hydrophones_xyz_m)")
     where.add_argument("--out", type=pathlib.Path, required=True, help="output folder")
     where.add_argument("--medium-from", type=pathlib.Path, metavar="run.json",
-                       help="the floe run whose ice the sound crossed, whose floe "
+                       help="the floe run whose ice the sound crossed (unless the "
+                            "record's metadata names its own, as synth writes it), whose floe "
                             "outline is drawn, whose crack speed and link length size the "
                             "jumps, and beside which history.csv gives the load (default: "
                             "run.json in RECORD_DIR, if any; else the default stack)")
@@ -102,35 +106,104 @@ def _read_json(path):
         raise SystemExit(f"icefrac_acoustics: {error}") from None
 
 
+def _run_stack(run, run_path, ice=None, crack_speed_m_s=None):
+    """The medium and the crack source of a run's ``run.json`` (``medium_for_run``,
+    ``source_for_run``), one that cannot be refused naming the file (or
+    --crack-speed, when it gave the speed)."""
+    try:
+        medium = medium_for_run(run, ice)
+    except ValueError as error:
+        raise SystemExit(f"icefrac_acoustics: {run_path}: {error}") from None
+    try:
+        source, speed_from = source_for_run(run, crack_speed_m_s)
+    except ValueError as error:
+        where = run_path if crack_speed_m_s is None else "--crack-speed"
+        raise SystemExit(f"icefrac_acoustics: {where}: {error}") from None
+    return medium, source, speed_from
+
+
 def _hydrophones(args, run):
+    """The hydrophone positions, and which option or file gave them."""
     if args.array:
         try:
-            return read_array(args.array)
+            return read_array(args.array), f"--array {args.array}"
         except ValueError as error:
             raise SystemExit(f"icefrac_acoustics: {error}") from None
     if args.hydrophone:
         # One --hydrophone keeps the one-channel files of old.
-        return args.hydrophone[0] if len(args.hydrophone) == 1 else args.hydrophone
+        return (args.hydrophone[0] if len(args.hydrophone) == 1 else args.hydrophone,
+                "--hydrophone")
     if run.get("hydrophone_xyz_m") is None:
         raise SystemExit("icefrac_acoustics: no hydrophone position: pass --hydrophone X,Y,Z "
                          f"or --array, or give hydrophone_xyz_m in "
                          f"{args.breaks.with_name('run.json')}")
-    return run["hydrophone_xyz_m"]
+    return run["hydrophone_xyz_m"], "run.json"
+
+
+def _ice_from(run, given=None, model="exact"):
+    """Which choice set the ice (the order of medium_for_run's)."""
+    if given:
+        return "--ice"
+    if model != "exact":
+        return f"--model {model} (the paper's fluid ice)"
+    if "ice" in (run.get("parameters") or {}):
+        return "run.json (parameters.ice)"
+    return "the default (DEFAULT_ICE)"
+
+
+#: Peak memory of synth against its record's float64 samples: 20-24 times them
+#: (measured on 1 and 4 channels, 100-400 s at 20 kHz: the record, its noise,
+#: its files and its figures' spectra).
+SYNTH_MEMORY_PER_SAMPLE_BYTES = 24 * 8
+
+
+def _available_memory_bytes():
+    """What the system says it can give without swapping (MemAvailable), else free memory."""
+    try:
+        for line in pathlib.Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return 1024 * int(line.split()[1])
+    except (OSError, ValueError, IndexError):
+        pass
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES")
+
+
+def _check_record_fits(jumps, hydrophones, args):
+    """Refuse a record too long for this machine's memory before making it (a
+    t_s in ms or in iterations, read as seconds, makes one of days or years)."""
+    last_s = float(jumps["t_s"].max()) if jumps["t_s"].size else 0.0
+    seconds = args.duration if args.duration is not None else last_s + args.window
+    channels = np.atleast_2d(hydrophones).shape[0]
+    need = SYNTH_MEMORY_PER_SAMPLE_BYTES * channels * seconds * args.fs
+    have = _available_memory_bytes()
+    if need > have:
+        raise SystemExit(f"icefrac_acoustics: the record would be {seconds:.3g} s at "
+                         f"{args.fs:g} Hz on {channels} channel(s), needing about "
+                         f"{need / 2 ** 30:.3g} GiB, more than this machine's "
+                         f"{have / 2 ** 30:.3g} GiB available: check t_s in {args.breaks} "
+                         f"(its last jump at t = {last_s:.6g} s), --duration or --fs")
 
 
 def _synth(args):
     run = _run_json(args.breaks)
-    hydrophones = _hydrophones(args, run)
+    hydrophones, hydrophones_from = _hydrophones(args, run)
     ice = args.ice or ("fluid" if args.model != "exact" else None)
-    medium = medium_for_run(run, ice)
+    medium, source, speed_from = _run_stack(run, args.breaks.with_name("run.json"), ice,
+                                            args.crack_speed)
     try:
-        source, speed_from = source_for_run(run, args.crack_speed)
         noise = (None if args.noise is None else
                  AmbientNoise(args.noise, args.noise_spectrum, args.noise_seed))
-        record = synthesize(args.breaks, medium, hydrophones, fs_hz=args.fs,
+        jumps = read_breaks(args.breaks)
+        _check_record_fits(jumps, hydrophones, args)
+        record = synthesize(jumps, medium, hydrophones, fs_hz=args.fs,
                             duration_s=args.duration, model=args.model, source=source,
                             window_s=args.window)
         record.meta["source"]["crack_speed_from"] = speed_from
+        beside = args.breaks.with_name("run.json")
+        record.meta["inputs"] = {"breaks": str(args.breaks),
+                                 "run_json": str(beside) if beside.is_file() else None,
+                                 "hydrophones_from": hydrophones_from,
+                                 "ice_from": _ice_from(run, args.ice, args.model)}
         paths = write_record(record, args.clean_out) if args.clean_out else []
         if noise is not None:
             record = add_noise(record, noise)
@@ -158,7 +231,6 @@ def _locate(args):
     if args.medium_from and not run_path.is_file():
         raise SystemExit(f"icefrac_acoustics: {run_path}: no such file")
     run = _read_json(run_path) if run_path.is_file() else None
-    medium = medium_for_run(run) if run is not None else Medium.default()
     breaks_path = args.breaks or args.record / "breaks.csv"
     if args.breaks and not breaks_path.is_file():
         raise SystemExit(f"icefrac_acoustics: {breaks_path}: no such file")
@@ -172,12 +244,23 @@ def _locate(args):
                    if history_path is not None else None)
     except ValueError as error:
         raise SystemExit(f"icefrac_acoustics locate: {error}") from None
+    # A synthetic record says the ice its sound crossed (synth --ice); a field
+    # record does not, and is heard in the run's.
+    ice = record.meta.get("ice")
+    if ice is not None and ice not in ICE_MODELS:
+        raise SystemExit(f"icefrac_acoustics locate: {record_path}: its metadata's ice must "
+                         f"be one of {ICE_MODELS}, got {ice!r}")
+    if run is None:
+        medium, (source, speed_from) = Medium.default(ice=ice or "fluid"), source_for_run({})
+    else:
+        medium, source, speed_from = _run_stack(run, run_path, ice)
+    ice_from = ("the record (its metadata)" if ice is not None
+                else _ice_from(run) if run is not None else "the default stack's (fluid)")
     floe = ((run["floe_size_m"], run.get("notch_m", 0.0))
             if run is not None and "floe_size_m" in run else None)
     region = None if floe is None else (0.0, floe[0], 0.0, floe[0])
     try:
         hydrophones = check_array(record, medium)
-        source, speed_from = source_for_run(run or {})
         length = ((run or {}).get("model") or {}).get("mean_link_length_m")
         sizes = SizeModel(source=source, **({"jump_length_m": length} if length else {}))
         found = catalogue(record, medium, region=region, breaks=breaks, history=history,
@@ -188,7 +271,7 @@ def _locate(args):
               "medium_from": str(run_path) if run is not None else "default stack",
               "breaks": str(breaks_path) if breaks is not None else None,
               "history": str(history_path) if history is not None else None,
-              "crack_speed_from": speed_from, "medium": asdict(medium)}
+              "crack_speed_from": speed_from, "ice_from": ice_from, "medium": asdict(medium)}
     try:
         paths = write_catalogue(found, args.out, floe=floe, breaks=breaks, inputs=inputs)
     except (ValueError, OSError) as error:

@@ -34,7 +34,11 @@ def plot_spectrum(p_pa, fs_hz, ax=None, title="Fourier spectrum", label=None):
     """Amplitude spectrum |P(f)| on log axes (paper's Fig. 8a)."""
     f, spec = spectrum(p_pa, fs_hz)
     ax = ax or plt.figure(figsize=(8, 3.2)).add_subplot()
-    ax.loglog(f[1:], np.abs(spec[1:]), lw=0.6, label=label)
+    if np.any(spec[1:]):
+        ax.loglog(f[1:], np.abs(spec[1:]), lw=0.6, label=label)
+    else:  # a silent record (no jump) has no spectrum to draw on log axes
+        ax.text(0.5, 0.5, "silent record: no spectrum", transform=ax.transAxes,
+                ha="center", va="center")
     ax.set_xlabel("frequency f (Hz)")
     ax.set_ylabel("|P(f)| (Pa/Hz)")
     ax.set_title(title)
@@ -92,7 +96,7 @@ def record_figures(record, out_dir, rms_window_s=0.012):
     ax = None
     for p, label in zip(channels, labels):
         ax = plot_spectrum(p, record.fs_hz, ax=ax, label=label)
-    if not one:
+    if not one and ax.get_legend_handles_labels()[0]:  # none drawn when all are silent
         ax.legend(fontsize=7)
     paths.append(_save(ax.figure, out_dir / "spectrum.png"))
 
@@ -235,6 +239,7 @@ def plot_b_against_time(rows, true_rows=None, history=None, windows=None, ax=Non
     ax.set_xlabel("time t (s)")
     ax.set_ylabel("b-value")
     ax.grid(alpha=0.3)
+    axes = [ax]
     if history is not None:
         load = ax.twinx()
         load.plot(history["t_s"], np.asarray(history["jack_force_n"]) / 1e6, color="0.3",
@@ -242,9 +247,14 @@ def plot_b_against_time(rows, true_rows=None, history=None, windows=None, ax=Non
         load.set_ylabel("jack load (MN)")
         for _, start, _ in (windows or [])[1:]:
             ax.axvline(start, color="0.5", ls="--", lw=0.8)
+        axes.append(load)
     ax.set_title("b-value along the loading (windows of consecutive events; dashed: "
                  "peak load, 50 % post-peak)", fontsize=9)
-    ax.legend(fontsize=7, loc="upper left")
+    # one legend for both axes (the load is on its own), none when nothing is drawn
+    handles, labels = (sum(parts, []) for parts in
+                       zip(*(a.get_legend_handles_labels() for a in axes)))
+    if handles:
+        ax.legend(handles, labels, fontsize=7, loc="upper left")
     return ax
 
 

@@ -55,6 +55,21 @@ def test_synth_writes_every_output_using_the_run_json_hydrophone(run_folder, cap
         assert "hydrophones_xyz_m" not in data and data["p_pa"].ndim == 1
 
 
+@pytest.mark.parametrize("channels", [1, 3])
+def test_a_break_log_without_jumps_gives_a_silent_record_and_says_so(run_folder, channels,
+                                                                      recwarn, caplog):
+    write_breaks(run_folder / "breaks.csv", [])
+    array = run_folder / "array.csv"
+    array.write_text("x_m,y_m,z_m\n" + "31.75,15,5\n" * channels)
+    out = run_folder / "silent"
+    assert cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(out),
+                     *(["--array", str(array)] if channels > 1 else [])]) == 0
+    with np.load(out / "pressure.npz") as data:
+        assert data["p_pa"].size and not data["p_pa"].any()
+    assert not [w for w in recwarn if "log-scaled" in str(w.message)]
+    assert not [r for r in caplog.records if "legend" in r.getMessage()]
+
+
 def test_command_line_hydrophone_overrides_run_json(run_folder):
     out = run_folder / "moved"
     cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(out), "--hydrophone",
@@ -83,6 +98,37 @@ def test_a_crack_normal_that_is_not_unit_is_refused_naming_the_file(run_folder):
                                          r"is not a unit vector"):
         cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(run_folder / "o"),
                   "--ice", "fluid"])
+    assert not (run_folder / "o").exists()
+
+
+@pytest.mark.parametrize("run, message", [
+    ({"parameters": {"ice": "plastic"}}, "ice must be one of"),
+    ({"ice_thickness_m": 40.0}, r"total_depth_m \(30.0 m\) must exceed ice_thickness_m"),
+    ({"crack_path": {"whole_record": {"speed_m_s": -4.0}}}, "crack_speed_m_s must be positive"),
+])
+@pytest.mark.parametrize("command", ["synth", "locate"])
+def test_a_run_json_whose_ice_or_crack_cannot_be_is_refused_by_name(run_folder, run, message,
+                                                                     command):
+    (run_folder / "run.json").write_text(json.dumps(dict(run, hydrophone_xyz_m=[31.75, 15, 5])))
+    np.savez(run_folder / "pressure.npz", t_s=np.arange(100) / 8000, p_pa=np.zeros((4, 100)),
+             fs_hz=np.float64(8000))
+    target = run_folder / ("breaks.csv" if command == "synth" else "")
+    with pytest.raises(SystemExit, match=f"{run_folder / 'run.json'}: .*{message}"):
+        cli.main([command, str(target), "--out", str(run_folder / "o")])
+    assert not (run_folder / "o").exists()
+
+
+@pytest.mark.parametrize("late, options", [((1e9,), []), ((0.05,), ["--duration", "1e9"])],
+                         ids=["a jump at 1e9 s", "--duration 1e9"])
+def test_a_record_longer_than_the_memory_is_refused_before_it_is_made(run_folder, late,
+                                                                       options):
+    """A t_s in the wrong unit (ms, or iterations) makes a record of years."""
+    write_breaks(run_folder / "breaks.csv", [ROWS[0], late + ROWS[1][1:]])
+    with pytest.raises(SystemExit, match=r"the record would be 1e\+09 s at 20000 Hz on 1 "
+                                         r"channel\(s\), needing about .* GiB, more than this "
+                                         r"machine's .* GiB available"):
+        cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(run_folder / "o"),
+                  *options])
     assert not (run_folder / "o").exists()
 
 
@@ -133,6 +179,27 @@ def test_array_csv_gives_a_multichannel_record_with_noise_and_a_clean_copy(run_f
     assert open(out / "rms.csv").readline().strip() == "t_s,rms_pa_0,rms_pa_1,rms_pa_2"
     assert np.loadtxt(out / "rms.csv", delimiter=",", skiprows=1).shape[1] == 4
     assert (out / "figures" / "spectrogram.png").stat().st_size > 20000
+
+
+def test_synth_json_says_what_made_the_record(run_folder, tmp_path):
+    array = tmp_path / "line.csv"
+    array.write_text("x_m,y_m,z_m\n31.75,15,3\n25,15,12\n")
+    out = run_folder / "line"
+    cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(out), "--array",
+              str(array), "--ice", "fluid", "--window", "0.1"])
+    inputs = json.loads((out / "synth.json").read_text())["inputs"]
+    assert inputs == {"breaks": str(run_folder / "breaks.csv"),
+                      "run_json": str(run_folder / "run.json"),
+                      "hydrophones_from": f"--array {array}", "ice_from": "--ice"}
+    # Nothing beside the breaks: the stack and the ice are the defaults.
+    alone = tmp_path / "alone"
+    alone.mkdir()
+    write_breaks(alone / "breaks.csv", ROWS)
+    cli.main(["synth", str(alone / "breaks.csv"), "--out", str(alone / "o"), "--hydrophone",
+              "25,15,10", "--window", "0.1"])
+    inputs = json.loads((alone / "o" / "synth.json").read_text())["inputs"]
+    assert inputs["run_json"] is None and inputs["hydrophones_from"] == "--hydrophone"
+    assert inputs["ice_from"] == "the default (DEFAULT_ICE)"
 
 
 def test_repeated_hydrophone_option_makes_an_array(run_folder):
