@@ -21,7 +21,8 @@ def read_breaks(path):
     and the file of one that is not text.
     """
     path = pathlib.Path(path)
-    with path.open(newline="") as stream:
+    # utf-8-sig: a spreadsheet's "CSV UTF-8" starts with a byte-order mark
+    with path.open(newline="", encoding="utf-8-sig") as stream:
         reader = csv.reader(stream)
         try:
             header = [name.strip() for name in next(reader)]

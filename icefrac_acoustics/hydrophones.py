@@ -49,13 +49,18 @@ def check_in_water(hydrophones, medium, one_channel=False):
 def read_array(path):
     """Read ``ARRAY.csv`` (header ``x_m,y_m,z_m``, one hydrophone a row) into
     an (N, 3) array; raises ValueError naming the file and the line (the
-    header is line 1) of a row that is not three finite numbers."""
+    header is line 1) of a row that is not three finite numbers, and the
+    file of one that is not text."""
     path = pathlib.Path(path)
     try:
-        with path.open(newline="") as stream:
+        # utf-8-sig: a spreadsheet's "CSV UTF-8" starts with a byte-order mark
+        with path.open(newline="", encoding="utf-8-sig") as stream:
             rows = [row for row in csv.reader(stream) if row]
     except OSError as error:
         raise ValueError(f"{path}: cannot read the hydrophone array ({error})") from None
+    except UnicodeDecodeError as error:
+        raise ValueError(f"{path}: not a text file (byte {error.start} is not "
+                         f"{error.encoding}): expected a CSV table of hydrophones") from None
     if not rows:
         raise ValueError(f"{path}: empty file, expected the header {','.join(ARRAY_COLUMNS)}")
     header = [name.strip() for name in rows[0]]

@@ -216,6 +216,19 @@ def test_another_sites_seafloor_depth_is_heard_and_said(run_folder):
         cli.main(options + ["--seafloor-depth", "1.5"])
 
 
+def test_tables_saved_by_a_spreadsheet_are_read(run_folder):
+    """A spreadsheet's "CSV UTF-8" starts with a byte-order mark and ends lines in CRLF."""
+    breaks = run_folder / "breaks.csv"
+    breaks.write_bytes(b"\xef\xbb\xbf" + breaks.read_bytes().replace(b"\n", b"\r\n"))
+    array = run_folder / "array.csv"
+    array.write_bytes(b"\xef\xbb\xbfx_m,y_m,z_m\r\n31.75,15,5\r\n25,15,10\r\n")
+    out = run_folder / "sheet"
+    assert cli.main(["synth", str(breaks), "--out", str(out), "--array", str(array),
+                     "--window", "0.1", "--ice", "fluid"]) == 0
+    meta = json.loads((out / "synth.json").read_text())
+    assert meta["events"] == 2 and meta["hydrophones_xyz_m"] == [[31.75, 15, 5], [25, 15, 10]]
+
+
 def test_repeated_hydrophone_option_makes_an_array(run_folder):
     out = run_folder / "two"
     cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(out), "--hydrophone",
@@ -231,9 +244,17 @@ def test_repeated_hydrophone_option_makes_an_array(run_folder):
     ("x_m,y_m,z_m\n31.75,15,5\n0,nan,5\n", r"array.csv:3: x_m,y_m,z_m must be finite, got "
                                            r"\[0.0, nan, 5.0\]"),
     ("x_m,y_m,z_m\n31.75,15,5\n0,15,40\n", "hydrophone 1: receiver depth 40.0 m is not in "
-                                            "the water")])
+                                            "the water"),
+    (gzip.compress(b"x_m,y_m,z_m\n31.75,15,5\n"), r"array.csv: not a text file \(byte \d+ is "
+                                                  r"not utf-8\): expected a CSV table of "
+                                                  r"hydrophones")],
+    ids=["no z", "not a number", "no rows", "nan", "below the seafloor", "gzip"])
 def test_bad_array_files_are_refused_naming_the_problem(run_folder, content, message):
-    (run_folder / "array.csv").write_text(content)
+    path = run_folder / "array.csv"
+    if isinstance(content, bytes):
+        path.write_bytes(content)
+    else:
+        path.write_text(content)
     with pytest.raises(SystemExit, match=message):
         cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(run_folder / "o"),
                   "--array", str(run_folder / "array.csv")])
