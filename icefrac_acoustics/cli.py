@@ -207,6 +207,10 @@ def _check_record_fits(jumps, hydrophones, args):
 
 
 def _synth(args):
+    if args.clean_out and args.clean_out.resolve() == args.out.resolve():
+        # the noisy record would be written over it
+        raise SystemExit(f"icefrac_acoustics: --clean-out {args.clean_out} is the --out folder: "
+                         "give the noise-free record a folder of its own")
     run = _run_json(args.breaks)
     hydrophones, hydrophones_from = _hydrophones(args, run)
     ice = args.ice or ("fluid" if args.model != "exact" else None)

@@ -229,6 +229,15 @@ def test_tables_saved_by_a_spreadsheet_are_read(run_folder):
     assert meta["events"] == 2 and meta["hydrophones_xyz_m"] == [[31.75, 15, 5], [25, 15, 10]]
 
 
+def test_a_clean_copy_into_the_output_folder_itself_is_refused(run_folder):
+    """It would be overwritten by the noisy record, and nothing would say so."""
+    out = run_folder / "o"
+    with pytest.raises(SystemExit, match="--clean-out .* is the --out folder"):
+        cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(out), "--noise", "80",
+                  "--clean-out", str(run_folder / "." / "o")])
+    assert not out.exists()
+
+
 def test_repeated_hydrophone_option_makes_an_array(run_folder):
     out = run_folder / "two"
     cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(out), "--hydrophone",
