@@ -32,13 +32,14 @@ def _hydrophone_arg(text):
     return values
 
 
-def _depth_arg(text):
+def _positive_arg(text):
+    """A length, duration or rate: a positive finite number."""
     try:
         value = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a depth in metres, got {text!r}") from None
+        value = float("nan")
     if not (np.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a positive depth in metres, got {text!r}")
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
     return value
 
 
@@ -58,9 +59,9 @@ def _parser():
     where_heard.add_argument("--array", type=pathlib.Path, metavar="ARRAY.csv",
                              help="hydrophone array: columns x_m,y_m,z_m, one hydrophone a "
                                   "row (instead of --hydrophone)")
-    synth.add_argument("--fs", type=float, default=20000.0, metavar="HZ",
+    synth.add_argument("--fs", type=_positive_arg, default=20000.0, metavar="HZ",
                        help="sampling rate, Hz (default 20000)")
-    synth.add_argument("--duration", type=float, metavar="S",
+    synth.add_argument("--duration", type=_positive_arg, metavar="S",
                        help="record length, s (default: long enough for every jump)")
     synth.add_argument("--model", choices=MODELS, default="exact",
                        help="field model (default exact)")
@@ -69,10 +70,10 @@ def _parser():
                             "fluid (the paper's) (default: fluid with the paper's models "
                             "asymptotic and two-layer; else the run's own, parameters.ice in "
                             f"run.json, else {DEFAULT_ICE})")
-    synth.add_argument("--seafloor-depth", type=_depth_arg, metavar="M",
+    synth.add_argument("--seafloor-depth", type=_positive_arg, metavar="M",
                        help="depth of the seafloor below the top of the ice, m (default 30, "
                             "the paper's site)")
-    synth.add_argument("--window", type=float, default=0.2, metavar="S",
+    synth.add_argument("--window", type=_positive_arg, default=0.2, metavar="S",
                        help="window per jump, s (default 0.2)")
     synth.add_argument("--crack-speed", type=float, metavar="M_S",
                        help="crack-front speed of the source, m/s (default: the floe's "
@@ -99,7 +100,7 @@ def _parser():
                             "outline is drawn, whose crack speed and link length size the "
                             "jumps, and beside which history.csv gives the load (default: "
                             "run.json in RECORD_DIR, if any; else the default stack)")
-    where.add_argument("--seafloor-depth", type=_depth_arg, metavar="M",
+    where.add_argument("--seafloor-depth", type=_positive_arg, metavar="M",
                        help="depth of the seafloor below the top of the ice, m (default: the "
                             "record's own, as synth writes it, else 30, the paper's site)")
     where.add_argument("--breaks", type=pathlib.Path, metavar="BREAKS.csv",
@@ -230,9 +231,8 @@ def _synth(args):
                                  "run_json": str(beside) if beside.is_file() else None,
                                  "hydrophones_from": hydrophones_from,
                                  "ice_from": _ice_from(run, args.ice, args.model)}
-        paths = write_record(record, args.clean_out) if args.clean_out else []
-        if noise is not None:
-            record = add_noise(record, noise)
+        clean, record = record, (record if noise is None else add_noise(record, noise))
+        paths = write_record(clean, args.clean_out) if args.clean_out else []
         paths += write_record(record, args.out)
     except (ValueError, OSError) as error:
         raise SystemExit(f"icefrac_acoustics: {error}") from None

@@ -91,13 +91,18 @@ def ambient_noise(noise, n_channels, n_samples, fs_hz, antialias=True):
     rng = np.random.default_rng(noise.seed)
     white = rng.standard_normal((n_channels, n_samples))
     freq = np.fft.rfftfreq(n_samples, 1.0 / fs_hz)
-    density = REFERENCE_PA ** 2 * 10.0 ** (noise.level_at(freq) / 10.0)
-    gain = np.sqrt(density * fs_hz / 2.0)
-    if antialias:
-        # numpy's forward transform is this package's conjugate convention.
-        gain = gain * np.conj(antialias_response(2.0 * np.pi * freq, fs_hz))
-    gain[0] = 0.0
-    return np.fft.irfft(np.fft.rfft(white, axis=1) * gain, n=n_samples, axis=1)
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is said below
+        density = REFERENCE_PA ** 2 * 10.0 ** (noise.level_at(freq) / 10.0)
+        gain = np.sqrt(density * fs_hz / 2.0)
+        if antialias:
+            # numpy's forward transform is this package's conjugate convention.
+            gain = gain * np.conj(antialias_response(2.0 * np.pi * freq, fs_hz))
+        gain[0] = 0.0
+        drawn = np.fft.irfft(np.fft.rfft(white, axis=1) * gain, n=n_samples, axis=1)
+    if not np.isfinite(drawn).all():
+        raise ValueError(f"AmbientNoise.level_db = {noise.level_db:g} dB re 1 µPa²/Hz: its "
+                         "pressure is beyond what a float holds")
+    return drawn
 
 
 def add_noise(record, noise, antialias=True):

@@ -229,6 +229,25 @@ def test_tables_saved_by_a_spreadsheet_are_read(run_folder):
     assert meta["events"] == 2 and meta["hydrophones_xyz_m"] == [[31.75, 15, 5], [25, 15, 10]]
 
 
+@pytest.mark.parametrize("option", ["--fs", "--duration", "--window", "--seafloor-depth"])
+@pytest.mark.parametrize("value", ["inf", "nan", "0", "-2"])
+def test_a_length_or_rate_that_is_not_a_positive_number_is_refused_by_option(run_folder, option,
+                                                                              value, capsys):
+    with pytest.raises(SystemExit):
+        cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(run_folder / "o"),
+                  option, value])
+    assert f"argument {option}: must be a positive number, got '{value}'" in \
+        capsys.readouterr().err
+    assert not (run_folder / "o").exists()
+
+
+def test_noise_that_cannot_be_drawn_writes_not_even_the_clean_copy(run_folder):
+    with pytest.raises(SystemExit, match="AmbientNoise.level_db"):
+        cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(run_folder / "o"),
+                  "--noise", "1e308", "--clean-out", str(run_folder / "clean")])
+    assert not (run_folder / "clean").exists() and not (run_folder / "o").exists()
+
+
 def test_a_clean_copy_into_the_output_folder_itself_is_refused(run_folder):
     """It would be overwritten by the noisy record, and nothing would say so."""
     out = run_folder / "o"

@@ -62,3 +62,9 @@ def test_add_noise_keeps_the_clean_record_and_says_what_it_added():
 def test_bad_noise_is_refused_by_name(kwargs, message):
     with pytest.raises(ValueError, match=message):
         AmbientNoise(**kwargs)
+
+
+def test_a_level_beyond_what_a_float_holds_is_refused_not_written_as_nan():
+    silence = Record(t_s=np.arange(1000) / 8000.0, p_pa=np.zeros(1000), fs_hz=8000.0)
+    with pytest.raises(ValueError, match="AmbientNoise.level_db = 1e\\+308 dB"):
+        add_noise(silence, AmbientNoise(1e308))
