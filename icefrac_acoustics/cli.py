@@ -268,6 +268,15 @@ def _record_seafloor_m(record, record_path):
     return depth
 
 
+def statistics_line(stats):
+    """The catalogue's Gutenberg-Richter statistics (``gutenberg.statistics``) in one line."""
+    if stats["mc"] is None:  # no jump could be sized
+        return f"  no Mc: {stats['note']}"
+    return f"  Mc {stats['mc']:.1f}" + (f", b {stats['b']:.2f} [{stats['b_lo']:.2f}, "
+                                        f"{stats['b_hi']:.2f}]" if stats["b"] is not None
+                                        else f", no b: {stats['note']}")
+
+
 def _locate(args):
     run_path = args.medium_from or args.record / "run.json"
     if args.medium_from and not run_path.is_file():
@@ -324,9 +333,7 @@ def _locate(args):
           f"crack jumps located, {meta['unlocated']} detections not located, "
           f"{meta['picks_heard_again']} picks of seafloor paths; "
           f"{sum(meta['timings_s'].values()):.1f} s")
-    print(f"  Mc {stats['mc']:.1f}" + (f", b {stats['b']:.2f} [{stats['b_lo']:.2f}, "
-                                       f"{stats['b_hi']:.2f}]" if stats["b"] is not None
-                                       else f", no b: {stats['note']}"))
+    print(statistics_line(stats))
     if "comparison_with_breaks" in found.summary:
         c = found.summary["comparison_with_breaks"]
         e = c["all"]

@@ -241,6 +241,14 @@ def test_a_length_or_rate_that_is_not_a_positive_number_is_refused_by_option(run
     assert not (run_folder / "o").exists()
 
 
+def test_the_statistics_line_says_when_no_magnitude_could_be_had():
+    """A catalogue whose jumps were all too faint to size has no Mc."""
+    from icefrac_acoustics.gutenberg import statistics
+    assert cli.statistics_line(statistics(np.array([np.nan]))) == "  no Mc: no events"
+    line = cli.statistics_line(statistics(np.array([-2.0, -1.9, -2.1])))
+    assert line.startswith("  Mc ") and "no b:" in line
+
+
 def test_noise_that_cannot_be_drawn_writes_not_even_the_clean_copy(run_folder):
     with pytest.raises(SystemExit, match="AmbientNoise.level_db"):
         cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(run_folder / "o"),
