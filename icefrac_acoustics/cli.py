@@ -2,7 +2,6 @@
 ``python3 -m icefrac_acoustics locate RECORD_DIR --out DIR``."""
 import argparse
 from dataclasses import asdict, replace
-import os
 import pathlib
 import sys
 
@@ -17,6 +16,7 @@ from .locate import check_array
 from .medium import DEFAULT_ICE, ICE_MODELS, Medium, medium_for_run
 from .noise import SPECTRA, AmbientNoise, add_noise
 from .output import read_record, write_catalogue, write_record
+from .resources import available_memory_bytes
 from .sizes import SizeModel
 from .source import source_for_run
 from .synthesis import synthesize
@@ -180,17 +180,6 @@ def _ice_from(run, given=None, model="exact"):
 SYNTH_MEMORY_PER_SAMPLE_BYTES = 24 * 8
 
 
-def _available_memory_bytes():
-    """What the system says it can give without swapping (MemAvailable), else free memory."""
-    try:
-        for line in pathlib.Path("/proc/meminfo").read_text().splitlines():
-            if line.startswith("MemAvailable:"):
-                return 1024 * int(line.split()[1])
-    except (OSError, ValueError, IndexError):
-        pass
-    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES")
-
-
 def _check_record_fits(jumps, hydrophones, args):
     """Refuse a record too long for this machine's memory before making it (a
     t_s in ms or in iterations, read as seconds, makes one of days or years)."""
@@ -198,7 +187,7 @@ def _check_record_fits(jumps, hydrophones, args):
     seconds = args.duration if args.duration is not None else last_s + args.window
     channels = np.atleast_2d(hydrophones).shape[0]
     need = SYNTH_MEMORY_PER_SAMPLE_BYTES * channels * seconds * args.fs
-    have = _available_memory_bytes()
+    have = available_memory_bytes()
     if need > have:
         raise SystemExit(f"icefrac_acoustics: the record would be {seconds:.3g} s at "
                          f"{args.fs:g} Hz on {channels} channel(s), needing about "

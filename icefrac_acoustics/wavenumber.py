@@ -27,6 +27,7 @@ import numpy as np
 from scipy import sparse
 
 from .bessel import bessel_table
+from .resources import available_memory_bytes
 
 # Gauss–Legendre panels of 32 nodes, each spanning at most ten periods of
 # J_m(k r_max) and at most 5.7 contour depths (a pole ε off the path then lies
@@ -206,6 +207,11 @@ class WavenumberIntegral:
         # self.nodes: the fine corner, the one-panel corner, the rest ("main")
         self.nodes, weights = (np.concatenate(part) for part in zip(fine, coarse, main))
         self._main = fine[0].size + coarse[0].size
+        # C_m and the water's waves of every block, kept (at most, each block
+        # reaching the last node)
+        nearest = max(self._tail, key=self._tail.get)
+        self.fits((len(self.orders) + 2) * 16 * omega.size * self.nodes.size, nearest,
+                  "its kernel")
         corners = slice(0, fine[0].size), slice(fine[0].size, self._main)
         far = _FAR_SINGULARITY * abs(corner) * kernel.medium.max_speed_m_s
         # Per block: frequency indices, the largest propagating wavenumber,
@@ -224,6 +230,22 @@ class WavenumberIntegral:
             c *= weights[rows] * self.nodes[rows]
             self.blocks.append((block, reach, c, waves, own))
         self._grid = None
+
+    def fits(self, need_bytes, depth_m, what):
+        """Refuse, naming the receiver depth, an integral whose ``what`` would
+        take more memory than this machine has: a receiver close to the source
+        hears evanescent waves to wavenumbers of 36/separation, and the
+        integral's nodes and grid grow as its inverse."""
+        have = available_memory_bytes()
+        if need_bytes > have:
+            k_max = self.nodes.real.max()
+            raise ValueError(
+                f"receiver_depth_m = {depth_m:g} m is {self.kernel.separation_m(depth_m):.3g} m "
+                f"from the source's nearest point: the waves it hears decay so little on the "
+                f"way that the wavenumber integral runs to {k_max:.0f} rad/m ({self.nodes.size} "
+                f"nodes), and {what} would take about {need_bytes / 2 ** 30:.3g} GiB, more "
+                f"than this machine's {have / 2 ** 30:.3g} GiB available; put the receiver "
+                f"farther from the source (in elastic ice the crack reaches the ice's bottom)")
 
     def _node_count(self, reach, tail):
         return int(np.searchsorted(self.nodes[self._main:].real, _limit(reach, tail)))
@@ -260,6 +282,8 @@ class WavenumberIntegral:
         """G_m summed at each range: (orders, n_freq, n_range), 1/m."""
         self.check_ranges(range_m)
         n_max = max(self.node_count(b, depth_m) for b in range(len(self.blocks)))
+        self.fits(16 * len(self.orders) * (self._main + n_max) * range_m.size, depth_m,
+                  f"its Bessel table at {range_m.size} ranges")
         bessel = bessel_table(self.orders, self.nodes[:self._main + n_max], range_m)
         field = np.empty((len(self.orders), self.n_freq, range_m.size), dtype=complex)
         for b, (indices, *_) in enumerate(self.blocks):
@@ -340,6 +364,10 @@ class RangeGrid:
             used, points = self._used, self._ranges
             r = self.spacing_m * points
             main = integral._main
+            # the table on every range, and each stride's part of it
+            nearest = integral.depths_m[np.argmax(self.bands.max(axis=1))]
+            integral.fits(2 * 16 * len(integral.orders) * (main + max(need.values())) * r.size,
+                          nearest, f"its range grid's Bessel table ({r.size} ranges)")
             base = bessel_table(integral.orders, integral.nodes[:main + max(need.values())], r)
             self._bessel = {s: np.stack([t[:main + need[s], np.searchsorted(points, used[s])]
                                          for t in base])

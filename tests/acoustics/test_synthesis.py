@@ -173,6 +173,24 @@ def test_record_too_short_for_the_jumps_is_refused():
                    duration_s=0.3)
 
 
+def test_a_hydrophone_touching_the_elastic_ice_is_refused_before_memory_runs_out(monkeypatch):
+    """0.1 mm under elastic ice, where the crack ends, the evanescent waves
+    it hears need wavenumbers to 36/0.1 mm: the kernel alone would take
+    200 GiB. Refused naming the depth, before any of it is allocated (it
+    took every byte of memory and was killed without a word); 0.25 m under
+    the ice, within the same budget, the record is made."""
+    import icefrac_acoustics.wavenumber as wavenumber
+    monkeypatch.setattr(wavenumber, "available_memory_bytes", lambda: 8 * 2 ** 30)
+    elastic = Medium.default(ice="elastic")
+    with pytest.raises(ValueError, match=r"receiver_depth_m = 1.7501 m is 0.0001 m from the "
+                                         r"source.*360000 rad/m.*GiB available"):
+        synthesize(jumps(0.01, 5.0, 6.0), elastic, (14.0, 6.0, 1.7501), fs_hz=FS,
+                   duration_s=0.3)
+    record = synthesize(jumps(0.01, 5.0, 6.0), elastic, (14.0, 6.0, 2.0), fs_hz=FS,
+                        duration_s=0.3)
+    assert np.isfinite(record.p_pa).all() and np.abs(record.p_pa).max() > 0
+
+
 ARRAY = np.array([[31.75, 15.0, 5.0], [-1.75, 15.0, 5.0], [15.0, 31.75, 8.0],
                   [15.0, -1.75, 5.0]])
 
