@@ -180,6 +180,19 @@ def _ice_from(run, given=None, model="exact"):
 SYNTH_MEMORY_PER_SAMPLE_BYTES = 24 * 8
 
 
+def _check_duration(jumps, args):
+    """Refuse a --duration that ends before some jumps, in the options' words
+    (:func:`.synthesis.synthesize` names its own argument, duration_s)."""
+    if args.duration is None:
+        return
+    late = np.flatnonzero(jumps["t_s"] >= args.duration)
+    if late.size:
+        raise SystemExit(f"icefrac_acoustics: --duration {args.duration:g} s ends before "
+                         f"{late.size} of the {jumps['t_s'].size} crack jumps in {args.breaks} "
+                         f"(the first at t = {jumps['t_s'][late[0]]:g} s): lengthen --duration "
+                         "or leave it out")
+
+
 def _check_record_fits(jumps, hydrophones, args):
     """Refuse a record too long for this machine's memory before making it (a
     t_s in ms or in iterations, read as seconds, makes one of days or years)."""
@@ -210,6 +223,7 @@ def _synth(args):
         noise = (None if args.noise is None else
                  AmbientNoise(args.noise, args.noise_spectrum, args.noise_seed))
         jumps = read_breaks(args.breaks)
+        _check_duration(jumps, args)
         _check_record_fits(jumps, hydrophones, args)
         record = synthesize(jumps, medium, hydrophones, fs_hz=args.fs,
                             duration_s=args.duration, model=args.model, source=source,

@@ -132,6 +132,17 @@ def test_a_record_longer_than_the_memory_is_refused_before_it_is_made(run_folder
     assert not (run_folder / "o").exists()
 
 
+def test_a_duration_that_ends_before_the_jumps_is_refused_in_the_options_words(run_folder):
+    """The library's error tells a Python caller to pass duration_s=None; the
+    command line's user is told about --duration and breaks.csv."""
+    with pytest.raises(SystemExit, match=r"--duration 0.03 s ends before 1 of the 2 crack "
+                                         r"jumps in .*breaks.csv \(the first at t = 0.05 s\): "
+                                         r"lengthen --duration or leave it out"):
+        cli.main(["synth", str(run_folder / "breaks.csv"), "--out", str(run_folder / "o"),
+                  "--duration", "0.03"])
+    assert not (run_folder / "o").exists()
+
+
 @pytest.mark.parametrize("binary", [lambda text: bytes(range(256)) * 4, gzip.compress],
                          ids=["bytes", "gzip"])
 def test_a_binary_breaks_file_is_refused_by_name(run_folder, binary):
