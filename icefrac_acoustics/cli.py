@@ -99,7 +99,12 @@ def _parser():
                             "record's metadata names its own, as synth writes it), whose floe "
                             "outline is drawn, whose crack speed and link length size the "
                             "jumps, and beside which history.csv gives the load (default: "
-                            "run.json in RECORD_DIR, if any; else the default stack)")
+                            "run.json in RECORD_DIR, if any; else the default stack, its "
+                            "ice --ice's)")
+    where.add_argument("--ice", choices=ICE_MODELS,
+                       help="the ice the sound crossed (default: the record's own, as synth "
+                            "writes it; else the run's, parameters.ice in run.json; else "
+                            f"{DEFAULT_ICE}); a record that names its own is heard in it")
     where.add_argument("--seafloor-depth", type=_positive_arg, metavar="M",
                        help="depth of the seafloor below the top of the ice, m (default: the "
                             "record's own, as synth writes it, else 30, the paper's site)")
@@ -299,18 +304,20 @@ def _locate(args):
     except ValueError as error:
         raise SystemExit(f"icefrac_acoustics locate: {error}") from None
     # A synthetic record says the ice its sound crossed (synth --ice); a field
-    # record does not, and is heard in the run's.
+    # record does not, and is heard in the one --ice names, else the run's.
     ice = record.meta.get("ice")
     if ice is not None and ice not in ICE_MODELS:
         raise SystemExit(f"icefrac_acoustics locate: {record_path}: its metadata's ice must "
                          f"be one of {ICE_MODELS}, got {ice!r}")
-    if run is None and ice is None:
-        ice = "fluid"  # the default stack's, as Medium.default() has it
+    if ice is not None and args.ice is not None and args.ice != ice:
+        raise SystemExit(f"icefrac_acoustics locate: {record_path} was made in {ice} ice (its "
+                         f"metadata), not the --ice {args.ice} given")
+    ice_from = ("the record (its metadata)" if ice is not None else
+                _ice_from(run or {}, args.ice))
+    ice = ice or args.ice
     depth = (args.seafloor_depth if args.seafloor_depth is not None
              else _record_seafloor_m(record, record_path))
     medium, source, speed_from = _run_stack(run or {}, run_path, ice, None, depth)
-    ice_from = ("the record (its metadata)" if record.meta.get("ice") is not None
-                else _ice_from(run) if run is not None else "the default stack's (fluid)")
     floe = ((run["floe_size_m"], run.get("notch_m", 0.0))
             if run is not None and "floe_size_m" in run else None)
     region = None if floe is None else (0.0, floe[0], 0.0, floe[0])

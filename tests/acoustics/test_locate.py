@@ -446,6 +446,16 @@ def test_a_record_that_is_not_one_is_refused_by_name_and_nothing_written(tmp_pat
     assert not (tmp_path / "o").exists()
 
 
+def test_locate_hears_a_record_in_the_ice_it_names_and_refuses_another(tmp_path):
+    """A synthetic record says which ice its sound crossed; --ice, for a field
+    record that does not, may not contradict it."""
+    write_record(noisy_record(separated_jumps(2, 0.55, seed=7, spacing_s=0.1)), tmp_path)
+    with pytest.raises(SystemExit, match=r"pressure.npz was made in fluid ice \(its metadata\), "
+                                         r"not the --ice elastic given"):
+        cli.main(["locate", str(tmp_path), "--out", str(tmp_path / "o"), "--ice", "elastic"])
+    assert not (tmp_path / "o").exists()
+
+
 def _picks_of(channel, time_s, snr_db, channels, duration_s=0.3):
     """Picks at the given times (in time order), each 0.2 ms in error, rising
     ``snr_db`` out of silence; a record that held nothing else."""
