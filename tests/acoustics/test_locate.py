@@ -369,19 +369,13 @@ def test_locate_command_refuses_bad_records_and_writes_nothing(tmp_path):
                   "--medium-from", str(tmp_path / "run.json")])
 
 
-@pytest.mark.parametrize("record_ice, run_ice, heard_in", [
-    ("fluid", "elastic", "fluid"), ("elastic", "fluid", "elastic"), (None, "elastic", "elastic"),
-    (None, None, "elastic")])
-def test_a_record_is_located_in_the_ice_it_was_made_in(tmp_path, monkeypatch, record_ice,
-                                                        run_ice, heard_in):
-    """A synthetic record says its ice (synth --ice): its picks' sizes and seafloor
-    paths are those of that ice, whatever the floe run chose; a field record
-    (no ice said) is heard in the run's."""
-    meta = {} if record_ice is None else {"ice": record_ice}
+def _medium_heard_in(tmp_path, monkeypatch, meta, run, options=()):
+    """The medium locate would hear a silent record of ``meta`` in, beside
+    ``run`` (None: no run.json), stopped before it locates."""
     np.savez(tmp_path / "pressure.npz", t_s=np.arange(2000) / FS, p_pa=np.zeros((4, 2000)),
              fs_hz=np.float64(FS), hydrophones_xyz_m=EDGES, meta_json=np.array(json.dumps(meta)))
-    run = {"floe_size_m": 30.0} | ({} if run_ice is None else {"parameters": {"ice": run_ice}})
-    (tmp_path / "run.json").write_text(json.dumps(run))
+    if run is not None:
+        (tmp_path / "run.json").write_text(json.dumps(run))
     seen = {}
 
     def stop(record, medium, **settings):
@@ -390,8 +384,31 @@ def test_a_record_is_located_in_the_ice_it_was_made_in(tmp_path, monkeypatch, re
 
     monkeypatch.setattr(cli, "catalogue", stop)
     with pytest.raises(SystemExit, match="stopped before locating"):
-        cli.main(["locate", str(tmp_path), "--out", str(tmp_path / "o")])
-    assert seen["medium"].elastic == (heard_in == "elastic")
+        cli.main(["locate", str(tmp_path), "--out", str(tmp_path / "o"), *options])
+    return seen["medium"]
+
+
+@pytest.mark.parametrize("record_ice, run_ice, option, heard_in", [
+    ("fluid", "elastic", [], "fluid"), ("elastic", "fluid", [], "elastic"),
+    (None, "elastic", [], "elastic"), (None, None, [], "elastic"),
+    (None, "elastic", ["--ice", "fluid"], "fluid"), ("fluid", None, ["--ice", "fluid"], "fluid")])
+def test_a_record_is_located_in_the_ice_it_was_made_in(tmp_path, monkeypatch, record_ice,
+                                                        run_ice, option, heard_in):
+    """A synthetic record says its ice (synth --ice): its picks' sizes and seafloor
+    paths are those of that ice, whatever the floe run chose; a field record
+    (no ice said) is heard in the one --ice names, else the run's."""
+    meta = {} if record_ice is None else {"ice": record_ice}
+    run = {"floe_size_m": 30.0} | ({} if run_ice is None else {"parameters": {"ice": run_ice}})
+    medium = _medium_heard_in(tmp_path, monkeypatch, meta, run, option)
+    assert medium.elastic == (heard_in == "elastic")
+
+
+@pytest.mark.parametrize("option, heard_in", [([], "elastic"), (["--ice", "fluid"], "fluid")])
+def test_a_field_record_without_a_run_is_heard_in_the_default_ice_or_the_one_named(
+        tmp_path, monkeypatch, option, heard_in):
+    """No metadata, no run.json: the default ice (elastic), as synth's, or --ice's."""
+    medium = _medium_heard_in(tmp_path, monkeypatch, {}, None, option)
+    assert medium.elastic == (heard_in == "elastic")
 
 
 @pytest.mark.parametrize("record_depth, option, heard_at", [
@@ -403,19 +420,8 @@ def test_a_record_is_located_over_its_own_seafloor(tmp_path, monkeypatch, record
     there (or where --seafloor-depth says), else at the paper's 30 m."""
     medium = Medium.default(total_depth_m=record_depth or 30.0)
     meta = {} if record_depth is None else {"medium": asdict(medium)}
-    np.savez(tmp_path / "pressure.npz", t_s=np.arange(2000) / FS, p_pa=np.zeros((4, 2000)),
-             fs_hz=np.float64(FS), hydrophones_xyz_m=EDGES, meta_json=np.array(json.dumps(meta)))
-    (tmp_path / "run.json").write_text(json.dumps({"floe_size_m": 30.0}))
-    seen = {}
-
-    def stop(record, medium, **settings):
-        seen["medium"] = medium
-        raise ValueError("stopped before locating")
-
-    monkeypatch.setattr(cli, "catalogue", stop)
-    with pytest.raises(SystemExit, match="stopped before locating"):
-        cli.main(["locate", str(tmp_path), "--out", str(tmp_path / "o"), *option])
-    assert seen["medium"].seabed_m == pytest.approx(heard_at)
+    heard = _medium_heard_in(tmp_path, monkeypatch, meta, {"floe_size_m": 30.0}, option)
+    assert heard.seabed_m == pytest.approx(heard_at)
 
 
 def _bad(**change):
