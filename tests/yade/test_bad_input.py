@@ -104,3 +104,16 @@ def test_yade_script_exits_with_the_message_and_writes_nothing(tmp_path, argv, n
     assert p.returncode == 2
     assert f"bad input: {name}:" in p.stderr
     assert not out.exists()
+
+
+def test_every_option_says_what_it_is_in_its_unit_and_the_default_the_run_takes():
+    """floe.py --help: each FloeSpec option described, with the script's (or
+    the table's) default where it sets one, FloeSpec's otherwise."""
+    from icefloe.cli import OPTION_HELP, parser
+    text = " ".join(parser({"size": 12.0}).format_help().split())
+    assert "floe side L, m (default 12.0)" in text
+    assert "ice density, kg/m3 (default 900.0)" in text
+    assert "notch length a0, m (default L/3) " in text        # it follows the size
+    options = [a for a in parser()._actions if a.option_strings and a.dest != "help"]
+    assert all(a.help for a in options)
+    assert set(OPTION_HELP) <= {a.dest for a in options}

@@ -21,10 +21,50 @@ def _value(text):
         return text
 
 
-def parser():
+# What each option is, in its unit (FloeSpec's docstring says more).
+OPTION_HELP = {
+    "size": "floe side L, m", "notch": "notch length a0, m (default L/3)",
+    "thickness": "ice thickness H, m", "lmin": "minimum particle distance, m",
+    "lmax": "link range, m (default 2 lmin)",
+    "particles": "particle count (default: the paper's density)",
+    "lattice": "particle generator: rsa or paper",
+    "young": "link micro-modulus E, Pa", "strength": "link micro-strength ft, Pa",
+    "ductility": "link ductility eps_b/eps_p", "softening": "strain or crack-band",
+    "ductility_spacing": "spacing at which --ductility holds (crack-band), m",
+    "compression": "compressive over tensile strength fc/ft",
+    "strength_cov": "coefficient of variation of the link strengths",
+    "density": "ice density, kg/m3", "damping": "YADE's local damping coefficient (0-1)",
+    "viscous_time": "tau = eta/E of the viscous link stress, s (0: none)",
+    "dt_safety": "fraction of the stable time step used",
+    "duration": "simulated time (the record's length), s",
+    "cod_rate": "COD ramp rate, m/s",
+    "jack_length": "flat jack's length along the notch, m (default 0.4 a0)",
+    "gauge_particles": "particles per notch face the COD gauge averages",
+    "servo_every": "steps between servo updates",
+    "servo_filter": "COD filter's time constant, s",
+    "servo_kp": "servo's proportional gain (COD error to stroke)",
+    "servo_ki": "servo's integral gain, 1/s", "seed": "random seed of the packing",
+    "ice": "the ice the sound crosses: elastic or fluid",
+    "vtk": "interval between ParaView frames, s of simulated time (0: none)",
+    "progress_every": "wall-time interval between progress lines, s",
+}
+
+
+# Options whose default follows the others (their help says how).
+_DERIVED = ("notch", "lmax", "particles", "jack_length")
+
+
+def parser(defaults=None):
+    """The options, each help with its unit and the default this run would
+    take (``defaults``: the script's and the table's, over FloeSpec's)."""
     p = argparse.ArgumentParser(
         prog="floe.py", description="Notched sea-ice floe cracked by a flat jack (YADE).",
-        epilog="Any FloeSpec field is an option; see icefloe/spec.py for units.")
+        epilog="Any FloeSpec field is an option (icefloe/spec.py: FloeSpec's docstring).")
+    given = {k: v for k, v in (defaults or {}).items() if v is not None}
+    try:
+        shown = FloeSpec(**given)
+    except (TypeError, ValueError):  # refused with its reason once the options are read
+        shown = FloeSpec()
     for name in spec_field_names():
         flag = "--" + name.replace("_", "-")
         if name == "hydrophone":
@@ -42,7 +82,9 @@ def parser():
             p.add_argument("--no-energy", dest="energy", action="store_false", default=None,
                            help="YADE's energy tracker off: a cheaper step, no energy balance")
         else:
-            p.add_argument(flag, dest=name, type=_value, default=None)
+            default = "" if name in _DERIVED else f" (default {getattr(shown, name)!r})"
+            p.add_argument(flag, dest=name, type=_value, default=None,
+                           help=OPTION_HELP[name] + default)
     return p
 
 
@@ -61,7 +103,7 @@ def table_params(defaults):
 def spec_from_args(argv, defaults):
     """A checked FloeSpec from command-line ``argv`` over ``defaults`` (dict)."""
     values = table_params(defaults)
-    args = vars(parser().parse_args(argv))
+    args = vars(parser(values).parse_args(argv))
     values.update({k: v for k, v in args.items() if v is not None})
     # unset derived values (notch, particles, jack, hydrophone) follow the size
     values = {k: v for k, v in values.items() if v is not None}
