@@ -9,6 +9,8 @@ import pathlib
 
 import numpy as np
 
+from .source import crack_normals
+
 COLUMNS = ("t_s", "iter", "id1", "id2", "x_m", "y_m", "length_m", "nx", "ny",
            "opening_m", "energy_j")
 DIRECTION_COLUMNS = ("tx", "ty")
@@ -89,11 +91,7 @@ def validate_breaks(table, source="events"):
                  offset=1)
     # The normal gives the elastic crack's orientation and, without (tx, ty),
     # the jump's direction (jump_directions): a wrong one is no jump at all.
-    bad = np.flatnonzero(~(np.abs(np.hypot(out["nx"], out["ny"]) - 1.0) < 1e-3))
-    if bad.size:
-        row = bad[0]
-        raise ValueError(f"{source}: the crack normal (nx, ny) of row {row + 1} is not a unit "
-                         f"vector: ({out['nx'][row]!r}, {out['ny'][row]!r})")
+    crack_normals(out["nx"], out["ny"], source)
     if "tx" in out:
         norm = np.hypot(out["tx"], out["ty"])
         _require(np.abs(norm - 1.0) < 1e-6, source, "(tx, ty) must be a unit vector")
