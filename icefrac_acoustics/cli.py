@@ -13,7 +13,7 @@ from .green import MODELS
 from .hydrophones import read_array
 from .catalogue import catalogue
 from .locate import check_array
-from .medium import DEFAULT_ICE, ICE_MODELS, Medium, medium_for_run
+from .medium import DEFAULT_ICE, ICE_MODELS, medium_for_run
 from .noise import SPECTRA, AmbientNoise, add_noise
 from .output import read_record, write_catalogue, write_record
 from .resources import available_memory_bytes

@@ -9,7 +9,6 @@ import pytest
 from icefrac_acoustics import Medium, cli, synthesize
 from icefrac_acoustics.compare import catalogue_comparison, first_sound_points, match_breaks
 from icefrac_acoustics.detect import CATALOGUE_PICKER, Picker, aic_pick, pick_record
-from icefrac_acoustics.detect import short_term_average
 from icefrac_acoustics.locate import PICK_STATES, Locator, locate, seafloor_path_excess_db
 from icefrac_acoustics.noise import AmbientNoise, add_noise
 from icefrac_acoustics.output import write_record
