@@ -294,8 +294,9 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
         count = batch.stop - batch.start
         emitted = emission[:count]
         for row in range(0, count, _EMISSION_ROWS):
-            rows = slice(batch.start + row, min(batch.start + row + _EMISSION_ROWS, batch.stop))
-            emitted[row:row + rows.stop - rows.start] = jump_rate_spectrum(
+            stop = min(row + _EMISSION_ROWS, count)
+            rows = slice(batch.start + row, batch.start + stop)
+            emitted[row:stop] = jump_rate_spectrum(
                 omega, table["length_m"][rows, None], table["opening_m"][rows, None], medium,
                 source, phasor)
         emitted *= scale
