@@ -157,7 +157,9 @@ def direct_ray_parameter(medium, range_m, source_depth_m, receiver_depth_m):
     """Horizontal slowness p, s/m, of the straight-through ice-and-water ray.
 
     Solves r = p(H₁ − h)/√(1/α₁² − p²) + pζ/√(1/α₂² − p²) (Snell's law; the
-    paper's stationary point k₀ = k₁ cos θ₁ = k₂ cos θ₂ is k₀ = ωp).
+    paper's stationary point k₀ = k₁ cos θ₁ = k₂ cos θ₂ is k₀ = ωp). A source
+    at the ice's bottom (h = H₁) has no ice leg: its ray is the water's out
+    to ζ tan θc, and beyond that the lateral wave's p = 1/α₁.
     """
     a1, a2 = medium.ice.speed_m_s, medium.water.speed_m_s
     d1 = medium.ice_bottom_m - source_depth_m
@@ -166,7 +168,9 @@ def direct_ray_parameter(medium, range_m, source_depth_m, receiver_depth_m):
     p_lo = np.zeros_like(p_hi)
     for _ in range(80):  # bisection: the offset is monotonic in p
         p = 0.5 * (p_lo + p_hi)
-        offset = p * d1 / np.sqrt(a1 ** -2 - p ** 2) + p * d2 / np.sqrt(a2 ** -2 - p ** 2)
+        offset = p * d2 / np.sqrt(a2 ** -2 - p ** 2)
+        if d1 > 0:
+            offset = offset + p * d1 / np.sqrt(a1 ** -2 - p ** 2)
         too_far = offset > range_m
         p_hi = np.where(too_far, p, p_hi)
         p_lo = np.where(too_far, p_lo, p)

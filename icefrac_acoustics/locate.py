@@ -67,7 +67,7 @@ from .hydrophones import check_in_water, hydrophone_array
 from .progress import Progress
 from .source import CrackSource
 from .synthesis import synthesize
-from .traveltime import ArrayTravelTimes, first_arrival, water_leg_times
+from .traveltime import ArrayTravelTimes, first_arrival, first_sound_depth, water_leg_times
 
 LOCATED_COLUMNS = ("t0_s", "x_m", "y_m", "sx_m", "sy_m", "cov_xy_m2", "st0_s", "channels",
                    "residual_s", "snr_db")
@@ -272,7 +272,9 @@ def locate(record, medium, region=None, picker=CATALOGUE_PICKER, locator=Locator
     picker : Picker
     locator : Locator
     source_depth_m : float or None
-        Depth of the sources in the ice, m; None: mid-thickness.
+        Depth of the sources in the ice, m; None: the synthesis's own, whose
+        first sound leaves from mid-thickness in the fluid ice and from the
+        ice's bottom in the elastic (:func:`.traveltime.first_sound_depth`).
     progress : bool
         Show a progress bar on runs longer than two seconds.
     jump_length_m, source : float, CrackSource
@@ -424,8 +426,7 @@ def locate(record, medium, region=None, picker=CATALOGUE_PICKER, locator=Locator
     meta = {
         "picker": asdict(picker), "locator": asdict(locator),
         "region_m": [x_lo, x_hi, y_lo, y_hi], "hydrophones_xyz_m": xyz.tolist(),
-        "source_depth_m": (medium.ice.thickness_m / 2.0 if source_depth_m is None
-                           else source_depth_m),
+        "source_depth_m": first_sound_depth(medium, source_depth_m),
         "grid_nodes": int(grid.x_m.size), "arrival_spread_s": spread,
         "picks": len(picks),
         "picks_per_channel": np.bincount(picks.channel, minlength=xyz.shape[0]).tolist(),

@@ -42,6 +42,23 @@ from scipy import interpolate
 from .green import direct_ray_parameter
 
 
+def first_sound_depth(medium, source_depth_m=None):
+    """Depth in the ice, m, from which a jump's first sound leaves.
+
+    ``source_depth_m`` when given (a point source there); else the
+    synthesis's own source: in the paper's fluid ice a point at
+    mid-thickness, in the elastic ice a crack through the whole plate
+    (:mod:`.plate`), whose lower end, at the ice's bottom, is nearest the
+    water. Its sound reaches a hydrophone first from there, before that of
+    its mid-depth by (H₁/2)η₁: 0.32 ms straight down through 1.75 m of ice,
+    nothing towards the lateral wave (η₁ → 0).
+    """
+    if source_depth_m is not None:
+        medium.check_source_depth(float(source_depth_m))
+        return float(source_depth_m)
+    return medium.ice_bottom_m if medium.elastic else medium.ice.thickness_m / 2.0
+
+
 def _ray_time(medium, range_m, source_depth_m, water_leg_m):
     ice_leg = medium.ice_bottom_m - source_depth_m
     p = direct_ray_parameter(medium, range_m, source_depth_m,
@@ -62,7 +79,8 @@ def first_arrival(medium, range_m, receiver_depth_m, source_depth_m=None):
     receiver_depth_m : float or array_like
         Receiver depth, in the water, m (broadcast against ``range_m``).
     source_depth_m : float or None
-        Source depth in the ice, m; None: mid-thickness (as in synthesis).
+        Source depth in the ice, m; None: the synthesis's source
+        (:func:`first_sound_depth`).
 
     Returns
     -------
@@ -71,8 +89,7 @@ def first_arrival(medium, range_m, receiver_depth_m, source_depth_m=None):
     slowness_s_m : ndarray
         dT/dr = p*, s/m (the ray's horizontal slowness).
     """
-    h = medium.ice.thickness_m / 2.0 if source_depth_m is None else float(source_depth_m)
-    medium.check_source_depth(h)
+    h = first_sound_depth(medium, source_depth_m)
     depth = np.asarray(receiver_depth_m, dtype=float)
     for z in np.unique(depth):
         medium.check_receiver_depth(float(z))
@@ -87,7 +104,7 @@ def water_leg_times(medium, range_m, receiver_depth_m, orders=2, source_depth_m=
     orders − 1, the paths with water legs 2H₂ − ζ + 2mH₂ (one more reflection
     off the seafloor than off the ice) and ζ + 2(m + 1)H₂, in that order.
     """
-    h = medium.ice.thickness_m / 2.0 if source_depth_m is None else float(source_depth_m)
+    h = first_sound_depth(medium, source_depth_m)
     range_m, depth = np.broadcast_arrays(np.asarray(range_m, dtype=float),
                                          np.asarray(receiver_depth_m, dtype=float))
     zeta, h2 = depth - medium.ice_bottom_m, medium.water.thickness_m
@@ -138,7 +155,8 @@ class ArrayTravelTimes:
     max_range_m : float
         Largest horizontal range tabulated, m.
     source_depth_m : float or None
-        Source depth in the ice, m; None: mid-thickness.
+        Source depth in the ice, m; None: the synthesis's source
+        (:func:`first_sound_depth`).
     """
 
     def __init__(self, medium, xyz, max_range_m, source_depth_m=None, spacing_m=0.05):

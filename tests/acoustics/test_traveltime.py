@@ -33,7 +33,7 @@ def test_first_arrival_is_the_onset_of_the_exact_field(depth, ice):
     events = short_jumps(RANGES, spacing)
     record = synthesize(events, medium, (0.0, 0.0, depth), fs_hz=40000.0, window_s=0.05,
                         progress=False, source_depth_m=0.875)
-    expected, _ = first_arrival(medium, RANGES, depth)
+    expected, _ = first_arrival(medium, RANGES, depth, source_depth_m=0.875)
     onsets = []
     for t0 in events["t_s"]:
         part = (record.t_s >= t0) & (record.t_s < t0 + spacing)
@@ -45,6 +45,30 @@ def test_first_arrival_is_the_onset_of_the_exact_field(depth, ice):
                                                 + water / medium.water.speed_m_s) / (ice + water)
     assert np.all(straight >= expected - 1e-9)
     assert np.all((straight - expected)[RANGES >= 20] > 1e-3)
+
+
+@pytest.mark.parametrize("depth", [15.0, 25.0])
+def test_a_crack_through_the_elastic_plate_is_first_heard_from_its_lower_end(depth):
+    """The elastic ice's own source, spread over the plate's thickness
+    (synthesis's default), heard below it: its onset follows the ray from the
+    crack's lower end (first_arrival's default for the elastic ice) within
+    three samples at 40 kHz at every range (0.04–0.07 ms measured), while
+    a point at mid-depth would have it later by more than three samples
+    where the ray is steep (0.17–0.25 ms within 6 m, 25 m deep)."""
+    medium, spacing = Medium.default(ice="elastic"), 0.08
+    events = short_jumps(RANGES, spacing)
+    record = synthesize(events, medium, (0.0, 0.0, depth), fs_hz=40000.0, window_s=0.05,
+                        progress=False)
+    onsets = []
+    for t0 in events["t_s"]:
+        part = (record.t_s >= t0) & (record.t_s < t0 + spacing)
+        p, t = record.p_pa[part], record.t_s[part] - t0
+        onsets.append(t[np.argmax(np.abs(p) > 1e-2 * np.abs(p).max())])
+    onsets, three_samples = np.array(onsets), 3 / 40000.0
+    lower_end, _ = first_arrival(medium, RANGES, depth)
+    assert np.all(np.abs(onsets - lower_end) < three_samples)
+    mid_depth, _ = first_arrival(medium, RANGES, depth, medium.ice.thickness_m / 2)
+    assert np.all((mid_depth - onsets)[RANGES <= 3.0] > three_samples)
 
 
 def test_first_arrival_tends_to_the_lateral_wave_along_the_ice():
