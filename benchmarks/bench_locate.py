@@ -10,7 +10,8 @@ noise on at least four channels (:func:`icefrac_acoustics.compare.jump_snr_db`).
 Errors are to where each jump's first sound comes from. One core.
 
     OPENBLAS_NUM_THREADS=1 /usr/bin/python3 benchmarks/bench_locate.py [--run out/floe30m]
-        [--table] [--bursts] [--picks] [--cost] [--cases]
+        [--table] [--bursts] [--picks] [--cost] [--cases] [--losses] [--speed]
+        [--mixed-depths]
 
 - ``--table``: the docs' table: the default array and two others, noise 70,
   80 and 90 dB re 1 µPa²/Hz; each row's detected and located fractions
@@ -25,6 +26,17 @@ Errors are to where each jump's first sound comes from. One core.
   1,000 random jumps), its parts;
 - ``--cases``: cases the tests do not hold (other noise seeds and spectra,
   depths, sixteen hydrophones, three, another floe seed if given by --run2);
+- ``--speed``: the break log's own crack speed (``crackfront.crack_speed``)
+  as a record that told jumps apart only from 0.5–10 ms on would give it:
+  the log thinned so that each jump kept follows the last one kept by at
+  least that, its positions exact and with 0.16 m of error (the median
+  location error);
+- ``--mixed-depths``: twelve hydrophones at as many depths, 3–28 m (a ring
+  around the floe at 5/6 of its size, and a line 3 m off its south edge),
+  and the ring all 5 m deep, at 70–90 dB and two noise seeds: the travel
+  times from where the elastic ice's crack is first heard, its lower end
+  (the default), against those from mid-thickness; run it with
+  ``--run out/floe12m``;
 - ``--losses``: which stage loses the well-heard bursts not located, at
   every array, 80 and 70 dB: the picker (their first arrivals picked on fewer
   than four channels), seafloor paths (a pick taken for one), another event
@@ -47,6 +59,7 @@ import numpy as np  # noqa: E402
 
 from icefrac_acoustics import read_breaks, source_for_run, synthesize  # noqa: E402
 from icefrac_acoustics.catalogue import catalogue  # noqa: E402
+from icefrac_acoustics.crackfront import crack_speed  # noqa: E402
 from icefrac_acoustics.compare import (bursts as burst_numbers,  # noqa: E402
                                        catalogue_comparison, first_sound_points, jump_snr_db)
 from icefrac_acoustics.detect import CATALOGUE_PICKER, Picker, pick_record  # noqa: E402
@@ -309,6 +322,77 @@ def lost_stage(found, floe, xyz, snr, picked_within_s=1e-3, late_s=3e-3):
     return lost
 
 
+def speed_resolution(floe, resolutions_ms=(0.5, 1, 2, 3, 5, 7, 10), error_m=0.16,
+                     draws=20):
+    """The break log's crack speed as seen by a record that separates jumps
+    only ``resolution`` apart: of each run of jumps closer than that, the
+    first is kept."""
+    t, x, y = (np.asarray(floe.breaks[k]) for k in ("t_s", "x_m", "y_m"))
+    whole = crack_speed(t, x, y)
+    print(f"\nThe break log's crack speed, jumps told apart from a resolution on "
+          f"({t.size} jumps; all of them: {whole['speed_m_s']:.0f} m/s from "
+          f"{whole['speed_pairs']} pairs)\n")
+    print(f"| resolution (ms) | jumps kept | pairs | speed (m/s) | against all | "
+          f"with {error_m:g} m of position error (m/s, median of {draws}) |")
+    print("|---|---|---|---|---|---|")
+    rng = np.random.default_rng(1)
+    for resolution in resolutions_ms:
+        kept = [0]
+        for i in range(1, t.size):
+            if t[i] - t[kept[-1]] >= 1e-3 * resolution:
+                kept.append(i)
+        k = np.array(kept)
+        seen = crack_speed(t[k], x[k], y[k])
+        noisy = [crack_speed(t[k], x[k] + rng.normal(0, error_m, k.size),
+                             y[k] + rng.normal(0, error_m, k.size))["speed_m_s"]
+                 for _ in range(draws)]
+        noisy = [v for v in noisy if v is not None]
+        speed = seen["speed_m_s"]
+        against = "–" if speed is None else f"{100 * (speed / whole['speed_m_s'] - 1):+.0f} %"
+        print(f"| {resolution:g} | {k.size} | {seen['speed_pairs']} | "
+              f"{'–' if speed is None else round(speed)} | {against} | "
+              f"{round(np.median(noisy)) if noisy else '–'} |")
+
+
+def mixed_depth_arrays(size_m):
+    """Twelve hydrophones, 3–28 m deep: on a ring of 5/6 of the floe's size
+    about its middle (depths shuffled) and in a line 3 m off its south edge
+    (deepening along it); and the ring all 5 m deep."""
+    depths = np.linspace(3.0, 28.0, 12)
+    angle = np.linspace(0.0, 2 * np.pi, 12, endpoint=False)
+    ring = np.column_stack([size_m / 2 + 5 * size_m / 6 * np.cos(angle),
+                            size_m / 2 + 5 * size_m / 6 * np.sin(angle),
+                            depths[np.random.default_rng(1).permutation(12)]])
+    line = np.column_stack([np.linspace(-5.0, size_m + 5.0, 12), np.full(12, -3.0), depths])
+    return {"12 on a ring, 3-28 m deep": ring, "12 in a line, 3-28 m deep": line,
+            "12 on the ring, 5 m deep": np.column_stack([ring[:, :2], np.full(12, 5.0)])}
+
+
+def mixed_depths(floe, noises=((70.0, 1), (80.0, 1), (80.0, 3), (90.0, 1))):
+    mid = floe.medium.ice.thickness_m / 2
+    print(f"\nTwelve hydrophones at mixed depths ({floe.folder}: {floe.breaks['t_s'].size} "
+          f"jumps in {int(burst_numbers(floe.breaks['t_s'])[-1]) + 1} bursts): travel times "
+          f"from the crack's lower end (now) and from mid-thickness (before)\n")
+    print("| array | noise | bursts located: now / before | false events | in 95 % ellipse | "
+          "error median (m) |")
+    print("|---|---|---|---|---|---|")
+    for name, xyz in mixed_depth_arrays(floe.size).items():
+        for level, seed in noises:
+            record = floe.record(name, xyz, AmbientNoise(level, "flat", seed=seed))
+            found = [catalogue(record, floe.medium, region=(0.0, floe.size, 0.0, floe.size),
+                               breaks=floe.breaks, source_depth_m=depth, progress=False,
+                               sizes=SizeModel(jump_length_m=floe.run["model"]["mean_link_length_m"],
+                                               source=floe.source)
+                               ).summary["comparison_with_breaks"] for depth in (None, mid)]
+            located, false, inside, error = (
+                " / ".join(f(c) for c in found) for f in (
+                    lambda c: f"{c['all']['located']}/{c['all']['bursts']}",
+                    lambda c: str(c["false_events"]), lambda c: percent(c["in_95_ellipse"]),
+                    lambda c: metres(c["all"]["error_m_median"])))
+            print(f"| {name} | {level:g} dB, seed {seed} | {located} | {false} | {inside} | "
+                  f"{error} |")
+
+
 def losses(floe, arrays, levels=(80.0, 70.0)):
     for level in levels:
         losses_at(floe, arrays, level)
@@ -394,11 +478,12 @@ def main(argv=None):
     parser.add_argument("--run", type=pathlib.Path, default=pathlib.Path("out/floe30m"))
     parser.add_argument("--run2", type=pathlib.Path, action="append", default=[],
                         help="another finished floe run for --cases")
-    for flag in ("table", "bursts", "picks", "cost", "cases", "losses"):
+    for flag in ("table", "bursts", "picks", "cost", "cases", "losses", "speed",
+                 "mixed-depths"):
         parser.add_argument(f"--{flag}", action="store_true")
     args = parser.parse_args(argv)
     everything = not any((args.table, args.bursts, args.picks, args.cost, args.cases,
-                          args.losses))
+                          args.losses, args.speed, args.mixed_depths))
     floe = Floe(args.run)
     if args.table or everything:
         table(floe, ARRAYS, (70.0, 80.0, 90.0), "The catalogue of the 30 m floe's record")
@@ -412,6 +497,10 @@ def main(argv=None):
         cases(floe, args.run2)
     if args.losses or everything:
         losses(floe, dict(ARRAYS, **CASES))
+    if args.speed or everything:
+        speed_resolution(floe)
+    if args.mixed_depths or everything:
+        mixed_depths(floe)
 
 
 if __name__ == "__main__":
