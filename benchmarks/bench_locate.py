@@ -370,6 +370,7 @@ def mixed_depth_arrays(size_m):
 
 def mixed_depths(floe, noises=((70.0, 1), (80.0, 1), (80.0, 3), (90.0, 1))):
     mid = floe.medium.ice.thickness_m / 2
+    sizes = SizeModel(jump_length_m=floe.run["model"]["mean_link_length_m"], source=floe.source)
     print(f"\nTwelve hydrophones at mixed depths ({floe.folder}: {floe.breaks['t_s'].size} "
           f"jumps in {int(burst_numbers(floe.breaks['t_s'])[-1]) + 1} bursts): travel times "
           f"from the crack's lower end (now) and from mid-thickness (before)\n")
@@ -381,9 +382,8 @@ def mixed_depths(floe, noises=((70.0, 1), (80.0, 1), (80.0, 3), (90.0, 1))):
             record = floe.record(name, xyz, AmbientNoise(level, "flat", seed=seed))
             found = [catalogue(record, floe.medium, region=(0.0, floe.size, 0.0, floe.size),
                                breaks=floe.breaks, source_depth_m=depth, progress=False,
-                               sizes=SizeModel(jump_length_m=floe.run["model"]["mean_link_length_m"],
-                                               source=floe.source)
-                               ).summary["comparison_with_breaks"] for depth in (None, mid)]
+                               sizes=sizes).summary["comparison_with_breaks"]
+                     for depth in (None, mid)]
             located, false, inside, error = (
                 " / ".join(f(c) for c in found) for f in (
                     lambda c: f"{c['all']['located']}/{c['all']['bursts']}",
