@@ -11,7 +11,7 @@ Errors are to where each jump's first sound comes from. One core.
 
     OPENBLAS_NUM_THREADS=1 /usr/bin/python3 benchmarks/bench_locate.py [--run out/floe30m]
         [--table] [--bursts] [--picks] [--cost] [--cases] [--losses] [--speed]
-        [--mixed-depths]
+        [--sizes] [--mixed-depths]
 
 - ``--table``: the docs' table: the default array and two others, noise 70,
   80 and 90 dB re 1 µPa²/Hz; each row's detected and located fractions
@@ -31,6 +31,9 @@ Errors are to where each jump's first sound comes from. One core.
   the log thinned so that each jump kept follows the last one kept by at
   least that, its positions exact and with 0.16 m of error (the median
   location error);
+- ``--sizes``: the jumps heard alone (none other within 10 ms): their L·D₀
+  read from the record against the break log's, median bias and scatter in
+  log₁₀, at three arrays and 70–90 dB;
 - ``--mixed-depths``: twelve hydrophones at as many depths, 3–28 m (a ring
   around the floe at 5/6 of its size, and a line 3 m off its south edge),
   and the ring all 5 m deep, at 70–90 dB and two noise seeds: the travel
@@ -61,7 +64,8 @@ from icefrac_acoustics import read_breaks, source_for_run, synthesize  # noqa: E
 from icefrac_acoustics.catalogue import catalogue  # noqa: E402
 from icefrac_acoustics.crackfront import crack_speed  # noqa: E402
 from icefrac_acoustics.compare import (bursts as burst_numbers,  # noqa: E402
-                                       catalogue_comparison, first_sound_points, jump_snr_db)
+                                       catalogue_comparison, first_sound_points, jump_snr_db,
+                                       match_breaks)
 from icefrac_acoustics.detect import CATALOGUE_PICKER, Picker, pick_record  # noqa: E402
 from icefrac_acoustics.locate import PICK_STATES, locate  # noqa: E402
 from icefrac_acoustics.medium import medium_for_run  # noqa: E402
@@ -354,6 +358,31 @@ def speed_resolution(floe, resolutions_ms=(0.5, 1, 2, 3, 5, 7, 10), error_m=0.16
               f"{round(np.median(noisy)) if noisy else '–'} |")
 
 
+def sizes_read_back(floe, names=("4 off the edges' middles, 5 m deep (default)",
+                                 "8 on a ring of 17 m, 5 and 8 m deep",
+                                 "4 beyond the corners, 12-25 m deep")):
+    t = np.asarray(floe.breaks["t_s"])
+    gaps = np.diff(t)
+    alone = np.r_[True, gaps > 0.01] & np.r_[gaps > 0.01, True]
+    true = floe.breaks["length_m"] * floe.breaks["opening_m"]
+    print(f"\nSizes of the jumps heard alone ({floe.folder}: {alone.sum()} of "
+          f"{t.size} jumps with none other within 10 ms): read L·D₀ against the log's\n")
+    print("| array | noise (dB) | jumps read | median bias | scatter (log₁₀) |")
+    print("|---|---|---|---|---|")
+    arrays = dict(ARRAYS, **CASES)
+    for name in names:
+        for level in (70.0, 80.0, 90.0):
+            found, _, _ = floe.row(name, arrays[name], AmbientNoise(level, "flat", seed=1))
+            matches = match_breaks(found.location.located, floe.breaks)
+            i, j = matches["located_index"], matches["break_index"]
+            keep = alone[j]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ratio = np.log10(found.events["opening_length_m2"][i[keep]] / true[j[keep]])
+            ratio = ratio[np.isfinite(ratio)]
+            print(f"| {name} | {level:g} | {ratio.size} | "
+                  f"{100 * (10 ** np.median(ratio) - 1):+.0f} % | {np.std(ratio):.2f} |")
+
+
 def mixed_depth_arrays(size_m):
     """Twelve hydrophones, 3–28 m deep: on a ring of 5/6 of the floe's size
     about its middle (depths shuffled) and in a line 3 m off its south edge
@@ -478,12 +507,12 @@ def main(argv=None):
     parser.add_argument("--run", type=pathlib.Path, default=pathlib.Path("out/floe30m"))
     parser.add_argument("--run2", type=pathlib.Path, action="append", default=[],
                         help="another finished floe run for --cases")
-    for flag in ("table", "bursts", "picks", "cost", "cases", "losses", "speed",
+    for flag in ("table", "bursts", "picks", "cost", "cases", "losses", "speed", "sizes",
                  "mixed-depths"):
         parser.add_argument(f"--{flag}", action="store_true")
     args = parser.parse_args(argv)
     everything = not any((args.table, args.bursts, args.picks, args.cost, args.cases,
-                          args.losses, args.speed, args.mixed_depths))
+                          args.losses, args.speed, args.sizes, args.mixed_depths))
     floe = Floe(args.run)
     if args.table or everything:
         table(floe, ARRAYS, (70.0, 80.0, 90.0), "The catalogue of the 30 m floe's record")
@@ -499,6 +528,8 @@ def main(argv=None):
         losses(floe, dict(ARRAYS, **CASES))
     if args.speed or everything:
         speed_resolution(floe)
+    if args.sizes or everything:
+        sizes_read_back(floe)
     if args.mixed_depths or everything:
         mixed_depths(floe)
 
