@@ -11,7 +11,7 @@ Errors are to where each jump's first sound comes from. One core.
 
     OPENBLAS_NUM_THREADS=1 /usr/bin/python3 benchmarks/bench_locate.py [--run out/floe30m]
         [--table] [--bursts] [--picks] [--cost] [--cases] [--losses] [--speed]
-        [--sizes] [--mixed-depths]
+        [--sizes] [--seafloor] [--mixed-depths]
 
 - ``--table``: the docs' table: the default array and two others, noise 70,
   80 and 90 dB re 1 µPa²/Hz; each row's detected and located fractions
@@ -34,6 +34,9 @@ Errors are to where each jump's first sound comes from. One core.
 - ``--sizes``: the jumps heard alone (none other within 10 ms): their L·D₀
   read from the record against the break log's, median bias and scatter in
   log₁₀, at three arrays and 70–90 dB;
+- ``--seafloor``: the default array and the ring over 15 and 60 m of
+  seafloor depth (30 m elsewhere), 80 dB: the record made and located in
+  that stack;
 - ``--mixed-depths``: twelve hydrophones at as many depths, 3–28 m (a ring
   around the floe at 5/6 of its size, and a line 3 m off its south edge),
   and the ring all 5 m deep, at 70–90 dB and two noise seeds: the travel
@@ -54,6 +57,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
+import dataclasses  # noqa: E402
 import pathlib  # noqa: E402
 import time  # noqa: E402
 import warnings  # noqa: E402
@@ -383,6 +387,29 @@ def sizes_read_back(floe, names=("4 off the edges' middles, 5 m deep (default)",
                   f"{100 * (10 ** np.median(ratio) - 1):+.0f} % | {np.std(ratio):.2f} |")
 
 
+def seafloor_depths(folder, depths_m=(15.0, 30.0, 60.0), level=80.0,
+                    names=("4 off the edges' middles, 5 m deep (default)",
+                           "8 on a ring of 17 m, 5 and 8 m deep")):
+    print(f"\nOther seafloor depths ({folder}, {level:g} dB flat): the record made and "
+          f"located over the seafloor at each depth\n")
+    print("| seafloor depth (m) | array | bursts located | well-heard located | "
+          "error median (m) | false events | in 95 % ellipse |")
+    print("|---|---|---|---|---|---|---|")
+    for depth in depths_m:
+        floe = Floe(folder)
+        water = dataclasses.replace(floe.medium.water,
+                                    thickness_m=depth - floe.medium.ice_bottom_m)
+        floe.medium = dataclasses.replace(floe.medium, water=water)
+        for name in names:
+            found, _, _ = floe.row(name, ARRAYS[name], AmbientNoise(level, "flat", seed=1))
+            c = found.summary["comparison_with_breaks"]
+            a, w = c["all"], c["well_heard"]
+            print(f"| {depth:g} | {name} | {a['located']}/{a['bursts']} | "
+                  f"{w['located']}/{w['bursts']} | {metres(w['error_m_median'])} | "
+                  f"{c['false_events']} of {c['located_events']} | "
+                  f"{percent(c['in_95_ellipse'])} |")
+
+
 def mixed_depth_arrays(size_m):
     """Twelve hydrophones, 3–28 m deep: on a ring of 5/6 of the floe's size
     about its middle (depths shuffled) and in a line 3 m off its south edge
@@ -508,11 +535,12 @@ def main(argv=None):
     parser.add_argument("--run2", type=pathlib.Path, action="append", default=[],
                         help="another finished floe run for --cases")
     for flag in ("table", "bursts", "picks", "cost", "cases", "losses", "speed", "sizes",
-                 "mixed-depths"):
+                 "seafloor", "mixed-depths"):
         parser.add_argument(f"--{flag}", action="store_true")
     args = parser.parse_args(argv)
     everything = not any((args.table, args.bursts, args.picks, args.cost, args.cases,
-                          args.losses, args.speed, args.sizes, args.mixed_depths))
+                          args.losses, args.speed, args.sizes, args.seafloor,
+                          args.mixed_depths))
     floe = Floe(args.run)
     if args.table or everything:
         table(floe, ARRAYS, (70.0, 80.0, 90.0), "The catalogue of the 30 m floe's record")
@@ -530,6 +558,8 @@ def main(argv=None):
         speed_resolution(floe)
     if args.sizes or everything:
         sizes_read_back(floe)
+    if args.seafloor or everything:
+        seafloor_depths(args.run)
     if args.mixed_depths or everything:
         mixed_depths(floe)
 
