@@ -28,7 +28,11 @@ layers of finite thickness (no branch point there) and the seafloor's branch
 point 1/α₃ lies above 1/α₁ > p*; so the signal starts at T(p*) (the
 Cagniard–de Hoop argument). The onsets of the exact synthetic field follow
 T(r) within 0.07 ms (under three samples at 40 kHz) from 1 to 30 m, 5 and
-15 m deep (``tests/acoustics/test_traveltime.py``).
+15 m deep (``tests/acoustics/test_traveltime.py``). A crack through the
+elastic plate is a line of such sources, h from 0 to H₁; its sound comes
+first from its lower end, h = H₁ (:func:`first_sound_depth`), and the
+exact elastic field's onset follows that ray within three samples 15 and
+25 m deep.
 
 Sound that has been down to the seafloor and back arrives later along the
 same kind of ray, with a longer water leg: W = ζ + 2m H₂ (down, up to the ice
