@@ -54,7 +54,7 @@ def test_a_crack_through_the_elastic_plate_is_first_heard_from_its_lower_end(dep
     crack's lower end (first_arrival's default for the elastic ice) within
     three samples at 40 kHz at every range (0.04–0.07 ms measured), while
     a point at mid-depth would have it later by more than three samples
-    where the ray is steep (0.17–0.25 ms within 6 m, 25 m deep)."""
+    where the ray is steep (0.17–0.25 ms within 6 m, 15 and 25 m deep)."""
     medium, spacing = Medium.default(ice="elastic"), 0.08
     events = short_jumps(RANGES, spacing)
     record = synthesize(events, medium, (0.0, 0.0, depth), fs_hz=40000.0, window_s=0.05,
