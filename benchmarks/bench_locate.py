@@ -11,7 +11,7 @@ Errors are to where each jump's first sound comes from. One core.
 
     OPENBLAS_NUM_THREADS=1 /usr/bin/python3 benchmarks/bench_locate.py [--run out/floe30m]
         [--table] [--bursts] [--picks] [--cost] [--cases] [--losses] [--speed]
-        [--sizes] [--seafloor] [--mixed-depths]
+        [--sizes] [--rates] [--seafloor] [--mixed-depths]
 
 - ``--table``: the docs' table: the default array and two others, noise 70,
   80 and 90 dB re 1 µPa²/Hz; each row's detected and located fractions
@@ -34,6 +34,9 @@ Errors are to where each jump's first sound comes from. One core.
 - ``--sizes``: the jumps heard alone (none other within 10 ms): their L·D₀
   read from the record against the break log's, median bias and scatter in
   log₁₀, at three arrays and 70–90 dB;
+- ``--rates``: the record sampled at 10, 20, 48 and 96 kHz, in flat noise
+  (80 dB) and Knudsen's (75 dB), the default array: heard in the picker's
+  band (an 8 kHz low-pass above 20 kHz) and through its high-pass alone;
 - ``--seafloor``: the default array and the ring over 15 and 60 m of
   seafloor depth (30 m elsewhere), 80 dB: the record made and located in
   that stack;
@@ -387,6 +390,40 @@ def sizes_read_back(floe, names=("4 off the edges' middles, 5 m deep (default)",
                   f"{100 * (10 ** np.median(ratio) - 1):+.0f} % | {np.std(ratio):.2f} |")
 
 
+def sampling_rates(floe, rates_hz=(10000.0, 20000.0, 48000.0, 96000.0),
+                   noises=(AmbientNoise(80.0, "flat", seed=1),
+                           AmbientNoise(75.0, "knudsen", seed=1))):
+    name = "4 off the edges' middles, 5 m deep (default)"
+    xyz = ARRAYS[name]
+    sizes = SizeModel(jump_length_m=floe.run["model"]["mean_link_length_m"], source=floe.source)
+    pickers = {"the picker's band": CATALOGUE_PICKER,
+               "its high-pass alone": dataclasses.replace(CATALOGUE_PICKER,
+                                                          lowpass_hz=max(rates_hz))}
+    print(f"\nOther sampling rates ({floe.folder}, {name}): bursts located, false events, "
+          f"in 95 % ellipse, heard in the picker's band / through its high-pass alone\n")
+    print("| rate (kHz) | noise | bursts located | false events | in 95 % ellipse | "
+          "error median (m) |")
+    print("|---|---|---|---|---|---|")
+    for fs in rates_hz:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the last windows cut at 12 s
+            clean = synthesize(floe.breaks, floe.medium, xyz, fs_hz=fs,
+                               duration_s=floe.run["parameters"]["duration"],
+                               source=floe.source, progress=False)
+        for noise in noises:
+            record = add_noise(clean, noise)
+            found = [catalogue(record, floe.medium, region=(0.0, floe.size, 0.0, floe.size),
+                               breaks=floe.breaks, picker=picker, sizes=sizes, progress=False
+                               ).summary["comparison_with_breaks"] for picker in pickers.values()]
+            located, false, inside, error = (
+                " / ".join(f(c) for c in found) for f in (
+                    lambda c: f"{c['all']['located']}/{c['all']['bursts']}",
+                    lambda c: str(c["false_events"]), lambda c: percent(c["in_95_ellipse"]),
+                    lambda c: metres(c["all"]["error_m_median"])))
+            print(f"| {fs / 1000:g} | {noise.level_db:g} dB {noise.spectrum} | {located} | "
+                  f"{false} | {inside} | {error} |")
+
+
 def seafloor_depths(folder, depths_m=(15.0, 30.0, 60.0), level=80.0,
                     names=("4 off the edges' middles, 5 m deep (default)",
                            "8 on a ring of 17 m, 5 and 8 m deep")):
@@ -535,12 +572,12 @@ def main(argv=None):
     parser.add_argument("--run2", type=pathlib.Path, action="append", default=[],
                         help="another finished floe run for --cases")
     for flag in ("table", "bursts", "picks", "cost", "cases", "losses", "speed", "sizes",
-                 "seafloor", "mixed-depths"):
+                 "rates", "seafloor", "mixed-depths"):
         parser.add_argument(f"--{flag}", action="store_true")
     args = parser.parse_args(argv)
     everything = not any((args.table, args.bursts, args.picks, args.cost, args.cases,
-                          args.losses, args.speed, args.sizes, args.seafloor,
-                          args.mixed_depths))
+                          args.losses, args.speed, args.sizes, args.rates,
+                          args.seafloor, args.mixed_depths))
     floe = Floe(args.run)
     if args.table or everything:
         table(floe, ARRAYS, (70.0, 80.0, 90.0), "The catalogue of the 30 m floe's record")
@@ -558,6 +595,8 @@ def main(argv=None):
         speed_resolution(floe)
     if args.sizes or everything:
         sizes_read_back(floe)
+    if args.rates or everything:
+        sampling_rates(floe)
     if args.seafloor or everything:
         seafloor_depths(args.run)
     if args.mixed_depths or everything:

@@ -104,8 +104,7 @@ def jump_snr_db(breaks, medium, hydrophones_xyz_m, noise_pa2, fs_hz=20000.0,
     n = breaks["t_s"].size
     alone = dict(breaks, t_s=spacing_s * (np.arange(n) + 0.2))
     record = synthesize(alone, medium, xyz, fs_hz=fs_hz, source=source, progress=False)
-    sos = signal.butter(4, picker.highpass_hz, "highpass", fs=fs_hz, output="sos")
-    filtered = signal.sosfilt(sos, record.channels, axis=1)
+    filtered = signal.sosfilt(picker.band(fs_hz), record.channels, axis=1)
     x, y = first_sound_points(breaks, medium)
     n_sta = max(1, int(round(picker.sta_s * fs_hz)))
     snr = np.empty((n, xyz.shape[0]))

@@ -56,6 +56,14 @@ class Picker:
     highpass_hz : float
         Corner of the causal 4th-order Butterworth high-pass, Hz: below it
         the sea's noise rises and a crack jump has little energy.
+    lowpass_hz : float
+        Corner of a causal 4th-order Butterworth low-pass, Hz, for records
+        that reach above it: those sampled faster than 2.5 × this (the
+        synthesis's anti-alias filter, at 0.4 fs, bounds the band of the
+        others). 8 kHz is the band of a record at 20 kHz, the rate these
+        settings were measured at. Through the high-pass alone a record at
+        48 kHz holds flat noise to 24 kHz, 4 dB more than one at 20 kHz, and
+        no more of a jump (:meth:`band`).
     sta_s : float
         Averaging window of the STA, s: a jump's first cycles.
     before_s : float
@@ -99,6 +107,7 @@ class Picker:
     """
 
     highpass_hz: float = 1000.0
+    lowpass_hz: float = 8000.0
     sta_s: float = 0.002
     before_s: float = 0.002
     trigger_ratio: float = 4.0
@@ -113,14 +122,29 @@ class Picker:
     aic_again: bool = False
 
     def __post_init__(self):
-        for name in ("highpass_hz", "sta_s", "before_s", "aic_before_s", "aic_after_s",
-                     "max_sigma_s", "emergence_s"):
+        for name in ("highpass_hz", "lowpass_hz", "sta_s", "before_s", "aic_before_s",
+                     "aic_after_s", "max_sigma_s", "emergence_s"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"Picker.{name} must be positive, got {value!r}")
         if not self.trigger_ratio > self.detrigger_ratio >= 1.0:
             raise ValueError("Picker: need trigger_ratio > detrigger_ratio >= 1, got "
                              f"{self.trigger_ratio!r} and {self.detrigger_ratio!r}")
+        if not self.lowpass_hz > self.highpass_hz:
+            raise ValueError(f"Picker.lowpass_hz ({self.lowpass_hz!r} Hz) must exceed "
+                             f"highpass_hz ({self.highpass_hz!r} Hz)")
+
+    def band(self, fs_hz):
+        """The causal filter a record sampled at ``fs_hz`` is heard through
+        (second-order sections): the high-pass, and the low-pass where the
+        record reaches above ``lowpass_hz`` (fs above 2.5 × it)."""
+        if self.highpass_hz >= 0.5 * fs_hz:
+            raise ValueError(f"Picker.highpass_hz = {self.highpass_hz} Hz is not below the "
+                             f"Nyquist frequency {0.5 * fs_hz} Hz")
+        if 0.4 * fs_hz > self.lowpass_hz:
+            return signal.butter(4, [self.highpass_hz, self.lowpass_hz], "bandpass",
+                                 fs=fs_hz, output="sos")
+        return signal.butter(4, self.highpass_hz, "highpass", fs=fs_hz, output="sos")
 
 
 #: The picker of the acoustic-emission catalogue (:func:`.locate.locate`).
@@ -180,11 +204,7 @@ class Picks:
 def pick_record(record, picker=Picker()):
     """Trigger and pick every channel of ``record``; return :class:`Picks`."""
     fs = record.fs_hz
-    if picker.highpass_hz >= 0.5 * fs:
-        raise ValueError(f"Picker.highpass_hz = {picker.highpass_hz} Hz is not below the "
-                         f"Nyquist frequency {0.5 * fs} Hz")
-    sos = signal.butter(4, picker.highpass_hz, "highpass", fs=fs, output="sos")
-    filtered = signal.sosfilt(sos, record.channels, axis=1)
+    filtered = signal.sosfilt(picker.band(fs), record.channels, axis=1)
     found, noise = [], []
     level = np.empty(filtered.shape, dtype=np.float32)
     for channel, x in enumerate(filtered):

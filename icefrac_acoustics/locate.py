@@ -216,9 +216,8 @@ def seafloor_path_excess_db(medium, receiver_depths_m, ranges_m, orders, fs_hz,
               "opening_m": np.full(n, 1e-4 * jump_length_m), "energy_j": np.ones(n)}
     xyz = np.column_stack([np.zeros(depths.size), np.zeros(depths.size), depths])
     record = synthesize(events, medium, xyz, fs_hz=fs_hz, source=source,
-                        source_depth_m=source_depth_m, window_s=spacing,
-                        duration_s=events["t_s"][-1] + 2 * spacing, progress=False)
-    sos = signal.butter(4, picker.highpass_hz, "highpass", fs=fs_hz, output="sos")
+                        source_depth_m=source_depth_m, window_s=spacing, progress=False)
+    sos = picker.band(fs_hz)
     window = np.arange(2 * max(1, int(round(picker.sta_s * fs_hz))) + 1)
     t0 = events["t_s"].reshape(-1, ranges.size)                         # (directions, R)
     excess = np.empty((depths.size, orders, ranges.size))

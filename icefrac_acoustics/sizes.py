@@ -122,7 +122,7 @@ def event_sizes(record, location, medium, model=SizeModel(), picker=Picker(),
     fs = record.fs_hz
     xyz = np.asarray(location.meta["hydrophones_xyz_m"], dtype=float)
     h = medium.ice.thickness_m / 2.0 if source_depth_m is None else float(source_depth_m)
-    sos = signal.butter(4, picker.highpass_hz, "highpass", fs=fs, output="sos")
+    sos = picker.band(fs)
     filtered = signal.sosfilt(sos, record.channels, axis=1)
     unit, unit_peak = _unit_jump(medium, fs, model, sos, antialias)
     ranges = np.hypot(located["x_m"][:, None] - xyz[None, :, 0],

@@ -225,6 +225,24 @@ def test_noise_alone_triggers_nothing():
         assert len(picks) == 0
 
 
+def test_a_record_sampled_faster_is_heard_in_the_band_of_one_at_20_khz():
+    """At 48 kHz flat noise fills 1–19 kHz where a 20 kHz record holds
+    1–8 kHz; the picker low-passes it to 8 kHz and locates the ten jumps as
+    from the same jumps at 20 kHz (through its high-pass alone it located
+    five of ten in 90 dB)."""
+    events = separated_jumps(10, 0.55, seed=11)
+    loud = AmbientNoise(90.0, "flat", seed=5)
+    for fs in (20000.0, 48000.0):
+        clean = synthesize(events, Medium.default(), EDGES, fs_hz=fs,
+                           duration_s=events["t_s"][-1] + 0.3, progress=False)
+        found = locate(add_noise(clean, loud), Medium.default(), region=FLOE,
+                       progress=False).located
+        comparison = catalogue_comparison(found, events, Medium.default())
+        assert comparison["all"]["located"] == 10 and comparison["false_events"] == 0
+    with pytest.raises(ValueError, match="Picker.lowpass_hz"):
+        Picker(lowpass_hz=500.0)
+
+
 def test_aic_picks_a_change_of_variance_to_a_sample():
     rng = np.random.default_rng(6)
     for onset in (120, 157, 301):
