@@ -17,7 +17,7 @@ from .detect import CATALOGUE_PICKER
 from .gutenberg import (GutenbergRichter, loading_windows, sliding_b, statistics,
                         windowed_statistics)
 from .locate import LOCATED_COLUMNS, Locator, locate
-from .sizes import SIZE_COLUMNS, SizeModel, event_sizes, magnitude_of_breaks
+from .sizes import SIZE_COLUMNS, SizeModel, event_sizes, magnitude_of_breaks, station_corrections
 
 CATALOGUE_COLUMNS = LOCATED_COLUMNS + SIZE_COLUMNS
 
@@ -93,8 +93,9 @@ def catalogue(record, medium, region=None, breaks=None, history=None, notch_tip_
                          f"{location.meta['unlocated']} detection(s) not located): there is "
                          "no catalogue to make")
     clock = time.perf_counter()
-    events = dict(located, **event_sizes(record, location, medium, sizes, picker,
-                                          source_depth_m))
+    columns, log_sizes = event_sizes(record, location, medium, sizes, picker, source_depth_m,
+                                     return_channels=True)
+    events = dict(located, **columns)
     sizes_s = time.perf_counter() - clock
     windows = loading_windows(history) if history is not None else None
     stats = _statistics(located["t0_s"], events["magnitude"], windows, gutenberg)
@@ -104,7 +105,9 @@ def catalogue(record, medium, region=None, breaks=None, history=None, notch_tip_
                         np.hypot(located["sx_m"], located["sy_m"]))
     speed = crack_speed(located["t0_s"], located["x_m"], located["y_m"])
     front_summary = dict(speed, origin_m=list(origin), tip_rows=int(front["t_s"].size))
-    summary = {"statistics": {"record": stats}, "crack_front": front_summary}
+    summary = {"statistics": {"record": stats}, "crack_front": front_summary,
+               "station_corrections_log10": [None if not np.isfinite(c) else float(c)
+                                             for c in station_corrections(log_sizes)]}
     plot = {"magnitudes": events["magnitude"], "stats": stats,
             "b_rows": sliding_b(located["t0_s"], events["magnitude"], settings=gutenberg),
             "history": history, "windows": windows}

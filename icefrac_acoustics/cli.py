@@ -344,6 +344,9 @@ def _locate(args):
           f"{meta['picks_heard_again']} picks of seafloor paths; "
           f"{sum(meta['timings_s'].values()):.1f} s")
     print(statistics_line(stats))
+    corrections = found.summary["station_corrections_log10"]
+    print("  station corrections, log10 of L·D0 read over the other channels': "
+          + " ".join("–" if c is None else f"{c:+.2f}" for c in corrections))
     if "comparison_with_breaks" in found.summary:
         c = found.summary["comparison_with_breaks"]
         e = c["all"]

@@ -107,18 +107,22 @@ def magnitude_of_breaks(breaks, medium):
 
 
 def event_sizes(record, location, medium, model=SizeModel(), picker=Picker(),
-                source_depth_m=None, antialias=True):
+                source_depth_m=None, antialias=True, return_channels=False):
     """Sizes of the located jumps of ``location`` (from :func:`.locate.locate`
     on ``record``).
 
     Returns a dict of arrays, the columns of :data:`SIZE_COLUMNS`, one entry
     per located jump: L·D₀ (m²), the scatter of log₁₀ L·D₀ between its
-    hydrophones, the source level (dB re 1 µPa at 1 m), M₀ (N·m) and Mw.
+    hydrophones, the source level (dB re 1 µPa at 1 m), M₀ (N·m) and Mw;
+    with ``return_channels`` also each hydrophone's log₁₀ L·D₀, (jumps,
+    channels), NaN where it read none (:func:`station_corrections`).
     """
     located = location.located
     n_events = located["t0_s"].size
     if n_events == 0:
-        return {name: np.empty(0) for name in SIZE_COLUMNS}
+        columns = {name: np.empty(0) for name in SIZE_COLUMNS}
+        n_channels = len(location.meta["hydrophones_xyz_m"])
+        return (columns, np.empty((0, n_channels))) if return_channels else columns
     fs = record.fs_hz
     xyz = np.asarray(location.meta["hydrophones_xyz_m"], dtype=float)
     h = medium.ice.thickness_m / 2.0 if source_depth_m is None else float(source_depth_m)
@@ -154,9 +158,37 @@ def event_sizes(record, location, medium, model=SizeModel(), picker=Picker(),
         size = 10 ** np.nanmean(log_size, axis=1)
         scatter = np.nanstd(log_size, axis=1)
     moment = moment_nm(size, medium)
-    return {"opening_length_m2": size, "size_scatter_log10": scatter,
-            "source_level_db": 20 * np.log10(size * unit_peak / REFERENCE_PA),
-            "moment_nm": moment, "magnitude": moment_magnitude(moment)}
+    columns = {"opening_length_m2": size, "size_scatter_log10": scatter,
+               "source_level_db": 20 * np.log10(size * unit_peak / REFERENCE_PA),
+               "moment_nm": moment, "magnitude": moment_magnitude(moment)}
+    return (columns, log_size) if return_channels else columns
+
+
+def station_corrections(log_sizes, min_channels=3):
+    """How much larger each hydrophone reads the jumps than the others do,
+    log₁₀ (a station correction, as seismology's magnitude scales keep).
+
+    For each channel, the median over the jumps it read (among those read on
+    ``min_channels`` channels or more) of its log₁₀ L·D₀ less the median of
+    the other channels'; NaN where it read none. A hydrophone whose gain is
+    off by a factor g reads about log₁₀ g more than the rest, and the medians
+    keep it from moving the others' much; the jumps' own directions and
+    lengths scatter each difference by about the sizes' scatter (0.16–0.18
+    in log₁₀), which the median over many jumps averages down.
+    ``log_sizes``: (jumps, channels), from :func:`event_sizes`.
+    """
+    log_sizes = np.asarray(log_sizes, dtype=float)
+    log_sizes = log_sizes[np.isfinite(log_sizes).sum(axis=1) >= min_channels]
+    corrections = np.full(log_sizes.shape[1], np.nan)
+    for c in range(log_sizes.shape[1]):
+        others = np.delete(log_sizes, c, axis=1)
+        rows = np.isfinite(log_sizes[:, c]) & np.isfinite(others).any(axis=1)
+        if rows.any():
+            with np.errstate(all="ignore"):
+                rest = np.nanmedian(others[rows], axis=1)
+            corrections[c] = np.median(log_sizes[rows, c] - rest)
+    return corrections
+
 
 
 def _unit_jump(medium, fs, model, sos, antialias):

@@ -12,7 +12,7 @@ from icefrac_acoustics.detect import CATALOGUE_PICKER, Picker, aic_pick, pick_re
 from icefrac_acoustics.locate import PICK_STATES, Locator, locate, seafloor_path_excess_db
 from icefrac_acoustics.noise import AmbientNoise, add_noise
 from icefrac_acoustics.output import write_record
-from icefrac_acoustics.sizes import SizeModel, event_sizes
+from icefrac_acoustics.sizes import SizeModel, event_sizes, station_corrections
 from icefrac_acoustics.synthesis import Record
 from icefrac_acoustics.traveltime import first_arrival, water_leg_times
 
@@ -213,6 +213,24 @@ def test_sizes_track_the_opening_times_length():
     assert abs(slope - 1) < 0.2
     assert np.std(read - true) < 0.15 and abs(np.median(read - true)) < 0.1
     assert np.all(np.diff(sizes["magnitude"][i][np.argsort(true)][[0, -1]]) > 0)
+
+
+def test_a_hydrophone_whose_gain_is_off_shows_in_its_station_correction():
+    """One hydrophone of four recording ten times the pressure (+1 in log₁₀
+    of what it reads): its station correction says so, within 0.3, and the
+    others' stay within 0.25 of nought, as all four do at the right gain."""
+    medium = Medium.default()
+    events = separated_jumps(12, 0.55, seed=9)
+    record = noisy_record(events)
+    for gain, expected in ((1.0, np.zeros(4)), (10.0, np.array([0.0, 0.0, 1.0, 0.0]))):
+        p_pa = record.p_pa.copy()
+        p_pa[2] *= gain
+        off = Record(t_s=record.t_s, p_pa=p_pa, fs_hz=FS, hydrophones_xyz_m=EDGES)
+        location = locate(off, medium, region=FLOE, progress=False)
+        _, log_sizes = event_sizes(off, location, medium, SizeModel(jump_length_m=0.55),
+                                   return_channels=True)
+        corrections = station_corrections(log_sizes)
+        assert np.all(np.abs(corrections - expected) < np.where(expected > 0, 0.3, 0.25))
 
 
 def test_noise_alone_triggers_nothing():
