@@ -776,9 +776,12 @@ class _Fitter:
         """(x, y, t0, covariance, rms residual, χ²) or None."""
         picks = self.picks
         channels = picks.channel[group]
-        t_obs, s = picks.time_s[group], self.sigma[group]
-        t_start = float(np.average(t_obs - self.model(x0, y0, channels),
-                                   weights=s ** -2))
+        t_start = float(np.average(picks.time_s[group] - self.model(x0, y0, channels),
+                                   weights=self.sigma[group] ** -2))
+        # The origin is fitted as an offset from t_start: the solver's steps
+        # and tolerances are relative to the unknowns' size, which a record
+        # stamped in UNIX time (1.7e9 s) would make seconds wide.
+        t_obs, s = picks.time_s[group] - t_start, self.sigma[group]
 
         def residuals(u):
             return (t_obs - u[2] - self.model(u[0], u[1], channels)) / s
@@ -787,7 +790,7 @@ class _Fitter:
             _, grad = self.model(u[0], u[1], channels, gradient=True)
             return -np.column_stack([grad[:, 0], grad[:, 1], np.ones(len(group))]) / s[:, None]
 
-        fit = optimize.least_squares(residuals, [x0, y0, t_start], jac=jacobian, method="lm",
+        fit = optimize.least_squares(residuals, [x0, y0, 0.0], jac=jacobian, method="lm",
                                      x_scale=[1.0, 1.0, 1e-3])
         if not fit.success:
             return None
@@ -800,5 +803,5 @@ class _Fitter:
         if dof > 0:
             covariance *= max(1.0, chi2 / dof)
         residual_s = float(np.sqrt(np.mean((fit.fun * s) ** 2)))
-        x, y, t0 = (float(v) for v in fit.x)
-        return x, y, t0, covariance, residual_s, chi2
+        x, y, offset = (float(v) for v in fit.x)
+        return x, y, t_start + offset, covariance, residual_s, chi2

@@ -215,6 +215,23 @@ def test_sizes_track_the_opening_times_length():
     assert np.all(np.diff(sizes["magnitude"][i][np.argsort(true)][[0, -1]]) > 0)
 
 
+def test_a_record_stamped_in_unix_time_locates_as_one_stamped_from_zero():
+    """A field record's clock may read 1.7e9 s: the same jumps are located at
+    the same places (within 1 mm) and times (within 1 µs)."""
+    medium = Medium.default()
+    events = separated_jumps(6, 0.55, seed=4)
+    record = noisy_record(events)
+    epoch = 1.7e9
+    stamped = Record(t_s=record.t_s + epoch, p_pa=record.p_pa, fs_hz=FS,
+                     hydrophones_xyz_m=EDGES)
+    here = locate(record, medium, region=FLOE, progress=False).located
+    there = locate(stamped, medium, region=FLOE, progress=False).located
+    assert here["t0_s"].size == there["t0_s"].size == 6
+    assert np.allclose(there["x_m"], here["x_m"], atol=1e-3)
+    assert np.allclose(there["y_m"], here["y_m"], atol=1e-3)
+    assert np.allclose(there["t0_s"] - epoch, here["t0_s"], atol=1e-6)
+
+
 def test_a_hydrophone_whose_gain_is_off_shows_in_its_station_correction():
     """One hydrophone of four recording ten times the pressure (+1 in log₁₀
     of what it reads): its station correction says so, within 0.3, and the
