@@ -11,7 +11,7 @@ Errors are to where each jump's first sound comes from. One core.
 
     OPENBLAS_NUM_THREADS=1 /usr/bin/python3 benchmarks/bench_locate.py [--run out/floe30m]
         [--table] [--bursts] [--picks] [--cost] [--cases] [--losses] [--speed]
-        [--sizes] [--rates] [--seafloor] [--mixed-depths]
+        [--sizes] [--survey] [--rates] [--seafloor] [--mixed-depths]
 
 - ``--table``: the docs' table: the default array and two others, noise 70,
   80 and 90 dB re 1 µPa²/Hz; each row's detected and located fractions
@@ -34,6 +34,9 @@ Errors are to where each jump's first sound comes from. One core.
 - ``--sizes``: the jumps heard alone (none other within 10 ms): their L·D₀
   read from the record against the break log's, median bias and scatter in
   log₁₀, at three arrays and 70–90 dB;
+- ``--survey``: the hydrophones' positions known to 0.3 and 1 m (each off
+  by normal draws, two seeds), at the default array and the ring, 80 dB:
+  taken as exact, and with the error given (``Locator.position_sigma_m``);
 - ``--rates``: the record sampled at 10, 20, 48 and 96 kHz, in flat noise
   (80 dB) and Knudsen's (75 dB), the default array: heard in the picker's
   band (an 8 kHz low-pass above 20 kHz) and through its high-pass alone;
@@ -74,7 +77,7 @@ from icefrac_acoustics.compare import (bursts as burst_numbers,  # noqa: E402
                                        catalogue_comparison, first_sound_points, jump_snr_db,
                                        match_breaks)
 from icefrac_acoustics.detect import CATALOGUE_PICKER, Picker, pick_record  # noqa: E402
-from icefrac_acoustics.locate import PICK_STATES, locate  # noqa: E402
+from icefrac_acoustics.locate import PICK_STATES, Locator, locate  # noqa: E402
 from icefrac_acoustics.medium import medium_for_run  # noqa: E402
 from icefrac_acoustics.noise import AmbientNoise, add_noise  # noqa: E402
 from icefrac_acoustics.floerun import read_history, read_run_json  # noqa: E402
@@ -390,6 +393,36 @@ def sizes_read_back(floe, names=("4 off the edges' middles, 5 m deep (default)",
                   f"{100 * (10 ** np.median(ratio) - 1):+.0f} % | {np.std(ratio):.2f} |")
 
 
+def survey_errors(floe, errors_m=(0.3, 1.0), seeds=(1, 2),
+                  names=("4 off the edges' middles, 5 m deep (default)",
+                         "8 on a ring of 17 m, 5 and 8 m deep")):
+    sizes = SizeModel(jump_length_m=floe.run["model"]["mean_link_length_m"], source=floe.source)
+    print(f"\nHydrophones surveyed off ({floe.folder}, 80 dB flat): located, false, in 95 % "
+          f"ellipse, error median; positions taken as exact / with their error given\n")
+    print("| array | position error (m) | draw | bursts located | false events | "
+          "in 95 % ellipse | error median (m) |")
+    print("|---|---|---|---|---|---|---|")
+    for name in names:
+        record = floe.record(name, ARRAYS[name], AmbientNoise(80.0, "flat", seed=1))
+        for error in errors_m:
+            for seed in seeds:
+                xyz = np.array(record.hydrophones_xyz_m, dtype=float)
+                xyz[:, :2] += np.random.default_rng(seed).normal(0.0, error, (len(xyz), 2))
+                off = dataclasses.replace(record, hydrophones_xyz_m=xyz)
+                found = [catalogue(off, floe.medium, region=(0.0, floe.size, 0.0, floe.size),
+                                   breaks=floe.breaks, sizes=sizes, progress=False,
+                                   locator=Locator(position_sigma_m=sigma)
+                                   ).summary["comparison_with_breaks"] for sigma in (0.0, error)]
+                located, false, inside, median = (
+                    " / ".join(f(c) for c in found) for f in (
+                        lambda c: f"{c['all']['located']}/{c['all']['bursts']}",
+                        lambda c: str(c["false_events"]),
+                        lambda c: percent(c["in_95_ellipse"]),
+                        lambda c: metres(c["all"]["error_m_median"])))
+                print(f"| {name} | {error:g} | {seed} | {located} | {false} | {inside} | "
+                      f"{median} |")
+
+
 def sampling_rates(floe, rates_hz=(10000.0, 20000.0, 48000.0, 96000.0),
                    noises=(AmbientNoise(80.0, "flat", seed=1),
                            AmbientNoise(75.0, "knudsen", seed=1))):
@@ -572,11 +605,11 @@ def main(argv=None):
     parser.add_argument("--run2", type=pathlib.Path, action="append", default=[],
                         help="another finished floe run for --cases")
     for flag in ("table", "bursts", "picks", "cost", "cases", "losses", "speed", "sizes",
-                 "rates", "seafloor", "mixed-depths"):
+                 "survey", "rates", "seafloor", "mixed-depths"):
         parser.add_argument(f"--{flag}", action="store_true")
     args = parser.parse_args(argv)
     everything = not any((args.table, args.bursts, args.picks, args.cost, args.cases,
-                          args.losses, args.speed, args.sizes, args.rates,
+                          args.losses, args.speed, args.sizes, args.survey, args.rates,
                           args.seafloor, args.mixed_depths))
     floe = Floe(args.run)
     if args.table or everything:
@@ -595,6 +628,8 @@ def main(argv=None):
         speed_resolution(floe)
     if args.sizes or everything:
         sizes_read_back(floe)
+    if args.survey or everything:
+        survey_errors(floe)
     if args.rates or everything:
         sampling_rates(floe)
     if args.seafloor or everything:

@@ -12,7 +12,7 @@ from .floerun import read_history, read_run_json, run_json_beside
 from .green import MODELS
 from .hydrophones import read_array
 from .catalogue import catalogue
-from .locate import check_array
+from .locate import Locator, check_array
 from .medium import DEFAULT_ICE, ICE_MODELS, medium_for_run
 from .noise import SPECTRA, AmbientNoise, add_noise
 from .output import read_record, write_catalogue, write_record
@@ -40,6 +40,17 @@ def _positive_arg(text):
         value = float("nan")
     if not (np.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return value
+
+
+def _non_negative_arg(text):
+    """An error or a margin: a finite number, zero or more."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (np.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"must be zero or a positive number, got {text!r}")
     return value
 
 
@@ -111,6 +122,10 @@ def _parser():
     where.add_argument("--breaks", type=pathlib.Path, metavar="BREAKS.csv",
                        help="the true crack jumps, to compare with (default: breaks.csv "
                             "in RECORD_DIR, if any)")
+    where.add_argument("--position-error", type=_non_negative_arg, default=0.0, metavar="M",
+                       help="standard error of each hydrophone's surveyed horizontal "
+                            "position, m; it widens the picks' errors and the locations' "
+                            "ellipses (default 0: the positions are exact, as in synth)")
     return parser
 
 
@@ -326,7 +341,8 @@ def _locate(args):
         length = ((run or {}).get("model") or {}).get("mean_link_length_m")
         sizes = SizeModel(source=source, **({"jump_length_m": length} if length else {}))
         found = catalogue(record, medium, region=region, breaks=breaks, history=history,
-                          notch_tip_xy=(run or {}).get("notch_tip_m"), sizes=sizes)
+                          notch_tip_xy=(run or {}).get("notch_tip_m"), sizes=sizes,
+                          locator=Locator(position_sigma_m=args.position_error))
     except ValueError as error:
         raise SystemExit(f"icefrac_acoustics locate: {record_path}: {error}") from None
     inputs = {"record": str(args.record),

@@ -92,6 +92,12 @@ class Locator:
         onset against the exact field (up to 0.07 ms, :mod:`.traveltime`),
         the picker's bias on an emergent onset, and the spread of a
         metre-long jump's first sound over the directions it is heard in.
+    position_sigma_m : float
+        Standard error of each hydrophone's surveyed horizontal position, m
+        (none for a synthetic record). It adds σ/α₁ to each pick's
+        travel-time error, in quadrature: α₁ is the ice's speed, and a first
+        arrival's time changes with range no faster than the lateral wave's
+        1/α₁ (0.36 ms a metre in the default ice).
     n_sigma : float
         How many standard errors from its predicted time a pick may lie and
         still be explained by a source.
@@ -124,6 +130,7 @@ class Locator:
 
     min_channels: int = 4
     model_sigma_s: float = 1e-4
+    position_sigma_m: float = 0.0
     n_sigma: float = 3.0
     confidence: float = 0.999
     grid_step_m: float = 0.5
@@ -144,6 +151,9 @@ class Locator:
                      "burst_s"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"Locator.{name} must be positive, got {getattr(self, name)!r}")
+        if not (np.isfinite(self.position_sigma_m) and self.position_sigma_m >= 0):
+            raise ValueError(f"Locator.position_sigma_m must be zero or positive, got "
+                             f"{self.position_sigma_m!r}")
         for name in ("multiple_orders", "candidates"):
             value = getattr(self, name)
             if int(value) != value or value < 1:
@@ -305,7 +315,8 @@ def locate(record, medium, region=None, picker=CATALOGUE_PICKER, locator=Locator
 
     clock = time.perf_counter()
     need = min(locator.min_channels, xyz.shape[0])
-    sigma = np.hypot(picks.sigma_s, locator.model_sigma_s)
+    sigma = np.sqrt(picks.sigma_s ** 2 + locator.model_sigma_s ** 2
+                    + (locator.position_sigma_m / medium.ice.speed_m_s) ** 2)
     state = np.full(len(picks), _FREE)
     lone_best = np.zeros(len(picks), dtype=int)
     failure = {}

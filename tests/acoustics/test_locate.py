@@ -215,6 +215,25 @@ def test_sizes_track_the_opening_times_length():
     assert np.all(np.diff(sizes["magnitude"][i][np.argsort(true)][[0, -1]]) > 0)
 
 
+@pytest.mark.parametrize("survey_seed", [1, 3])
+def test_hydrophones_surveyed_a_metre_off_are_located_with_ellipses_that_say_so(survey_seed):
+    """The hydrophones' positions known to 1 m (each off by a normal draw of
+    1 m): with that error given, every jump is located and at least 90 % lie
+    inside their 95 % ellipses (taken as exact, the positions leave 58 % and
+    36 % inside with these draws)."""
+    medium = Medium.default()
+    events = separated_jumps(12, 0.55, seed=9)
+    record = noisy_record(events)
+    surveyed = EDGES.copy()
+    surveyed[:, :2] += np.random.default_rng(survey_seed).normal(0.0, 1.0, (4, 2))
+    off = Record(t_s=record.t_s, p_pa=record.p_pa, fs_hz=FS, hydrophones_xyz_m=surveyed)
+    location = locate(off, medium, region=FLOE, progress=False,
+                      locator=Locator(position_sigma_m=1.0))
+    comparison = catalogue_comparison(location.located, events, medium)
+    assert comparison["all"]["located"] == 12 and comparison["false_events"] == 0
+    assert comparison["in_95_ellipse"] >= 0.9
+
+
 def test_a_record_stamped_in_unix_time_locates_as_one_stamped_from_zero():
     """A field record's clock may read 1.7e9 s: the same jumps are located at
     the same places (within 1 mm) and times (within 1 µs)."""
@@ -352,6 +371,8 @@ def test_locator_settings_are_checked():
         Locator(burst_s=0.0)
     with pytest.raises(ValueError, match="Locator.candidates"):
         Locator(candidates=0)
+    with pytest.raises(ValueError, match="Locator.position_sigma_m"):
+        Locator(position_sigma_m=-0.5)
 
 
 def _floe_run(folder, events, history=True):
@@ -376,7 +397,7 @@ def test_locate_command_writes_the_catalogue_its_statistics_and_the_crack_front(
     write_record(noisy_record(events), tmp_path)
     _floe_run(tmp_path, events)
     out = tmp_path / "where"
-    assert cli.main(["locate", str(tmp_path), "--out", str(out)]) == 0
+    assert cli.main(["locate", str(tmp_path), "--out", str(out), "--position-error", "0.2"]) == 0
     lines = (out / "catalogue.csv").read_text().splitlines()
     header = lines[0].split(",")
     for column in ("t0_s", "x_m", "y_m", "sx_m", "sy_m", "channels", "residual_s", "snr_db",
@@ -391,6 +412,8 @@ def test_locate_command_writes_the_catalogue_its_statistics_and_the_crack_front(
                                          "after_half_post_peak"}
         assert sum(w["events"] for w in stats["windows"].values()) == stats["events"]
     assert meta["statistics"]["breaks"]["events"] == 12
+    assert meta["settings"]["locator"]["position_sigma_m"] == 0.2
+    assert len(meta["station_corrections_log10"]) == 4
     assert "speed_m_s" in meta["crack_front"]
     assert meta["comparison_with_breaks"]["all"]["located"] == 12
     assert (out / "crack_front.csv").read_text().startswith("t_s,tip_x_m,tip_y_m")
@@ -419,6 +442,10 @@ def test_locate_command_refuses_bad_records_and_writes_nothing(tmp_path):
     with pytest.raises(SystemExit, match="no such file"):
         cli.main(["locate", str(tmp_path / "quiet"), "--out", str(tmp_path / "o4"),
                   "--medium-from", str(tmp_path / "run.json")])
+    with pytest.raises(SystemExit):
+        cli.main(["locate", str(tmp_path / "quiet"), "--out", str(tmp_path / "o5"),
+                  "--position-error", "-1"])
+    assert not any((tmp_path / f"o{i}").exists() for i in range(1, 6))
 
 
 def _medium_heard_in(tmp_path, monkeypatch, meta, run, options=()):
