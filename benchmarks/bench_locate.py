@@ -11,7 +11,7 @@ Errors are to where each jump's first sound comes from. One core.
 
     OPENBLAS_NUM_THREADS=1 /usr/bin/python3 benchmarks/bench_locate.py [--run out/floe30m]
         [--table] [--bursts] [--picks] [--cost] [--cases] [--losses] [--speed]
-        [--sizes] [--survey] [--rates] [--seafloor] [--mixed-depths]
+        [--sizes] [--depths] [--survey] [--rates] [--seafloor] [--mixed-depths]
 
 - ``--table``: the docs' table: the default array and two others, noise 70,
   80 and 90 dB re 1 µPa²/Hz; each row's detected and located fractions
@@ -34,6 +34,8 @@ Errors are to where each jump's first sound comes from. One core.
 - ``--sizes``: the jumps heard alone (none other within 10 ms): their L·D₀
   read from the record against the break log's, median bias and scatter in
   log₁₀, at three arrays and 70–90 dB;
+- ``--depths``: the default array's four hydrophones all at one depth, from
+  just under the ice (2 m) to just above the seafloor (29.7 m), 80 dB;
 - ``--survey``: the hydrophones' positions known to 0.3 and 1 m (each off
   by normal draws, two seeds), at the default array and the ring, 80 dB:
   taken as exact, and with the error given (``Locator.position_sigma_m``);
@@ -134,6 +136,11 @@ class Floe:
                                               np.ones(len(xyz)), source=self.source)
         return add_noise(self.clean[name], noise)
 
+    def sizes(self):
+        """The size model of this run's jumps: its mean link length and crack speed."""
+        return SizeModel(jump_length_m=self.run["model"]["mean_link_length_m"],
+                         source=self.source)
+
     def row(self, name, xyz, noise):
         record = self.record(name, xyz, noise)
         noise_pa2 = pick_record(record).noise_pa2
@@ -142,8 +149,7 @@ class Floe:
         found = catalogue(record, self.medium, region=(0.0, self.size, 0.0, self.size),
                           breaks=self.breaks, history=self.history,
                           notch_tip_xy=self.run["notch_tip_m"], snr_db=snr,
-                          sizes=SizeModel(jump_length_m=self.run["model"]["mean_link_length_m"],
-                                          source=self.source), progress=False)
+                          sizes=self.sizes(), progress=False)
         return found, time.perf_counter() - clock, snr
 
 
@@ -393,10 +399,29 @@ def sizes_read_back(floe, names=("4 off the edges' middles, 5 m deep (default)",
                   f"{100 * (10 ** np.median(ratio) - 1):+.0f} % | {np.std(ratio):.2f} |")
 
 
+def hydrophone_depths(floe, depths_m=(2.0, 3.0, 5.0, 12.0, 20.0, 29.0, 29.7)):
+    name = "4 off the edges' middles, 5 m deep (default)"
+    print(f"\nThe default array's hydrophones at one depth ({floe.folder}, 80 dB flat; the "
+          f"ice's bottom at {floe.medium.ice_bottom_m:g} m, the seafloor at "
+          f"{floe.medium.seabed_m:g} m)\n")
+    print("| depth (m) | bursts located | well-heard located | false events | in 95 % ellipse | "
+          "error median (m) |")
+    print("|---|---|---|---|---|---|")
+    for depth in depths_m:
+        xyz = np.array(ARRAYS[name], dtype=float)
+        xyz[:, 2] = depth
+        found, _, _ = floe.row(f"{name} at {depth:g} m", xyz, AmbientNoise(80.0, "flat", seed=1))
+        c = found.summary["comparison_with_breaks"]
+        a, w = c["all"], c["well_heard"]
+        print(f"| {depth:g} | {a['located']}/{a['bursts']} | {w['located']}/{w['bursts']} | "
+              f"{c['false_events']} of {c['located_events']} | {percent(c['in_95_ellipse'])} | "
+              f"{metres(a['error_m_median'])} |")
+
+
 def survey_errors(floe, errors_m=(0.3, 1.0), seeds=(1, 2),
                   names=("4 off the edges' middles, 5 m deep (default)",
                          "8 on a ring of 17 m, 5 and 8 m deep")):
-    sizes = SizeModel(jump_length_m=floe.run["model"]["mean_link_length_m"], source=floe.source)
+    sizes = floe.sizes()
     print(f"\nHydrophones surveyed off ({floe.folder}, 80 dB flat): located, false, in 95 % "
           f"ellipse, error median; positions taken as exact / with their error given\n")
     print("| array | position error (m) | draw | bursts located | false events | "
@@ -428,7 +453,7 @@ def sampling_rates(floe, rates_hz=(10000.0, 20000.0, 48000.0, 96000.0),
                            AmbientNoise(75.0, "knudsen", seed=1))):
     name = "4 off the edges' middles, 5 m deep (default)"
     xyz = ARRAYS[name]
-    sizes = SizeModel(jump_length_m=floe.run["model"]["mean_link_length_m"], source=floe.source)
+    sizes = floe.sizes()
     pickers = {"the picker's band": CATALOGUE_PICKER,
                "its high-pass alone": dataclasses.replace(CATALOGUE_PICKER,
                                                           lowpass_hz=max(rates_hz))}
@@ -496,7 +521,7 @@ def mixed_depth_arrays(size_m):
 
 def mixed_depths(floe, noises=((70.0, 1), (80.0, 1), (80.0, 3), (90.0, 1))):
     mid = floe.medium.ice.thickness_m / 2
-    sizes = SizeModel(jump_length_m=floe.run["model"]["mean_link_length_m"], source=floe.source)
+    sizes = floe.sizes()
     print(f"\nTwelve hydrophones at mixed depths ({floe.folder}: {floe.breaks['t_s'].size} "
           f"jumps in {int(burst_numbers(floe.breaks['t_s'])[-1]) + 1} bursts): travel times "
           f"from the crack's lower end (now) and from mid-thickness (before)\n")
@@ -605,12 +630,12 @@ def main(argv=None):
     parser.add_argument("--run2", type=pathlib.Path, action="append", default=[],
                         help="another finished floe run for --cases")
     for flag in ("table", "bursts", "picks", "cost", "cases", "losses", "speed", "sizes",
-                 "survey", "rates", "seafloor", "mixed-depths"):
+                 "depths", "survey", "rates", "seafloor", "mixed-depths"):
         parser.add_argument(f"--{flag}", action="store_true")
     args = parser.parse_args(argv)
     everything = not any((args.table, args.bursts, args.picks, args.cost, args.cases,
-                          args.losses, args.speed, args.sizes, args.survey, args.rates,
-                          args.seafloor, args.mixed_depths))
+                          args.losses, args.speed, args.sizes, args.depths, args.survey,
+                          args.rates, args.seafloor, args.mixed_depths))
     floe = Floe(args.run)
     if args.table or everything:
         table(floe, ARRAYS, (70.0, 80.0, 90.0), "The catalogue of the 30 m floe's record")
@@ -628,6 +653,8 @@ def main(argv=None):
         speed_resolution(floe)
     if args.sizes or everything:
         sizes_read_back(floe)
+    if args.depths or everything:
+        hydrophone_depths(floe)
     if args.survey or everything:
         survey_errors(floe)
     if args.rates or everything:
