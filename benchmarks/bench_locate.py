@@ -161,6 +161,15 @@ def metres(value):
     return "–" if value is None else f"{value:.2f}"
 
 
+def side_by_side(comparisons):
+    """Bursts located, false events, share in the 95 % ellipse and median
+    error of several comparisons with the breaks, each as "a / b / …"."""
+    columns = (lambda c: f"{c['all']['located']}/{c['all']['bursts']}",
+               lambda c: str(c["false_events"]), lambda c: percent(c["in_95_ellipse"]),
+               lambda c: metres(c["all"]["error_m_median"]))
+    return tuple(" / ".join(column(c) for c in comparisons) for column in columns)
+
+
 def table(floe, arrays, levels, title):
     print(f"\n{title} ({floe.folder}: {floe.breaks['t_s'].size} jumps)\n")
     print("| array | noise (dB) | bursts detected | located | well-heard located | "
@@ -438,12 +447,7 @@ def survey_errors(floe, errors_m=(0.3, 1.0), seeds=(1, 2),
                                    breaks=floe.breaks, sizes=sizes, progress=False,
                                    locator=Locator(position_sigma_m=sigma)
                                    ).summary["comparison_with_breaks"] for sigma in (0.0, error)]
-                located, false, inside, median = (
-                    " / ".join(f(c) for c in found) for f in (
-                        lambda c: f"{c['all']['located']}/{c['all']['bursts']}",
-                        lambda c: str(c["false_events"]),
-                        lambda c: percent(c["in_95_ellipse"]),
-                        lambda c: metres(c["all"]["error_m_median"])))
+                located, false, inside, median = side_by_side(found)
                 print(f"| {name} | {error:g} | {seed} | {located} | {false} | {inside} | "
                       f"{median} |")
 
@@ -473,11 +477,7 @@ def sampling_rates(floe, rates_hz=(10000.0, 20000.0, 48000.0, 96000.0),
             found = [catalogue(record, floe.medium, region=(0.0, floe.size, 0.0, floe.size),
                                breaks=floe.breaks, picker=picker, sizes=sizes, progress=False
                                ).summary["comparison_with_breaks"] for picker in pickers.values()]
-            located, false, inside, error = (
-                " / ".join(f(c) for c in found) for f in (
-                    lambda c: f"{c['all']['located']}/{c['all']['bursts']}",
-                    lambda c: str(c["false_events"]), lambda c: percent(c["in_95_ellipse"]),
-                    lambda c: metres(c["all"]["error_m_median"])))
+            located, false, inside, error = side_by_side(found)
             print(f"| {fs / 1000:g} | {noise.level_db:g} dB {noise.spectrum} | {located} | "
                   f"{false} | {inside} | {error} |")
 
@@ -535,11 +535,7 @@ def mixed_depths(floe, noises=((70.0, 1), (80.0, 1), (80.0, 3), (90.0, 1))):
                                breaks=floe.breaks, source_depth_m=depth, progress=False,
                                sizes=sizes).summary["comparison_with_breaks"]
                      for depth in (None, mid)]
-            located, false, inside, error = (
-                " / ".join(f(c) for c in found) for f in (
-                    lambda c: f"{c['all']['located']}/{c['all']['bursts']}",
-                    lambda c: str(c["false_events"]), lambda c: percent(c["in_95_ellipse"]),
-                    lambda c: metres(c["all"]["error_m_median"])))
+            located, false, inside, error = side_by_side(found)
             print(f"| {name} | {level:g} dB, seed {seed} | {located} | {false} | {inside} | "
                   f"{error} |")
 
@@ -629,40 +625,22 @@ def main(argv=None):
     parser.add_argument("--run", type=pathlib.Path, default=pathlib.Path("out/floe30m"))
     parser.add_argument("--run2", type=pathlib.Path, action="append", default=[],
                         help="another finished floe run for --cases")
-    for flag in ("table", "bursts", "picks", "cost", "cases", "losses", "speed", "sizes",
-                 "depths", "survey", "rates", "seafloor", "mixed-depths"):
+    measurements = {
+        "table": lambda floe: table(floe, ARRAYS, (70.0, 80.0, 90.0),
+                                    "The catalogue of the 30 m floe's record"),
+        "bursts": bursts, "picks": picks, "cost": cost,
+        "cases": lambda floe: cases(floe, args.run2),
+        "losses": lambda floe: losses(floe, dict(ARRAYS, **CASES)),
+        "speed": speed_resolution, "sizes": sizes_read_back, "depths": hydrophone_depths,
+        "survey": survey_errors, "rates": sampling_rates,
+        "seafloor": lambda floe: seafloor_depths(floe.folder), "mixed-depths": mixed_depths}
+    for flag in measurements:
         parser.add_argument(f"--{flag}", action="store_true")
     args = parser.parse_args(argv)
-    everything = not any((args.table, args.bursts, args.picks, args.cost, args.cases,
-                          args.losses, args.speed, args.sizes, args.depths, args.survey,
-                          args.rates, args.seafloor, args.mixed_depths))
+    chosen = [flag for flag in measurements if getattr(args, flag.replace("-", "_"))]
     floe = Floe(args.run)
-    if args.table or everything:
-        table(floe, ARRAYS, (70.0, 80.0, 90.0), "The catalogue of the 30 m floe's record")
-    if args.bursts or everything:
-        bursts(floe)
-    if args.picks or everything:
-        picks(floe)
-    if args.cost or everything:
-        cost(floe)
-    if args.cases or everything:
-        cases(floe, args.run2)
-    if args.losses or everything:
-        losses(floe, dict(ARRAYS, **CASES))
-    if args.speed or everything:
-        speed_resolution(floe)
-    if args.sizes or everything:
-        sizes_read_back(floe)
-    if args.depths or everything:
-        hydrophone_depths(floe)
-    if args.survey or everything:
-        survey_errors(floe)
-    if args.rates or everything:
-        sampling_rates(floe)
-    if args.seafloor or everything:
-        seafloor_depths(args.run)
-    if args.mixed_depths or everything:
-        mixed_depths(floe)
+    for flag in chosen or measurements:
+        measurements[flag](floe)
 
 
 if __name__ == "__main__":
