@@ -11,7 +11,7 @@ Errors are to where each jump's first sound comes from. One core.
 
     OPENBLAS_NUM_THREADS=1 /usr/bin/python3 benchmarks/bench_locate.py [--run out/floe30m]
         [--table] [--bursts] [--picks] [--cost] [--cases] [--losses] [--speed]
-        [--sizes] [--depths] [--survey] [--rates] [--seafloor] [--mixed-depths]
+        [--sizes] [--scaled] [--depths] [--survey] [--rates] [--seafloor] [--mixed-depths]
 
 - ``--table``: the docs' table: the default array and two others, noise 70,
   80 and 90 dB re 1 µPa²/Hz; each row's detected and located fractions
@@ -34,6 +34,9 @@ Errors are to where each jump's first sound comes from. One core.
 - ``--sizes``: the jumps heard alone (none other within 10 ms): their L·D₀
   read from the record against the break log's, median bias and scatter in
   log₁₀, at three arrays and 70–90 dB;
+- ``--scaled``: the default array and the ring scaled to the run's floe
+  (its edges' middles 1.75 m off; the ring at 17/30 of its size), 70–90 dB:
+  for a floe of another size, ``--run out/floe36m``;
 - ``--depths``: the default array's four hydrophones all at one depth, from
   just under the ice (2 m) to just above the seafloor (29.7 m), 80 dB;
 - ``--survey``: the hydrophones' positions known to 0.3 and 1 m (each off
@@ -408,6 +411,20 @@ def sizes_read_back(floe, names=("4 off the edges' middles, 5 m deep (default)",
                   f"{100 * (10 ** np.median(ratio) - 1):+.0f} % | {np.std(ratio):.2f} |")
 
 
+def scaled_arrays(size_m):
+    """The default array and the ring of :data:`ARRAYS`, drawn for a floe of
+    side ``size_m``: 1.75 m off the middle of each edge, and a ring of 17/30
+    of the side about its middle, 5 and 8 m deep."""
+    c = size_m / 2
+    angle = np.arange(8) * np.pi / 4 + 0.3
+    return {"4 off the edges' middles, 5 m deep": np.array(
+                [[size_m + 1.75, c, 5.0], [-1.75, c, 5.0], [c, size_m + 1.75, 5.0],
+                 [c, -1.75, 5.0]]),
+            "8 on a ring of 17/30 of the side, 5 and 8 m deep": np.column_stack(
+                [c + 17 / 30 * size_m * np.cos(angle), c + 17 / 30 * size_m * np.sin(angle),
+                 np.tile([5.0, 8.0], 4)])}
+
+
 def hydrophone_depths(floe, depths_m=(2.0, 3.0, 5.0, 12.0, 20.0, 29.0, 29.7)):
     name = "4 off the edges' middles, 5 m deep (default)"
     print(f"\nThe default array's hydrophones at one depth ({floe.folder}, 80 dB flat; the "
@@ -628,6 +645,8 @@ def main(argv=None):
     measurements = {
         "table": lambda floe: table(floe, ARRAYS, (70.0, 80.0, 90.0),
                                     "The catalogue of the 30 m floe's record"),
+        "scaled": lambda floe: table(floe, scaled_arrays(floe.size), (70.0, 80.0, 90.0),
+                                     f"The arrays drawn for a {floe.size:g} m floe"),
         "bursts": bursts, "picks": picks, "cost": cost,
         "cases": lambda floe: cases(floe, args.run2),
         "losses": lambda floe: losses(floe, dict(ARRAYS, **CASES)),
