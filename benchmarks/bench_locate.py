@@ -10,8 +10,9 @@ noise on at least four channels (:func:`icefrac_acoustics.compare.jump_snr_db`).
 Errors are to where each jump's first sound comes from. One core.
 
     OPENBLAS_NUM_THREADS=1 /usr/bin/python3 benchmarks/bench_locate.py [--run out/floe30m]
-        [--table] [--bursts] [--picks] [--cost] [--cases] [--losses] [--speed]
-        [--sizes] [--scaled] [--depths] [--survey] [--rates] [--seafloor] [--mixed-depths]
+        [--seafloor-depth M] [--table] [--bursts] [--picks] [--cost] [--cases] [--losses]
+        [--speed] [--sizes] [--quality] [--scaled] [--depths] [--survey] [--rates]
+        [--seafloor] [--mixed-depths]
 
 - ``--table``: the docs' table: the default array and two others, noise 70,
   80 and 90 dB re 1 µPa²/Hz; each row's detected and located fractions
@@ -37,6 +38,10 @@ Errors are to where each jump's first sound comes from. One core.
 - ``--scaled``: the default array and the ring scaled to the run's floe
   (its edges' middles 1.75 m off; the ring at 17/30 of its size), 70–90 dB:
   for a floe of another size, ``--run out/floe36m``;
+- ``--quality``: how many events, and how many of them match no break
+  (within 2 ms), are left when only those with a stated position error
+  √(sx² + sy²) of at most 2 m, or 1 m, are kept; every array here, 80 dB
+  (``--seafloor-depth`` for another stack);
 - ``--depths``: the default array's four hydrophones all at one depth, from
   just under the ice (2 m) to just above the seafloor (29.7 m), 80 dB;
 - ``--survey``: the hydrophones' positions known to 0.3 and 1 m (each off
@@ -117,12 +122,16 @@ CASES = {
 class Floe:
     """A floe run and its clean records at arrays, made once."""
 
-    def __init__(self, folder):
+    def __init__(self, folder, seafloor_depth_m=None):
         self.folder = pathlib.Path(folder)
         self.run = read_run_json(self.folder / "run.json", complete=True)
         self.breaks = read_breaks(self.folder / "breaks.csv")
         self.history = read_history(self.folder / "history.csv")
         self.medium = medium_for_run(self.run)
+        if seafloor_depth_m is not None:
+            water = dataclasses.replace(self.medium.water,
+                                        thickness_m=seafloor_depth_m - self.medium.ice_bottom_m)
+            self.medium = dataclasses.replace(self.medium, water=water)
         self.source, _ = source_for_run(self.run)
         self.size = self.run["floe_size_m"]
         self.clean, self.loudness = {}, {}
@@ -425,6 +434,30 @@ def scaled_arrays(size_m):
                  np.tile([5.0, 8.0], 4)])}
 
 
+def error_cuts(floe, level=80.0, cuts_m=(2.0, 1.0)):
+    arrays = {name: xyz for name, xyz in dict(ARRAYS, **CASES,
+                                              **mixed_depth_arrays(floe.size)).items()
+              if xyz[:, 2].max() < floe.medium.seabed_m}  # those that fit in the water
+    print(f"\nEvents kept by their stated position error ({floe.folder}, seafloor at "
+          f"{floe.medium.seabed_m:g} m, {level:g} dB flat): events, those matching no break "
+          f"within 2 ms, and the matched ones kept\n")
+    print("| array | all: events, unmatched | " + " | ".join(
+        f"error ≤ {cut:g} m: events, unmatched, matched kept" for cut in cuts_m) + " |")
+    print("|---|---|" + "---|" * len(cuts_m))
+    for name, xyz in arrays.items():
+        found, _, _ = floe.row(name, xyz, AmbientNoise(level, "flat", seed=1))
+        located = found.location.located
+        matched = np.zeros(located["t0_s"].size, dtype=bool)
+        matched[match_breaks(located, floe.breaks)["located_index"]] = True
+        error = np.hypot(located["sx_m"], located["sy_m"])
+        cells = [f"{matched.size}, {np.count_nonzero(~matched)}"]
+        for cut in cuts_m:
+            kept = error <= cut
+            cells.append(f"{np.count_nonzero(kept)}, {np.count_nonzero(kept & ~matched)}, "
+                         f"{np.count_nonzero(kept & matched)}/{np.count_nonzero(matched)}")
+        print(f"| {name} | " + " | ".join(cells) + " |")
+
+
 def hydrophone_depths(floe, depths_m=(2.0, 3.0, 5.0, 12.0, 20.0, 29.0, 29.7)):
     name = "4 off the edges' middles, 5 m deep (default)"
     print(f"\nThe default array's hydrophones at one depth ({floe.folder}, 80 dB flat; the "
@@ -508,10 +541,7 @@ def seafloor_depths(folder, depths_m=(15.0, 30.0, 60.0), level=80.0,
           "error median (m) | false events | in 95 % ellipse |")
     print("|---|---|---|---|---|---|---|")
     for depth in depths_m:
-        floe = Floe(folder)
-        water = dataclasses.replace(floe.medium.water,
-                                    thickness_m=depth - floe.medium.ice_bottom_m)
-        floe.medium = dataclasses.replace(floe.medium, water=water)
+        floe = Floe(folder, depth)
         for name in names:
             found, _, _ = floe.row(name, ARRAYS[name], AmbientNoise(level, "flat", seed=1))
             c = found.summary["comparison_with_breaks"]
@@ -642,6 +672,9 @@ def main(argv=None):
     parser.add_argument("--run", type=pathlib.Path, default=pathlib.Path("out/floe30m"))
     parser.add_argument("--run2", type=pathlib.Path, action="append", default=[],
                         help="another finished floe run for --cases")
+    parser.add_argument("--seafloor-depth", type=float, metavar="M",
+                        help="the seafloor's depth below the ice's top, m (default: the run's "
+                             "stack, 30 m)")
     measurements = {
         "table": lambda floe: table(floe, ARRAYS, (70.0, 80.0, 90.0),
                                     "The catalogue of the 30 m floe's record"),
@@ -650,14 +683,15 @@ def main(argv=None):
         "bursts": bursts, "picks": picks, "cost": cost,
         "cases": lambda floe: cases(floe, args.run2),
         "losses": lambda floe: losses(floe, dict(ARRAYS, **CASES)),
-        "speed": speed_resolution, "sizes": sizes_read_back, "depths": hydrophone_depths,
+        "speed": speed_resolution, "sizes": sizes_read_back, "quality": error_cuts,
+        "depths": hydrophone_depths,
         "survey": survey_errors, "rates": sampling_rates,
         "seafloor": lambda floe: seafloor_depths(floe.folder), "mixed-depths": mixed_depths}
     for flag in measurements:
         parser.add_argument(f"--{flag}", action="store_true")
     args = parser.parse_args(argv)
     chosen = [flag for flag in measurements if getattr(args, flag.replace("-", "_"))]
-    floe = Floe(args.run)
+    floe = Floe(args.run, args.seafloor_depth)
     for flag in chosen or measurements:
         measurements[flag](floe)
 
