@@ -355,8 +355,10 @@ def _locate(args):
     except (ValueError, OSError) as error:
         raise SystemExit(f"icefrac_acoustics locate: {error}") from None
     meta, stats = found.location.meta, found.summary["statistics"]["record"]
+    placed = int(np.count_nonzero(np.hypot(found.events["sx_m"], found.events["sy_m"]) <= 1.0))
     print(f"{meta['picks']} picks on {hydrophones.shape[0]} channels → {meta['located']} "
-          f"crack jumps located, {meta['unlocated']} detections not located, "
+          f"crack jumps located ({placed} to within 1 m by their stated errors), "
+          f"{meta['unlocated']} detections not located, "
           f"{meta['picks_heard_again']} picks of seafloor paths; "
           f"{sum(meta['timings_s'].values()):.1f} s")
     print(statistics_line(stats))
