@@ -32,26 +32,26 @@ def _hydrophone_arg(text):
     return values
 
 
-def _positive_arg(text):
-    """A length, duration or rate: a positive finite number."""
+def _number_arg(text, zero=False):
+    """A finite number above zero (or, with ``zero``, at least zero)."""
     try:
         value = float(text)
     except ValueError:
         value = float("nan")
-    if not (np.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    if not (np.isfinite(value) and (value >= 0 if zero else value > 0)):
+        raise argparse.ArgumentTypeError(
+            f"must be {'zero or ' if zero else ''}a positive number, got {text!r}")
     return value
+
+
+def _positive_arg(text):
+    """A length, duration or rate: a positive finite number."""
+    return _number_arg(text)
 
 
 def _non_negative_arg(text):
     """An error or a margin: a finite number, zero or more."""
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not (np.isfinite(value) and value >= 0):
-        raise argparse.ArgumentTypeError(f"must be zero or a positive number, got {text!r}")
-    return value
+    return _number_arg(text, zero=True)
 
 
 def _parser():
