@@ -129,9 +129,7 @@ class Floe:
         self.history = read_history(self.folder / "history.csv")
         self.medium = medium_for_run(self.run)
         if seafloor_depth_m is not None:
-            water = dataclasses.replace(self.medium.water,
-                                        thickness_m=seafloor_depth_m - self.medium.ice_bottom_m)
-            self.medium = dataclasses.replace(self.medium, water=water)
+            self.medium = self.medium.with_seabed(seafloor_depth_m)
         self.source, _ = source_for_run(self.run)
         self.size = self.run["floe_size_m"]
         self.clean, self.loudness = {}, {}

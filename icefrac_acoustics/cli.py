@@ -1,7 +1,7 @@
 """Command line: ``python3 -m icefrac_acoustics synth BREAKS.csv --out DIR`` and
 ``python3 -m icefrac_acoustics locate RECORD_DIR --out DIR``."""
 import argparse
-from dataclasses import asdict, replace
+from dataclasses import asdict
 import pathlib
 import sys
 
@@ -152,11 +152,11 @@ def _run_stack(run, run_path, ice=None, crack_speed_m_s=None, seafloor_depth_m=N
     except ValueError as error:
         raise SystemExit(f"icefrac_acoustics: {run_path}: {error}") from None
     if seafloor_depth_m is not None:
-        if not seafloor_depth_m > medium.ice_bottom_m:
+        try:
+            medium = medium.with_seabed(seafloor_depth_m)
+        except ValueError:
             raise SystemExit(f"icefrac_acoustics: --seafloor-depth {seafloor_depth_m:g} m must "
-                             f"exceed ice_thickness_m ({medium.ice_bottom_m:g} m)")
-        medium = replace(medium, water=replace(medium.water,
-                                               thickness_m=seafloor_depth_m - medium.ice_bottom_m))
+                             f"exceed ice_thickness_m ({medium.ice_bottom_m:g} m)") from None
     try:
         source, speed_from = source_for_run(run, crack_speed_m_s)
     except ValueError as error:

@@ -229,6 +229,15 @@ class Medium:
         """Depth of the water–seafloor interface, m."""
         return self.ice.thickness_m + self.water.thickness_m
 
+    def with_seabed(self, depth_m):
+        """The same stack with the seafloor at ``depth_m`` below the ice's top,
+        m: the water made as thick as it takes. ValueError unless the depth
+        lies below the ice."""
+        if not depth_m > self.ice_bottom_m:
+            raise ValueError(f"the seafloor's depth {depth_m:g} m must exceed the ice's "
+                             f"thickness ({self.ice_bottom_m:g} m)")
+        return replace(self, water=replace(self.water, thickness_m=depth_m - self.ice_bottom_m))
+
     @property
     def max_speed_m_s(self):
         """The fastest wave speed anywhere in the stack, m/s."""

@@ -40,3 +40,13 @@ def test_default_elastic_ice_is_the_same_plate_with_shear():
         (fluid.ice.thickness_m, fluid.ice.density_kg_m3, fluid.ice.speed_m_s)
     assert elastic.ice.poissons_ratio == pytest.approx(0.2427, abs=1e-4)
     assert elastic.max_speed_m_s == 2745.0
+
+
+def test_a_stack_with_its_seafloor_elsewhere_keeps_everything_else():
+    medium = Medium.default(ice="elastic")
+    shallow = medium.with_seabed(15.0)
+    assert shallow.seabed_m == pytest.approx(15.0) and shallow.ice == medium.ice
+    assert shallow.seafloor == medium.seafloor
+    assert shallow.water.speed_m_s == medium.water.speed_m_s
+    with pytest.raises(ValueError, match="must exceed the ice's thickness"):
+        medium.with_seabed(1.75)
