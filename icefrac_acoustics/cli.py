@@ -12,6 +12,7 @@ from .floerun import read_history, read_run_json, run_json_beside
 from .green import MODELS
 from .hydrophones import read_array
 from .catalogue import catalogue
+from .crackfront import PLACED_SIGMA_M
 from .locate import Locator, check_array
 from .medium import DEFAULT_ICE, ICE_MODELS, medium_for_run
 from .noise import SPECTRA, AmbientNoise, add_noise
@@ -355,9 +356,11 @@ def _locate(args):
     except (ValueError, OSError) as error:
         raise SystemExit(f"icefrac_acoustics locate: {error}") from None
     meta, stats = found.location.meta, found.summary["statistics"]["record"]
-    placed = int(np.count_nonzero(np.hypot(found.events["sx_m"], found.events["sy_m"]) <= 1.0))
+    placed = int(np.count_nonzero(np.hypot(found.events["sx_m"], found.events["sy_m"])
+                                  <= PLACED_SIGMA_M))
     print(f"{meta['picks']} picks on {hydrophones.shape[0]} channels → {meta['located']} "
-          f"crack jumps located ({placed} to within 1 m by their stated errors), "
+          f"crack jumps located ({placed} to within {PLACED_SIGMA_M:g} m by their stated "
+          f"errors, as the crack front takes them), "
           f"{meta['unlocated']} detections not located, "
           f"{meta['picks_heard_again']} picks of seafloor paths; "
           f"{sum(meta['timings_s'].values()):.1f} s")

@@ -20,6 +20,9 @@ FRONT_COLUMNS = ("t_s", "tip_x_m", "tip_y_m")
 #: Consecutive jumps further apart in time than this belong to different
 #: stretches of running crack, s.
 MAX_GAP_S = 0.010
+#: A located jump whose stated error √(sx² + sy²) is at most this moves the
+#: tip, m: it is placed, where one with larger errors is only heard.
+PLACED_SIGMA_M = 1.0
 
 
 def crack_speed(t_s, x_m, y_m, max_gap_s=MAX_GAP_S):
@@ -42,7 +45,7 @@ def crack_speed(t_s, x_m, y_m, max_gap_s=MAX_GAP_S):
             "same_step_pairs": int((close & (dt == 0)).sum()), "max_gap_s": max_gap_s}
 
 
-def crack_front(t_s, x_m, y_m, origin_xy, sigma_m=None, max_sigma_m=1.0):
+def crack_front(t_s, x_m, y_m, origin_xy, sigma_m=None, max_sigma_m=PLACED_SIGMA_M):
     """Tip of the crack at each time of ``t_s`` (ascending), m.
 
     Parameters

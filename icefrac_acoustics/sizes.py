@@ -190,7 +190,6 @@ def station_corrections(log_sizes, min_channels=3):
     return corrections
 
 
-
 def _unit_jump(medium, fs, model, sos, antialias):
     """The spectrum of a jump with L·D₀ = 1 m² on the window's complex
     frequencies (as :mod:`.synthesis` makes them), and the peak of its
