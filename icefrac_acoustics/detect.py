@@ -41,7 +41,7 @@ median lateness runs from 0.09 ms (rise 40–60 dB) to 0.5 ms (10–16 dB)
 standard error in quadrature. In elastic ice the onsets are sharper (0.07 to
 0.15 ms late above 10 dB of rise), and the term overstates their error.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy import signal
@@ -96,6 +96,11 @@ class Picker:
         sound of another jump) is not seen, so a pick comes late by up to
         this times the amplitude ratio of that level to the peak; that is
         added to the pick's standard error (see the module docstring).
+    guided_noise_db : float
+        How far the STA must rise above the channel's noise, dB, for an onset
+        picked where a source that other channels place predicts one
+        (:func:`pick_near`): the trigger's ratio (6 dB), where no trigger is
+        asked for.
     aic_again : bool
         Where AIC's onset in a trigger's window is no onset (the start of
         an earlier jump's sound in the window, where nothing rises; or too
@@ -119,6 +124,7 @@ class Picker:
     max_sigma_s: float = 0.001
     min_rise_db: float = 3.0
     emergence_s: float = 0.003
+    guided_noise_db: float = 6.0
     aic_again: bool = False
 
     def __post_init__(self):
@@ -127,6 +133,9 @@ class Picker:
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"Picker.{name} must be positive, got {value!r}")
+        if not (np.isfinite(self.guided_noise_db) and self.guided_noise_db >= 0):
+            raise ValueError(f"Picker.guided_noise_db must be zero or positive (dB), got "
+                             f"{self.guided_noise_db!r}")
         if not self.trigger_ratio > self.detrigger_ratio >= 1.0:
             raise ValueError("Picker: need trigger_ratio > detrigger_ratio >= 1, got "
                              f"{self.trigger_ratio!r} and {self.detrigger_ratio!r}")
@@ -146,6 +155,9 @@ class Picker:
                                  fs=fs_hz, output="sos")
         return signal.butter(4, self.highpass_hz, "highpass", fs=fs_hz, output="sos")
 
+
+#: The attributes of :class:`Picks` that hold a value per pick.
+_PER_PICK = ("channel", "time_s", "sigma_s", "snr_db", "rise_db", "guided")
 
 #: The picker of the acoustic-emission catalogue (:func:`.locate.locate`).
 CATALOGUE_PICKER = Picker(aic_again=True)
@@ -177,6 +189,11 @@ class Picks:
         Time of the first sample, s, and the sampling rate, Hz.
     sta_samples : int
         The STA's window, samples.
+    filtered_pa : ndarray, (channels, samples)
+        The record through the picker's band (:meth:`Picker.band`), Pa.
+    guided : ndarray of bool
+        The picks made where a source heard on other channels predicted
+        them (:func:`pick_near`), not by a trigger.
     """
 
     def level_after(self, channel, time_s):
@@ -196,9 +213,28 @@ class Picks:
     t_first_s: float = 0.0
     fs_hz: float = 1.0
     sta_samples: int = 1
+    filtered_pa: np.ndarray = None
+    guided: np.ndarray = None
+
+    def __post_init__(self):
+        if self.guided is None:
+            self.guided = np.zeros(self.time_s.size, dtype=bool)
 
     def __len__(self):
         return self.time_s.size
+
+    def subset(self, index):
+        """The picks at ``index`` (in time order), on the same record."""
+        return replace(self, **{name: getattr(self, name)[index] for name in _PER_PICK})
+
+    def with_guided(self, channel, time_s, sigma_s, snr_db, rise_db):
+        """These picks and the guided ones given (:func:`pick_near`), in time order."""
+        added = (channel, time_s, sigma_s, snr_db, rise_db, np.ones(len(time_s), dtype=bool))
+        merged = {name: np.concatenate([getattr(self, name),
+                                        np.asarray(new, dtype=getattr(self, name).dtype)])
+                  for name, new in zip(_PER_PICK, added)}
+        order = np.argsort(merged["time_s"], kind="stable")
+        return replace(self, **{name: values[order] for name, values in merged.items()})
 
 
 def pick_record(record, picker=Picker()):
@@ -217,7 +253,48 @@ def pick_record(record, picker=Picker()):
     return Picks(channel=channel[order], time_s=time[order], sigma_s=sigma[order],
                  snr_db=snr[order], rise_db=rise[order], noise_pa2=np.array(noise),
                  level_db=level, t_first_s=float(record.t_s[0]), fs_hz=fs,
-                 sta_samples=max(1, int(round(picker.sta_s * fs))))
+                 sta_samples=max(1, int(round(picker.sta_s * fs))), filtered_pa=filtered)
+
+
+def pick_near(picks, channel, start_s, end_s, after_s=-np.inf, picker=CATALOGUE_PICKER):
+    """An onset on ``channel`` between ``start_s`` and ``end_s`` (s), where a
+    source placed by the picks of other channels predicts one, and after
+    ``after_s`` (the channel's pick before).
+
+    No trigger is asked for: the window is the prediction's. The onset is
+    AIC's before the steepest rise of the energy ratio in the window (as for
+    a trigger, :func:`pick_record`), and it must rise ``picker.min_rise_db``
+    above what came before and ``picker.guided_noise_db`` above the noise.
+    Returns (time (s), standard error (s), SNR (dB), rise (dB)), or None.
+    """
+    fs, x = picks.fs_hz, picks.filtered_pa[channel]
+    noise = float(picks.noise_pa2[channel])
+    if noise <= 0:
+        return None
+    n_sta = max(1, int(round(picker.sta_s * fs)))
+    n_before = max(1, int(round(picker.before_s * fs)))
+    lo = max(int(np.floor((start_s - picks.t_first_s) * fs)), 0)
+    hi = min(int(np.ceil((end_s - picks.t_first_s) * fs)) + 1, x.size)
+    if hi <= lo:
+        return None
+    # the window, and what the STA, the ratio and AIC read about it
+    first = max(lo - int(round(picker.aic_before_s * fs)) - n_sta - n_before, 0)
+    last = min(hi + 2 * n_sta + int(round(picker.aic_after_s * fs)) + 1, x.size)
+    part = x[first:last]
+    sta = short_term_average(part, fs, picker.sta_s)
+    ratio, _ = energy_ratio(part, n_sta, n_before, noise)
+    rise = lo - first + int(np.argmax(ratio[lo - first:hi - first]))
+    previous = max(int(np.floor((after_s - picks.t_first_s) * fs)) + 1 - first, 0) \
+        if np.isfinite(after_s) else 0
+    onset = _onset(part, sta, noise, rise, previous, noise * 10 ** (picker.guided_noise_db / 10),
+                   fs, picker)
+    if onset is None:
+        return None
+    _, time, sigma, peak, rise_db = onset
+    time += picks.t_first_s + first / fs
+    if not start_s <= time <= end_s:
+        return None
+    return time, sigma, 10 * np.log10(peak / noise), rise_db
 
 
 def short_term_average(x, fs_hz, sta_s):
@@ -259,7 +336,6 @@ def _pick_channel(x, t_first, fs, picker):
     ratio, after = energy_ratio(x, n_sta, max(1, int(round(picker.before_s * fs))), noise)
     # Where what follows is not loud enough a trigger may end but not start.
     ratio = np.where(after >= loud, ratio, np.minimum(ratio, np.nextafter(picker.trigger_ratio, 0)))
-    before, margin = int(round(picker.aic_before_s * fs)), int(round(picker.aic_after_s * fs))
     times, sigmas, snrs, rises = [], [], [], []
     previous = 0
     # Imported here: ObsPy takes a second and 40 MiB to import, and every floe
@@ -270,33 +346,43 @@ def _pick_channel(x, t_first, fs, picker):
         # that and after the pick before (a jump in the sound of another is
         # not picked at the other's onset).
         rise = on + int(np.argmax(ratio[on:off + 1]))
-        lo, hi = max(rise - before, previous, 0), min(rise + n_sta + margin, x.size)
-        while True:
-            onset, sigma = aic_pick(x[lo:hi], noise)
-            if onset is None:
-                break
-            at = lo + int(onset)
-            peak = sta[at:at + 2 * n_sta + 1].max()
-            rise_db = 10 * np.log10(peak / max(sta[at], noise))
-            if peak >= loud and sigma / fs <= picker.max_sigma_s and \
-                    rise_db >= picker.min_rise_db:
-                break
-            if not picker.aic_again or at >= rise:
-                onset = None
-                break
-            # No onset there, but where the sound of an earlier jump in the
-            # window began (the greatest change of variance in it): the
-            # onset that triggered lies after it, and AIC looks again there.
-            lo = at + 1
+        onset = _onset(x, sta, noise, rise, previous, loud, fs, picker)
         if onset is None:
             continue  # no clear onset where the energy rose
-        sigma = np.hypot(sigma / fs, picker.emergence_s * 10 ** (-rise_db / 20))
+        at, time, sigma, peak, rise_db = onset
         previous = at + 1
-        times.append(t_first + (lo + onset) / fs)
+        times.append(t_first + time)
         sigmas.append(sigma)
         snrs.append(10 * np.log10(peak / noise))
         rises.append(rise_db)
     return np.array(times), np.array(sigmas), np.array(snrs), np.array(rises), noise, sta
+
+
+def _onset(x, sta, noise, rise, previous, loud, fs, picker):
+    """The onset AIC finds before the steepest rise at sample ``rise`` and
+    after sample ``previous`` (see the module docstring), held to a peak STA
+    of ``loud`` (Pa²): (sample, time from the first sample (s), standard
+    error (s), peak STA (Pa²), rise (dB)), or None where there is no clear one."""
+    n_sta = max(1, int(round(picker.sta_s * fs)))
+    before, margin = int(round(picker.aic_before_s * fs)), int(round(picker.aic_after_s * fs))
+    lo, hi = max(rise - before, previous, 0), min(rise + n_sta + margin, x.size)
+    while True:
+        onset, sigma = aic_pick(x[lo:hi], noise)
+        if onset is None:
+            return None
+        at = lo + int(onset)
+        peak = sta[at:at + 2 * n_sta + 1].max()
+        rise_db = 10 * np.log10(peak / max(sta[at], noise))
+        if peak >= loud and sigma / fs <= picker.max_sigma_s and rise_db >= picker.min_rise_db:
+            break
+        if not picker.aic_again or at >= rise:
+            return None
+        # No onset there, but where the sound of an earlier jump in the
+        # window began (the greatest change of variance in it): the onset
+        # that triggered lies after it, and AIC looks again there.
+        lo = at + 1
+    sigma = np.hypot(sigma / fs, picker.emergence_s * 10 ** (-rise_db / 20))
+    return at, (lo + onset) / fs, sigma, peak, rise_db
 
 
 def aic_pick(x, noise=0.0, margin=4):

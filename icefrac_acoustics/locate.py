@@ -43,6 +43,21 @@
    channels are gathered into detections (picks less than the array's
    spread apart) with their best count, and so are the picks let go.
 
+6. Guided picks. A jump can rise above the noise on one channel too little
+   to trigger there (the trigger wants ``Picker.noise_db``, 10 dB): heard on
+   one channel fewer than a location needs, it would be left out. The picks
+   that no source explained, or that were let go, are tried as seeds once
+   more, among themselves; where ``min_channels`` − 1 of them (at least
+   three) fit a source inside the region, its least squares predicts the
+   onset on each channel it misses, within ``n_sigma`` of the prediction's
+   standard error (the fit's covariance carried through the travel times,
+   and ``model_sigma_s``). Where that window is no wider than AIC's and
+   holds no pick of the channel, the channel is picked there as a trigger
+   is, without the trigger, to the lower ``Picker.guided_noise_db``
+   (:func:`.detect.pick_near`). With these picks the association is made
+   again over the stretches of the record that hold one; a location needs
+   its χ² test as before, the guided pick now one of its checks.
+
 Which point of a jump is located: the point its first sound comes from. A
 jump is a moving source, and its first sound leaves where it starts; the
 synthetic source of :mod:`.source` starts it (α₁/c)·L/2 behind the link's
@@ -62,7 +77,7 @@ import numpy as np
 from scipy import optimize, signal, stats
 
 from .associate import SourceGrid, best_sources
-from .detect import CATALOGUE_PICKER, Picker, pick_record, short_term_average
+from .detect import CATALOGUE_PICKER, Picker, pick_near, pick_record, short_term_average
 from .hydrophones import check_in_water, hydrophone_array
 from .progress import Progress
 from .source import CrackSource
@@ -126,6 +141,10 @@ class Locator:
         How many candidates of a window (distinct groups of picks, most
         channels and earliest first) are tried before its earliest pick is
         let go as not located.
+    guided : bool
+        Pick the channels that a source heard on one channel fewer than
+        ``min_channels`` (at least three) misses, where it predicts their
+        onsets, and associate again (step 6 of the module docstring).
     """
 
     min_channels: int = 4
@@ -140,6 +159,7 @@ class Locator:
     burst_s: float = 0.01
     excess_margin_db: float = 8.0
     candidates: int = 4
+    guided: bool = True
 
     def __post_init__(self):
         if int(self.min_channels) != self.min_channels or self.min_channels < 3:
@@ -315,17 +335,68 @@ def locate(record, medium, region=None, picker=CATALOGUE_PICKER, locator=Locator
 
     clock = time.perf_counter()
     need = min(locator.min_channels, xyz.shape[0])
-    sigma = np.sqrt(picks.sigma_s ** 2 + locator.model_sigma_s ** 2
-                    + (locator.position_sigma_m / medium.ice.speed_m_s) ** 2)
+    bounds = (x_lo, x_hi, y_lo, y_hi)
+    setting = (medium, xyz, grid, model, locator, need, bounds, source_depth_m, picker,
+               (jump_length_m, source))
+    *first, horizon = _associate(picks, *setting, progress)
+    guided = _guided_picks(picks, first[0], *setting) if locator.guided else None
+    if guided is not None:
+        picks, first = _associate_again(picks, guided, first, horizon + 2 * grid.spread_s,
+                                        setting, progress)
+    state, found, members_of, unlocated = first
+    order = np.argsort([row[0] for row in found], kind="stable")
+    located = {name: np.array([found[i][k] for i in order],
+                              dtype=int if name == "channels" else float)
+               for k, name in enumerate(LOCATED_COLUMNS)}
+    order_u = np.argsort(unlocated["t_first_s"], kind="stable")
+    unlocated = {name: [values[i] for i in order_u] for name, values in unlocated.items()}
+    meta = {
+        "picker": asdict(picker), "locator": asdict(locator),
+        "region_m": [x_lo, x_hi, y_lo, y_hi], "hydrophones_xyz_m": xyz.tolist(),
+        "source_depth_m": first_sound_depth(medium, source_depth_m),
+        "grid_nodes": int(grid.x_m.size), "arrival_spread_s": spread,
+        "picks": len(picks),
+        "picks_per_channel": np.bincount(picks.channel, minlength=xyz.shape[0]).tolist(),
+        "picks_in_located_jumps": int(np.count_nonzero(state == _JUMP)),
+        "guided_picks": int(np.count_nonzero(picks.guided)),
+        "guided_picks_in_located_jumps": int(np.count_nonzero(picks.guided & (state == _JUMP))),
+        "picks_heard_again": int(np.count_nonzero(state == _HEARD_AGAIN)),
+        "picks_unexplained": int(np.count_nonzero(state == _LONE)),
+        "picks_in_unlocated": int(np.count_nonzero(state == _UNLOCATED)),
+        "noise_level_pa2": picks.noise_pa2.tolist(),
+        "located": int(located["t0_s"].size), "unlocated": len(unlocated["reason"]),
+        "timings_s": {"setup": setup_s, "picking": pick_s,
+                      "association_and_location": time.perf_counter() - clock},
+    }
+    return Location(located=located, members=[members_of[i] for i in order],
+                    unlocated=unlocated, picks=picks, meta=meta, pick_state=state)
+
+
+def _sigma(picks, locator, medium):
+    """Each pick's travel-time standard error: the picker's, the model's and
+    the hydrophones' survey's in quadrature, s."""
+    return np.sqrt(picks.sigma_s ** 2 + locator.model_sigma_s ** 2
+                   + (locator.position_sigma_m / medium.ice.speed_m_s) ** 2)
+
+
+def _associate(picks, medium, xyz, grid, model, locator, need, bounds, source_depth_m, picker,
+               jumps, progress, label="association"):
+    """Steps 2–5 of the module docstring on ``picks``: each pick's state, the
+    located jumps' rows, their picks, the unlocated detections, and how long
+    after a pick the association may still read it (s: seafloor paths and
+    bursts)."""
+    x_lo, x_hi, y_lo, y_hi = bounds
+    spread = grid.spread_s
+    sigma = _sigma(picks, locator, medium)
     state = np.full(len(picks), _FREE)
     lone_best = np.zeros(len(picks), dtype=int)
     failure = {}
     found, members_of = [], []
     unlocated = {name: [] for name in UNLOCATED_COLUMNS}
     later = _HeardAgain(medium, xyz, grid, model, locator, source_depth_m, picks, sigma,
-                        picker, (jump_length_m, source))
+                        picker, jumps)
     fitter = _Fitter(picks, sigma, model, locator, need)
-    bar = Progress(len(picks), "association", enabled=progress)
+    bar = Progress(len(picks), label, enabled=progress)
     t = picks.time_s
     known = {}  # each seed's best source, while all its picks are free
     while True:
@@ -427,30 +498,84 @@ def locate(record, medium, region=None, picker=CATALOGUE_PICKER, locator=Locator
     for part in _detections(picks, state == _UNLOCATED, spread):
         # picks let go because no candidate that held them could be located
         _unlocated_row(unlocated, picks, part, failure[part[0]])
-    order = np.argsort([row[0] for row in found], kind="stable")
-    located = {name: np.array([found[i][k] for i in order],
-                              dtype=int if name == "channels" else float)
-               for k, name in enumerate(LOCATED_COLUMNS)}
-    order_u = np.argsort(unlocated["t_first_s"], kind="stable")
-    unlocated = {name: [values[i] for i in order_u] for name, values in unlocated.items()}
-    meta = {
-        "picker": asdict(picker), "locator": asdict(locator),
-        "region_m": [x_lo, x_hi, y_lo, y_hi], "hydrophones_xyz_m": xyz.tolist(),
-        "source_depth_m": first_sound_depth(medium, source_depth_m),
-        "grid_nodes": int(grid.x_m.size), "arrival_spread_s": spread,
-        "picks": len(picks),
-        "picks_per_channel": np.bincount(picks.channel, minlength=xyz.shape[0]).tolist(),
-        "picks_in_located_jumps": int(np.count_nonzero(state == _JUMP)),
-        "picks_heard_again": int(np.count_nonzero(state == _HEARD_AGAIN)),
-        "picks_unexplained": int(np.count_nonzero(state == _LONE)),
-        "picks_in_unlocated": int(np.count_nonzero(state == _UNLOCATED)),
-        "noise_level_pa2": picks.noise_pa2.tolist(),
-        "located": int(located["t0_s"].size), "unlocated": len(unlocated["reason"]),
-        "timings_s": {"setup": setup_s, "picking": pick_s,
-                      "association_and_location": time.perf_counter() - clock},
-    }
-    return Location(located=located, members=[members_of[i] for i in order],
-                    unlocated=unlocated, picks=picks, meta=meta, pick_state=state)
+    return state, found, members_of, unlocated, later.span
+
+
+def _associate_again(picks, guided, first, gap_s, setting, progress):
+    """The picks with the guided ones, and the association made again where
+    they are: over each stretch of the record that holds a guided pick (picks
+    less than ``gap_s`` apart). Across a longer gap no step of the
+    association reads (its windows, seafloor paths and bursts are shorter),
+    so the other stretches keep what ``first`` (state, rows, members,
+    unlocated) found for them."""
+    state, found, members_of, unlocated = first
+    merged = picks.with_guided(*guided)
+    old = np.flatnonzero(~merged.guided)  # where each earlier pick now stands
+    t = merged.time_s
+    stretch = np.concatenate([[0], np.cumsum(np.diff(t) > gap_s)])
+    again = np.isin(stretch, stretch[merged.guided])
+    redo = np.flatnonzero(again)
+    state_redo, found_redo, members_redo, unlocated_redo, _ = _associate(
+        merged.subset(redo), *setting, progress, "association with guided picks")
+    new_state = np.empty(len(merged), dtype=int)
+    new_state[old] = state
+    new_state[redo] = state_redo
+    kept = [i for i, members in enumerate(members_of) if not again[old[members[0]]]]
+    kept_rows = [i for i, t_first in enumerate(unlocated["t_first_s"])
+                 if not again[np.searchsorted(t, t_first)]]
+    return merged, (new_state, [found[i] for i in kept] + found_redo,
+                    [old[members_of[i]] for i in kept] + [redo[m] for m in members_redo],
+                    {name: [values[i] for i in kept_rows] + unlocated_redo[name]
+                     for name, values in unlocated.items()})
+
+
+def _guided_picks(picks, state, medium, xyz, grid, model, locator, need, bounds,
+                  source_depth_m, picker, jumps):
+    """Onsets on the channels that a source heard on one channel fewer than a
+    location needs misses (step 6 of the module docstring): (channel, time
+    (s), standard error (s), SNR (dB), rise (dB)) of each, or None if there
+    are none."""
+    if need < 4:
+        return None  # three picks fix a source and leave nothing to check it with
+    open_picks = np.flatnonzero((state == _LONE) | (state == _UNLOCATED))
+    if open_picks.size < need - 1:
+        return None
+    sigma = _sigma(picks, locator, medium)
+    count, _, node, members, _ = best_sources(open_picks, picks.channel, picks.time_s, sigma,
+                                              open_picks, grid, locator.n_sigma)
+    fitter = _Fitter(picks, sigma, model, locator, need)
+    x_lo, x_hi, y_lo, y_hi = bounds
+    added, seen = [], set()
+    for heard, at, group in zip(count, node, members):
+        key = frozenset(group.tolist())
+        if heard != need - 1 or key in seen:
+            continue
+        seen.add(key)
+        solution = fitter.least_squares(group, grid.x_m[at], grid.y_m[at])
+        if solution is None or not (x_lo <= solution[0] <= x_hi and y_lo <= solution[1] <= y_hi):
+            continue
+        x, y, t0, covariance = solution[:4]
+        missing = np.setdiff1d(np.arange(xyz.shape[0]), picks.channel[group])
+        times, slopes = model(x, y, missing, gradient=True)
+        jac = np.column_stack([slopes[:, 0], slopes[:, 1], np.ones(missing.size)])
+        spread = np.einsum("ij,jk,ik->i", jac, covariance, jac)
+        half = locator.n_sigma * np.sqrt(np.maximum(spread, 0.0) + locator.model_sigma_s ** 2
+                                         + (locator.position_sigma_m / medium.ice.speed_m_s) ** 2)
+        for channel, expected, width in zip(missing, t0 + times, half):
+            mine = picks.time_s[picks.channel == channel]
+            # A window wider than AIC's checks nothing; a channel with a
+            # pick in the window has had its say.
+            if width > picker.aic_before_s or np.any(np.abs(mine - expected) <= width):
+                continue
+            earlier = mine[mine < expected - width]
+            onset = pick_near(picks, channel, expected - width, expected + width,
+                              earlier.max() if earlier.size else -np.inf, picker)
+            if onset is not None and not any(c == channel and abs(o[0] - onset[0]) < o[1]
+                                             for c, *o in added):
+                added.append((channel, *onset))
+    if not added:
+        return None
+    return tuple(np.array(column) for column in zip(*added))
 
 
 def _seed_sources(seeds, pool, known, picks, sigma, grid, n_sigma):
@@ -740,7 +865,7 @@ class _Fitter:
         group = np.asarray(group)
         start = (x0, y0)
         for _ in range(5):
-            solution = self._least_squares(group, *start)
+            solution = self.least_squares(group, *start)
             if solution is None:
                 return (f"the least squares did not converge on its {len(group)} picks")
             regrouped = self._regroup(solution, pool)
@@ -760,7 +885,7 @@ class _Fitter:
             expected = t0 + self.model(x, y, self.picks.channel[group])
             worst = np.argmax(np.abs(self.picks.time_s[group] - expected) / self.sigma[group])
             group = np.delete(group, worst)
-            solution = self._least_squares(group, x, y)
+            solution = self.least_squares(group, x, y)
             if solution is None:
                 return (f"the least squares did not converge on its {len(group)} picks")
 
@@ -783,7 +908,7 @@ class _Fitter:
                 chosen.append(mine[i])
         return np.array(chosen, dtype=int)
 
-    def _least_squares(self, group, x0, y0):
+    def least_squares(self, group, x0, y0):
         """(x, y, t0, covariance, rms residual, χ²) or None."""
         picks = self.picks
         channels = picks.channel[group]

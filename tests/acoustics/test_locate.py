@@ -269,6 +269,40 @@ def test_a_hydrophone_whose_gain_is_off_shows_in_its_station_correction():
         assert np.all(np.abs(corrections - expected) < np.where(expected > 0, 0.3, 0.25))
 
 
+
+def test_a_channel_too_weak_to_trigger_is_picked_where_the_others_place_the_jump():
+    """Six jumps 150 ms apart, four hydrophones, one of them at a tenth of
+    its gain (20 dB less): there most first arrivals rise less than the
+    trigger's 10 dB above the noise, and without guided picks at most two
+    jumps are heard on four channels. The other three channels place each
+    jump; the weak channel, picked in the window that predicts (6 dB above
+    the noise suffice), locates at least five of the six, none false, each
+    guided pick within three of its standard errors of the true first
+    arrival."""
+    medium = Medium.default()
+    events = separated_jumps(6, 0.55, seed=11)
+    clean = synthesize(events, medium, EDGES, fs_hz=FS, duration_s=events["t_s"][-1] + 0.3,
+                       progress=False)
+    p_pa = clean.p_pa.copy()
+    p_pa[3] *= 0.1
+    record = add_noise(Record(t_s=clean.t_s, p_pa=p_pa, fs_hz=FS, hydrophones_xyz_m=EDGES),
+                       NOISE)
+    unguided = locate(record, medium, region=FLOE, progress=False,
+                      locator=Locator(guided=False))
+    assert unguided.meta["located"] <= 2 and not unguided.picks.guided.any()
+    location = locate(record, medium, region=FLOE, progress=False)
+    comparison = catalogue_comparison(location.located, events, medium)
+    assert comparison["located_events"] >= 5 and comparison["false_events"] == 0
+    picks = location.picks
+    guided = np.flatnonzero(picks.guided)
+    assert location.meta["guided_picks_in_located_jumps"] >= 3
+    assert np.all(picks.channel[guided] == 3) and np.all(picks.snr_db[guided] < 10.0)
+    x, y = first_sound_points(events, medium)
+    arrival = events["t_s"] + first_arrival(medium, np.hypot(x - EDGES[3, 0], y - EDGES[3, 1]),
+                                            EDGES[3, 2])[0]
+    for pick in guided:
+        assert np.abs(picks.time_s[pick] - arrival).min() <= 3 * picks.sigma_s[pick]
+
 def test_noise_alone_triggers_nothing():
     """The thresholds come from the record's own noise: 10 s of it, flat or
     shaped, give no pick at all."""
@@ -373,6 +407,8 @@ def test_locator_settings_are_checked():
         Locator(candidates=0)
     with pytest.raises(ValueError, match="Locator.position_sigma_m"):
         Locator(position_sigma_m=-0.5)
+    with pytest.raises(ValueError, match="Picker.guided_noise_db"):
+        Picker(guided_noise_db=-3.0)
 
 
 def _floe_run(folder, events, history=True):
@@ -552,7 +588,7 @@ def _picks_of(channel, time_s, snr_db, channels, duration_s=0.3):
                  sigma_s=np.full(len(time_s), 2e-4), snr_db=snr, rise_db=snr,
                  noise_pa2=np.ones(channels),
                  level_db=np.zeros((channels, n), dtype=np.float32), t_first_s=0.0,
-                 fs_hz=FS, sta_samples=40)
+                 fs_hz=FS, sta_samples=40, filtered_pa=np.zeros((channels, n)))
 
 
 def _locate_picks(monkeypatch, picks, medium):
