@@ -277,17 +277,19 @@ def pick_near(picks, channel, start_s, end_s, after_s=-np.inf, picker=CATALOGUE_
     hi = min(int(np.ceil((end_s - picks.t_first_s) * fs)) + 1, x.size)
     if hi <= lo:
         return None
-    # the window, and what the STA, the ratio and AIC read about it
-    first = max(lo - int(round(picker.aic_before_s * fs)) - n_sta - n_before, 0)
-    last = min(hi + 2 * n_sta + int(round(picker.aic_after_s * fs)) + 1, x.size)
+    # the window, and what the STA, the ratio and AIC read about it: AIC from
+    # an STA window before it (what the onset rises out of) to one after
+    first = max(lo - n_sta - n_before, 0)
+    last = min(hi + 3 * n_sta + 1, x.size)
     part = x[first:last]
     sta = short_term_average(part, fs, picker.sta_s)
     ratio, _ = energy_ratio(part, n_sta, n_before, noise)
     rise = lo - first + int(np.argmax(ratio[lo - first:hi - first]))
     previous = max(int(np.floor((after_s - picks.t_first_s) * fs)) + 1 - first, 0) \
         if np.isfinite(after_s) else 0
-    onset = _onset(part, sta, noise, rise, previous, noise * 10 ** (picker.guided_noise_db / 10),
-                   fs, picker)
+    onset = _onset(part, sta, noise, max(lo - first - n_sta, previous),
+                   min(hi - first + n_sta, part.size), rise,
+                   noise * 10 ** (picker.guided_noise_db / 10), fs, picker)
     if onset is None:
         return None
     _, time, sigma, peak, rise_db = onset
@@ -336,6 +338,7 @@ def _pick_channel(x, t_first, fs, picker):
     ratio, after = energy_ratio(x, n_sta, max(1, int(round(picker.before_s * fs))), noise)
     # Where what follows is not loud enough a trigger may end but not start.
     ratio = np.where(after >= loud, ratio, np.minimum(ratio, np.nextafter(picker.trigger_ratio, 0)))
+    before, margin = int(round(picker.aic_before_s * fs)), int(round(picker.aic_after_s * fs))
     times, sigmas, snrs, rises = [], [], [], []
     previous = 0
     # Imported here: ObsPy takes a second and 40 MiB to import, and every floe
@@ -346,7 +349,8 @@ def _pick_channel(x, t_first, fs, picker):
         # that and after the pick before (a jump in the sound of another is
         # not picked at the other's onset).
         rise = on + int(np.argmax(ratio[on:off + 1]))
-        onset = _onset(x, sta, noise, rise, previous, loud, fs, picker)
+        onset = _onset(x, sta, noise, max(rise - before, previous, 0),
+                       min(rise + n_sta + margin, x.size), rise, loud, fs, picker)
         if onset is None:
             continue  # no clear onset where the energy rose
         at, time, sigma, peak, rise_db = onset
@@ -358,14 +362,12 @@ def _pick_channel(x, t_first, fs, picker):
     return np.array(times), np.array(sigmas), np.array(snrs), np.array(rises), noise, sta
 
 
-def _onset(x, sta, noise, rise, previous, loud, fs, picker):
-    """The onset AIC finds before the steepest rise at sample ``rise`` and
-    after sample ``previous`` (see the module docstring), held to a peak STA
+def _onset(x, sta, noise, lo, hi, rise, loud, fs, picker):
+    """The onset AIC finds in samples ``lo`` to ``hi``, before the steepest
+    rise at sample ``rise`` (see the module docstring), held to a peak STA
     of ``loud`` (Pa²): (sample, time from the first sample (s), standard
     error (s), peak STA (Pa²), rise (dB)), or None where there is no clear one."""
     n_sta = max(1, int(round(picker.sta_s * fs)))
-    before, margin = int(round(picker.aic_before_s * fs)), int(round(picker.aic_after_s * fs))
-    lo, hi = max(rise - before, previous, 0), min(rise + n_sta + margin, x.size)
     while True:
         onset, sigma = aic_pick(x[lo:hi], noise)
         if onset is None:

@@ -91,6 +91,7 @@ UNLOCATED_COLUMNS = ("t_first_s", "channels", "reason")
 PICK_STATES = ("free", "in a located jump", "heard again", "explained by no source",
                "in an unlocated detection")
 _FREE, _JUMP, _HEARD_AGAIN, _LONE, _UNLOCATED = range(5)
+_GUIDED_SEEDS = 32  # seeds tried at once for guided picks
 
 
 @dataclass(frozen=True)
@@ -541,12 +542,16 @@ def _guided_picks(picks, state, medium, xyz, grid, model, locator, need, bounds,
     if open_picks.size < need - 1:
         return None
     sigma = _sigma(picks, locator, medium)
-    count, _, node, members, _ = best_sources(open_picks, picks.channel, picks.time_s, sigma,
-                                              open_picks, grid, locator.n_sigma)
+    # as many seeds at a time as the association's windows hold: best_sources
+    # keeps (channels × seeds × nodes) arrays
+    sources = [best_sources(seeds, picks.channel, picks.time_s, sigma, open_picks, grid,
+                            locator.n_sigma)
+               for seeds in np.array_split(open_picks, -(-open_picks.size // _GUIDED_SEEDS))]
     fitter = _Fitter(picks, sigma, model, locator, need)
     x_lo, x_hi, y_lo, y_hi = bounds
     added, seen = [], set()
-    for heard, at, group in zip(count, node, members):
+    for heard, at, group in ((c, g, m) for count, _, node, members, _ in sources
+                             for c, g, m in zip(count, node, members)):
         key = frozenset(group.tolist())
         if heard != need - 1 or key in seen:
             continue
