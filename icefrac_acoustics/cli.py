@@ -358,7 +358,8 @@ def _locate(args):
     meta, stats = found.location.meta, found.summary["statistics"]["record"]
     placed = int(np.count_nonzero(np.hypot(found.events["sx_m"], found.events["sy_m"])
                                   <= PLACED_SIGMA_M))
-    print(f"{meta['picks']} picks on {hydrophones.shape[0]} channels → {meta['located']} "
+    print(f"{meta['picks']} picks on {hydrophones.shape[0]} channels ({meta['guided_picks']} "
+          f"guided by the others) → {meta['located']} "
           f"crack jumps located ({placed} to within {PLACED_SIGMA_M:g} m by their stated "
           f"errors, as the crack front takes them), "
           f"{meta['unlocated']} detections not located, "
