@@ -82,7 +82,8 @@ from .hydrophones import check_in_water, hydrophone_array
 from .progress import Progress
 from .source import CrackSource
 from .synthesis import synthesize
-from .traveltime import ArrayTravelTimes, first_arrival, first_sound_depth, water_leg_times
+from .traveltime import (ArraySeafloorPaths, ArrayTravelTimes, first_arrival, first_sound_depth,
+                         water_leg_times)
 
 LOCATED_COLUMNS = ("t0_s", "x_m", "y_m", "sx_m", "sy_m", "cov_xy_m2", "st0_s", "channels",
                    "residual_s", "snr_db")
@@ -91,7 +92,6 @@ UNLOCATED_COLUMNS = ("t_first_s", "channels", "reason")
 PICK_STATES = ("free", "in a located jump", "heard again", "explained by no source",
                "in an unlocated detection")
 _FREE, _JUMP, _HEARD_AGAIN, _LONE, _UNLOCATED = range(5)
-_GUIDED_SEEDS = 32  # seeds tried at once for guided picks
 
 
 @dataclass(frozen=True)
@@ -339,12 +339,7 @@ def locate(record, medium, region=None, picker=CATALOGUE_PICKER, locator=Locator
     bounds = (x_lo, x_hi, y_lo, y_hi)
     setting = (medium, xyz, grid, model, locator, need, bounds, source_depth_m, picker,
                (jump_length_m, source))
-    *first, horizon = _associate(picks, *setting, progress)
-    guided = _guided_picks(picks, first[0], *setting) if locator.guided else None
-    if guided is not None:
-        picks, first = _associate_again(picks, guided, first, horizon + 2 * grid.spread_s,
-                                        setting, progress)
-    state, found, members_of, unlocated = first
+    state, found, members_of, unlocated = _associate(picks, *setting, progress)
     order = np.argsort([row[0] for row in found], kind="stable")
     located = {name: np.array([found[i][k] for i in order],
                               dtype=int if name == "channels" else float)
@@ -381,11 +376,10 @@ def _sigma(picks, locator, medium):
 
 
 def _associate(picks, medium, xyz, grid, model, locator, need, bounds, source_depth_m, picker,
-               jumps, progress, label="association"):
-    """Steps 2–5 of the module docstring on ``picks``: each pick's state, the
-    located jumps' rows, their picks, the unlocated detections, and how long
-    after a pick the association may still read it (s: seafloor paths and
-    bursts)."""
+               jumps, progress):
+    """Steps 2–6 of the module docstring on ``picks`` (to which the guided
+    picks are added): each pick's state, the located jumps' rows, their
+    picks, the unlocated detections."""
     x_lo, x_hi, y_lo, y_hi = bounds
     spread = grid.spread_s
     sigma = _sigma(picks, locator, medium)
@@ -397,7 +391,7 @@ def _associate(picks, medium, xyz, grid, model, locator, need, bounds, source_de
     later = _HeardAgain(medium, xyz, grid, model, locator, source_depth_m, picks, sigma,
                         picker, jumps)
     fitter = _Fitter(picks, sigma, model, locator, need)
-    bar = Progress(len(picks), label, enabled=progress)
+    bar = Progress(len(picks), "association", enabled=progress)
     t = picks.time_s
     known = {}  # each seed's best source, while all its picks are free
     while True:
@@ -411,8 +405,27 @@ def _associate(picks, medium, xyz, grid, model, locator, need, bounds, source_de
         count, node, members, origin = _seed_sources(seeds, pool, known, picks, sigma, grid,
                                                      locator.n_sigma)
         if count[0] < need:
-            # No source explains the earliest free pick on enough channels.
             taken = (state != _HEARD_AGAIN) & (state != _FREE)
+            # Seafloor paths heard on one channel too few are not guided.
+            if locator.guided and count[0] == need - 1 >= 3 and not (
+                    later.echoes(members[0]).size or later.explains(members[0], taken)):
+                added = _guided_picks(picks, members[0], grid.x_m[node[0]], grid.y_m[node[0]],
+                                      fitter, model, bounds, locator, medium, picker)
+                if added:
+                    # The window is tried again with them: indices from
+                    # each one's place on shift up by one.
+                    for onset in added:
+                        at = picks.insert(*onset)
+                        state, lone_best = np.insert(state, at, _FREE), np.insert(lone_best, at, 0)
+                        members_of = [group + (group >= at) for group in members_of]
+                        failure = {k + (k >= at): reason for k, reason in failure.items()}
+                    sigma = _sigma(picks, locator, medium)
+                    fitter.sigma = later.sigma = sigma
+                    t = picks.time_s
+                    known.clear()
+                    bar.total += len(added)
+                    continue
+            # No source explains the earliest free pick on enough channels.
             state[first] = _HEARD_AGAIN if later.explains([first], taken) else _LONE
             lone_best[first] = count[0]
             continue
@@ -499,89 +512,38 @@ def _associate(picks, medium, xyz, grid, model, locator, need, bounds, source_de
     for part in _detections(picks, state == _UNLOCATED, spread):
         # picks let go because no candidate that held them could be located
         _unlocated_row(unlocated, picks, part, failure[part[0]])
-    return state, found, members_of, unlocated, later.span
+    return state, found, members_of, unlocated
 
 
-def _associate_again(picks, guided, first, gap_s, setting, progress):
-    """The picks with the guided ones, and the association made again where
-    they are: over each stretch of the record that holds a guided pick (picks
-    less than ``gap_s`` apart). Across a longer gap no step of the
-    association reads (its windows, seafloor paths and bursts are shorter),
-    so the other stretches keep what ``first`` (state, rows, members,
-    unlocated) found for them."""
-    state, found, members_of, unlocated = first
-    merged = picks.with_guided(*guided)
-    old = np.flatnonzero(~merged.guided)  # where each earlier pick now stands
-    t = merged.time_s
-    stretch = np.concatenate([[0], np.cumsum(np.diff(t) > gap_s)])
-    again = np.isin(stretch, stretch[merged.guided])
-    redo = np.flatnonzero(again)
-    state_redo, found_redo, members_redo, unlocated_redo, _ = _associate(
-        merged.subset(redo), *setting, progress, "association with guided picks")
-    new_state = np.empty(len(merged), dtype=int)
-    new_state[old] = state
-    new_state[redo] = state_redo
-    kept = [i for i, members in enumerate(members_of) if not again[old[members[0]]]]
-    kept_rows = [i for i, t_first in enumerate(unlocated["t_first_s"])
-                 if not again[np.searchsorted(t, t_first)]]
-    return merged, (new_state, [found[i] for i in kept] + found_redo,
-                    [old[members_of[i]] for i in kept] + [redo[m] for m in members_redo],
-                    {name: [values[i] for i in kept_rows] + unlocated_redo[name]
-                     for name, values in unlocated.items()})
-
-
-def _guided_picks(picks, state, medium, xyz, grid, model, locator, need, bounds,
-                  source_depth_m, picker, jumps):
+def _guided_picks(picks, group, x0, y0, fitter, model, bounds, locator, medium, picker):
     """Onsets on the channels that a source heard on one channel fewer than a
-    location needs misses (step 6 of the module docstring): (channel, time
-    (s), standard error (s), SNR (dB), rise (dB)) of each, or None if there
-    are none."""
-    if need < 4:
-        return None  # three picks fix a source and leave nothing to check it with
-    open_picks = np.flatnonzero((state == _LONE) | (state == _UNLOCATED))
-    if open_picks.size < need - 1:
-        return None
-    sigma = _sigma(picks, locator, medium)
-    # as many seeds at a time as the association's windows hold: best_sources
-    # keeps (channels × seeds × nodes) arrays
-    sources = [best_sources(seeds, picks.channel, picks.time_s, sigma, open_picks, grid,
-                            locator.n_sigma)
-               for seeds in np.array_split(open_picks, -(-open_picks.size // _GUIDED_SEEDS))]
-    fitter = _Fitter(picks, sigma, model, locator, need)
+    location needs misses (step 6 of the module docstring): its picks
+    ``group``, fitted from (x0, y0) (m). A list of (channel, time (s),
+    standard error (s), SNR (dB), rise (dB)), empty if there are none."""
+    solution = fitter.least_squares(group, x0, y0)
     x_lo, x_hi, y_lo, y_hi = bounds
-    added, seen = [], set()
-    for heard, at, group in ((c, g, m) for count, _, node, members, _ in sources
-                             for c, g, m in zip(count, node, members)):
-        key = frozenset(group.tolist())
-        if heard != need - 1 or key in seen:
+    if solution is None or not (x_lo <= solution[0] <= x_hi and y_lo <= solution[1] <= y_hi):
+        return []
+    x, y, t0, covariance = solution[:4]
+    missing = np.setdiff1d(np.arange(picks.noise_pa2.size), picks.channel[group])
+    times, slopes = model(x, y, missing, gradient=True)
+    jac = np.column_stack([slopes[:, 0], slopes[:, 1], np.ones(missing.size)])
+    spread = np.einsum("ij,jk,ik->i", jac, covariance, jac)
+    half = locator.n_sigma * np.sqrt(np.maximum(spread, 0.0) + locator.model_sigma_s ** 2
+                                     + (locator.position_sigma_m / medium.ice.speed_m_s) ** 2)
+    added = []
+    for channel, expected, width in zip(missing, t0 + times, half):
+        mine = picks.time_s[picks.channel == channel]
+        # A window wider than AIC's checks nothing; a channel with a pick in
+        # the window has had its say.
+        if width > picker.aic_before_s or np.any(np.abs(mine - expected) <= width):
             continue
-        seen.add(key)
-        solution = fitter.least_squares(group, grid.x_m[at], grid.y_m[at])
-        if solution is None or not (x_lo <= solution[0] <= x_hi and y_lo <= solution[1] <= y_hi):
-            continue
-        x, y, t0, covariance = solution[:4]
-        missing = np.setdiff1d(np.arange(xyz.shape[0]), picks.channel[group])
-        times, slopes = model(x, y, missing, gradient=True)
-        jac = np.column_stack([slopes[:, 0], slopes[:, 1], np.ones(missing.size)])
-        spread = np.einsum("ij,jk,ik->i", jac, covariance, jac)
-        half = locator.n_sigma * np.sqrt(np.maximum(spread, 0.0) + locator.model_sigma_s ** 2
-                                         + (locator.position_sigma_m / medium.ice.speed_m_s) ** 2)
-        for channel, expected, width in zip(missing, t0 + times, half):
-            mine = picks.time_s[picks.channel == channel]
-            # A window wider than AIC's checks nothing; a channel with a
-            # pick in the window has had its say.
-            if width > picker.aic_before_s or np.any(np.abs(mine - expected) <= width):
-                continue
-            earlier = mine[mine < expected - width]
-            onset = pick_near(picks, channel, expected - width, expected + width,
-                              earlier.max() if earlier.size else -np.inf, picker)
-            if onset is not None and not any(c == channel and abs(o[0] - onset[0]) < o[1]
-                                             for c, *o in added):
-                added.append((channel, *onset))
-    if not added:
-        return None
-    return tuple(np.array(column) for column in zip(*added))
-
+        earlier = mine[mine < expected - width]
+        onset = pick_near(picks, channel, expected - width, expected + width,
+                          earlier.max() if earlier.size else -np.inf, picker)
+        if onset is not None:
+            added.append((channel, *onset))
+    return added
 
 def _seed_sources(seeds, pool, known, picks, sigma, grid, n_sigma):
     """:func:`.associate.best_sources` of ``seeds``, from ``known`` for those
@@ -676,16 +638,12 @@ class _HeardAgain:
                                                  source_depth_m), 0, 1)  # (C, K, G)
         self.span = float(self.paths.max() + locator.burst_s)
         self.crack_speed_m_s = jump[1].crack_speed_m_s
-        self.medium, self.xyz, self.source_depth_m = medium, xyz, source_depth_m
+        self.xyz = xyz
         self.orders = locator.multiple_orders
+        self.path_times = ArraySeafloorPaths(medium, xyz, model.max_range_m, self.orders,
+                                             source_depth_m)
         self.located = []  # (t0, first-arrival times at each channel, x, y, 3σ reach)
         self.predicted = []  # each located jump's seafloor paths: see echoes
-
-    def _paths_at(self, x_m, y_m):
-        """Seafloor-path travel times from (x, y) to each channel, (C, 2·orders), s."""
-        r = np.hypot(x_m - self.xyz[:, 0], y_m - self.xyz[:, 1])
-        return water_leg_times(self.medium, r, self.xyz[:, 2], self.orders,
-                               self.source_depth_m).T
 
     def add(self, t0, first_s, group, x_m, y_m, covariance):
         """A located jump: origin time (s), first-arrival travel times to each
@@ -701,11 +659,8 @@ class _HeardAgain:
         how loud each pair may be heard (C, orders), dB over the noise: the
         jump's first arrival on the channel plus the field's bound and
         ``excess_margin_db`` (see :meth:`echoes`)."""
-        step = 0.05
-        paths = self._paths_at(x_m, y_m)
-        gradient = np.stack([self._paths_at(x_m + step, y_m) - self._paths_at(x_m - step, y_m),
-                             self._paths_at(x_m, y_m + step) - self._paths_at(x_m, y_m - step),
-                             np.full(paths.shape, 2 * step)], axis=-1) / (2 * step)
+        paths, slopes = self.path_times(x_m, y_m, gradient=True)
+        gradient = np.concatenate([slopes, np.ones(paths.shape + (1,))], axis=-1)
         variance = np.einsum("ckx,xy,cky->ck", gradient, covariance, gradient)
         # How loud its first arrival was on each channel: its pick's SNR,
         # else the record's level where it came.

@@ -108,6 +108,11 @@ def water_leg_times(medium, range_m, receiver_depth_m, orders=2, source_depth_m=
     orders − 1, the paths with water legs 2H₂ − ζ + 2mH₂ (one more reflection
     off the seafloor than off the ice) and ζ + 2(m + 1)H₂, in that order.
     """
+    return _water_legs(medium, range_m, receiver_depth_m, orders, source_depth_m)[0]
+
+
+def _water_legs(medium, range_m, receiver_depth_m, orders, source_depth_m):
+    """:func:`water_leg_times` and their slopes in range, s and s/m."""
     h = first_sound_depth(medium, source_depth_m)
     range_m, depth = np.broadcast_arrays(np.asarray(range_m, dtype=float),
                                          np.asarray(receiver_depth_m, dtype=float))
@@ -115,7 +120,8 @@ def water_leg_times(medium, range_m, receiver_depth_m, orders=2, source_depth_m=
     legs = []
     for m in range(orders):
         legs += [2 * h2 - zeta + 2 * m * h2, zeta + 2 * (m + 1) * h2]
-    return np.array([_ray_time(medium, range_m, h, leg)[0] for leg in legs])
+    times, slowness = zip(*(_ray_time(medium, range_m, h, leg) for leg in legs))
+    return np.array(times), np.array(slowness)
 
 
 class TravelTimeTable:
@@ -168,14 +174,19 @@ class ArrayTravelTimes:
         self.spacing_m = float(spacing_m)
         ranges = np.arange(0.0, max_range_m + 2 * spacing_m, spacing_m)
         depths, which = np.unique(self.xyz[:, 2], return_inverse=True)
-        tables = [first_arrival(medium, ranges, depth, source_depth_m) for depth in depths]
-        self._time = np.array([tables[k][0] for k in which])       # (C, N)
+        tables = [self._tabulate(medium, ranges, depth, source_depth_m) for depth in depths]
+        self._time = np.array([tables[k][0] for k in which])       # (C, paths, N)
         self._slowness = np.array([tables[k][1] for k in which])
         self.max_range_m = float(ranges[-1])
 
-    def __call__(self, x_m, y_m, channels=None, gradient=False):
-        """Times (channels, *shape of x, y), s, and with ``gradient`` their
-        gradient in (x, y) (channels, *shape, 2), s/m."""
+    @staticmethod
+    def _tabulate(medium, ranges, depth, source_depth_m):
+        """Times and slopes at ``ranges`` of each path tabulated, (paths, N)."""
+        time, slowness = first_arrival(medium, ranges, depth, source_depth_m)
+        return time[None], slowness[None]
+
+    def _evaluate(self, x_m, y_m, channels, gradient):
+        """Times (channels, paths, *shape of x, y) and their gradients."""
         channels = np.arange(self.xyz.shape[0]) if channels is None else np.asarray(channels)
         x, y = np.broadcast_arrays(np.asarray(x_m, dtype=float), np.asarray(y_m, dtype=float))
         extra = (slice(None),) + (None,) * x.ndim
@@ -186,14 +197,17 @@ class ArrayTravelTimes:
         position = inside / self.spacing_m
         i = position.astype(int)
         u = position - i
-        row = channels[extra] * np.ones(i.shape, dtype=int)
-        t0, t1 = self._time[row, i], self._time[row, i + 1]
-        p0, p1 = self._slowness[row, i], self._slowness[row, i + 1]
+        # (channels, paths, *shape)
+        row = (channels[extra] * np.ones(i.shape, dtype=int))[:, None]
+        path = np.arange(self._time.shape[1])[(None, slice(None)) + (None,) * x.ndim]
+        i, u, r, dx, dy = i[:, None], u[:, None], r[:, None], dx[:, None], dy[:, None]
+        t0, t1 = self._time[row, path, i], self._time[row, path, i + 1]
+        p0, p1 = self._slowness[row, path, i], self._slowness[row, path, i + 1]
         h = self.spacing_m
         u2, u3 = u * u, u * u * u
         time = ((2 * u3 - 3 * u2 + 1) * t0 + (u3 - 2 * u2 + u) * h * p0
                 + (-2 * u3 + 3 * u2) * t1 + (u3 - u2) * h * p1)
-        past = r - inside
+        past = r - np.minimum(r, self.max_range_m - 1e-9)
         time = time + past * p1
         if not gradient:
             return time
@@ -202,3 +216,27 @@ class ArrayTravelTimes:
         slope = np.where(past > 0, p1, slope)
         r = np.maximum(r, 1e-9)
         return time, np.stack([slope * dx / r, slope * dy / r], axis=-1)
+
+    def __call__(self, x_m, y_m, channels=None, gradient=False):
+        """Times (channels, *shape of x, y), s, and with ``gradient`` their
+        gradient in (x, y) (channels, *shape, 2), s/m."""
+        out = self._evaluate(x_m, y_m, channels, gradient)
+        return (out[0][:, 0], out[1][:, 0]) if gradient else out[:, 0]
+
+
+class ArraySeafloorPaths(ArrayTravelTimes):
+    """The times of the seafloor paths (:func:`water_leg_times`, ``orders``
+    pairs) from points of the floe's plane to each hydrophone, and their
+    gradients, tabulated and interpolated as :class:`ArrayTravelTimes`."""
+
+    def __init__(self, medium, xyz, max_range_m, orders, source_depth_m=None, spacing_m=0.05):
+        self.orders = int(orders)
+        super().__init__(medium, xyz, max_range_m, source_depth_m, spacing_m)
+
+    def _tabulate(self, medium, ranges, depth, source_depth_m):
+        return _water_legs(medium, ranges, depth, self.orders, source_depth_m)
+
+    def __call__(self, x_m, y_m, channels=None, gradient=False):
+        """Times (channels, 2·orders, *shape of x, y), s, and with ``gradient``
+        their gradient in (x, y) (channels, 2·orders, *shape, 2), s/m."""
+        return self._evaluate(x_m, y_m, channels, gradient)
