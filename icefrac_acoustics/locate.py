@@ -45,18 +45,18 @@
 
 6. Guided picks. A jump can rise above the noise on one channel too little
    to trigger there (the trigger wants ``Picker.noise_db``, 10 dB): heard on
-   one channel fewer than a location needs, it would be left out. The picks
-   that no source explained, or that were let go, are tried as seeds once
-   more, among themselves; where ``min_channels`` − 1 of them (at least
-   three) fit a source inside the region, its least squares predicts the
-   onset on each channel it misses, within ``n_sigma`` of the prediction's
-   standard error (the fit's covariance carried through the travel times,
-   and ``model_sigma_s``). Where that window is no wider than AIC's and
-   holds no pick of the channel, the channel is picked there as a trigger
-   is, without the trigger, to the lower ``Picker.guided_noise_db``
-   (:func:`.detect.pick_near`). With these picks the association is made
-   again over the stretches of the record that hold one; a location needs
-   its χ² test as before, the guided pick now one of its checks.
+   one channel fewer than a location needs, it would be left out. Where the
+   earliest free pick's best source explains ``min_channels`` − 1 channels
+   (at least three), and they are not seafloor paths heard again, its least
+   squares from those picks predicts the onset on each channel it misses,
+   within ``n_sigma`` of the prediction's standard error (the fit's
+   covariance carried through the travel times, and ``model_sigma_s``).
+   Where that window is no wider than AIC's and holds no pick of the
+   channel, the channel is picked there as a trigger is, without the
+   trigger, to the lower ``Picker.guided_noise_db``
+   (:func:`.detect.pick_near`), and the window is tried again with the new
+   picks; a location needs its χ² test as before, the guided pick now one
+   of its checks.
 
 Which point of a jump is located: the point its first sound comes from. A
 jump is a moving source, and its first sound leaves where it starts; the
