@@ -16,6 +16,10 @@ it: an energy ratio (ObsPy's ``energy_ratio``, here with a floor). A trigger
   it), or, for a record with no noise, ``dynamic_range_db`` below its
   loudest STA (as a recorder's own noise would).
 
+Where a source that other channels' picks place predicts an onset that no
+trigger found, :func:`pick_near` picks it in the window the prediction
+gives, to a lower level (:mod:`.locate`, guided picks).
+
 Each trigger is picked to a fraction of a sample by Akaike's information
 criterion on a window before the trigger's steepest rise (and after the pick
 before it): the onset k that best splits the window into two stretches of
@@ -231,6 +235,7 @@ class Picks:
             setattr(self, name, np.insert(getattr(self, name), at, value))
         return at
 
+
 def pick_record(record, picker=Picker()):
     """Trigger and pick every channel of ``record``; return :class:`Picks`."""
     fs = record.fs_hz
@@ -256,10 +261,13 @@ def pick_near(picks, channel, start_s, end_s, after_s=-np.inf, picker=CATALOGUE_
     ``after_s`` (the channel's pick before).
 
     No trigger is asked for: the window is the prediction's. The onset is
-    AIC's before the steepest rise of the energy ratio in the window (as for
-    a trigger, :func:`pick_record`), and it must rise ``picker.min_rise_db``
-    above what came before and ``picker.guided_noise_db`` above the noise.
-    Returns (time (s), standard error (s), SNR (dB), rise (dB)), or None.
+    AIC's on the window and an STA window either side (the trigger's 8 ms
+    before its steepest rise would reach back to an earlier sound's start),
+    before the steepest rise of the energy ratio in the window; it must lie
+    in the window, rise ``picker.min_rise_db`` above what came before and
+    ``picker.guided_noise_db`` above the noise, and its standard error is a
+    trigger's pick's (:func:`pick_record`). Returns (time (s), standard
+    error (s), SNR (dB), rise (dB)), or None.
     """
     fs, x = picks.fs_hz, picks.filtered_pa[channel]
     noise = float(picks.noise_pa2[channel])

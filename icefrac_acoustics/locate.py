@@ -145,7 +145,8 @@ class Locator:
     guided : bool
         Pick the channels that a source heard on one channel fewer than
         ``min_channels`` (at least three) misses, where it predicts their
-        onsets, and associate again (step 6 of the module docstring).
+        onsets, and try its window again with them (step 6 of the module
+        docstring).
     """
 
     min_channels: int = 4
@@ -544,6 +545,7 @@ def _guided_picks(picks, group, x0, y0, fitter, model, bounds, locator, medium, 
         if onset is not None:
             added.append((channel, *onset))
     return added
+
 
 def _seed_sources(seeds, pool, known, picks, sigma, grid, n_sigma):
     """:func:`.associate.best_sources` of ``seeds``, from ``known`` for those
