@@ -45,7 +45,7 @@ median lateness runs from 0.09 ms (rise 40–60 dB) to 0.5 ms (10–16 dB)
 standard error in quadrature. In elastic ice the onsets are sharper (0.07 to
 0.15 ms late above 10 dB of rise), and the term overstates their error.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy import signal
@@ -227,13 +227,18 @@ class Picks:
     def __len__(self):
         return self.time_s.size
 
-    def insert(self, channel, time_s, sigma_s, snr_db, rise_db):
-        """Add a guided pick (:func:`pick_near`) in its place in time; return
-        its index (the picks from there on move up by one)."""
-        at = int(np.searchsorted(self.time_s, time_s, side="right"))
-        for name, value in zip(_PER_PICK, (channel, time_s, sigma_s, snr_db, rise_db, True)):
-            setattr(self, name, np.insert(getattr(self, name), at, value))
-        return at
+    def subset(self, index):
+        """The picks at ``index`` (in time order), on the same record."""
+        return replace(self, **{name: getattr(self, name)[index] for name in _PER_PICK})
+
+    def with_guided(self, channel, time_s, sigma_s, snr_db, rise_db):
+        """These picks and the guided ones given (:func:`pick_near`), in time order."""
+        added = (channel, time_s, sigma_s, snr_db, rise_db, np.ones(len(time_s), dtype=bool))
+        merged = {name: np.concatenate([getattr(self, name),
+                                        np.asarray(new, dtype=getattr(self, name).dtype)])
+                  for name, new in zip(_PER_PICK, added)}
+        order = np.argsort(merged["time_s"], kind="stable")
+        return replace(self, **{name: values[order] for name, values in merged.items()})
 
 
 def pick_record(record, picker=Picker()):

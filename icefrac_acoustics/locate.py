@@ -44,19 +44,20 @@
    spread apart) with their best count, and so are the picks let go.
 
 6. Guided picks. A jump can rise above the noise on one channel too little
-   to trigger there (the trigger wants ``Picker.noise_db``, 10 dB): heard on
-   one channel fewer than a location needs, it would be left out. Where the
-   earliest free pick's best source explains ``min_channels`` − 1 channels
-   (at least three), and they are not seafloor paths heard again, its least
-   squares from those picks predicts the onset on each channel it misses,
-   within ``n_sigma`` of the prediction's standard error (the fit's
-   covariance carried through the travel times, and ``model_sigma_s``).
-   Where that window is no wider than AIC's and holds no pick of the
-   channel, the channel is picked there as a trigger is, without the
-   trigger, to the lower ``Picker.guided_noise_db``
-   (:func:`.detect.pick_near`), and the window is tried again with the new
-   picks; a location needs its χ² test as before, the guided pick now one
-   of its checks.
+   to trigger there (the trigger wants ``Picker.noise_db``, 10 dB): where a
+   location needs every hydrophone of the array (four), it would be left
+   out. The picks that no source explained, or that were let go, are tried
+   as seeds once more, among themselves; where all channels but one of
+   them (at least three) fit a source inside the region, its least squares
+   predicts the onset on the channel it misses, within ``n_sigma`` of the
+   prediction's standard error (the fit's covariance carried through the
+   travel times, and ``model_sigma_s``). Where that window is no wider
+   than AIC's and holds no pick of the channel, the channel is picked there
+   as a trigger is, without the trigger, to the lower
+   ``Picker.guided_noise_db`` (:func:`.detect.pick_near`). With these picks
+   the association is made again over the stretches of the record that
+   hold one; a location needs its χ² test as before, the guided pick now
+   one of its checks.
 
 Which point of a jump is located: the point its first sound comes from. A
 jump is a moving source, and its first sound leaves where it starts; the
@@ -92,6 +93,7 @@ UNLOCATED_COLUMNS = ("t_first_s", "channels", "reason")
 PICK_STATES = ("free", "in a located jump", "heard again", "explained by no source",
                "in an unlocated detection")
 _FREE, _JUMP, _HEARD_AGAIN, _LONE, _UNLOCATED = range(5)
+_GUIDED_SEEDS = 32  # seeds tried at once for guided picks
 
 
 @dataclass(frozen=True)
@@ -143,10 +145,10 @@ class Locator:
         channels and earliest first) are tried before its earliest pick is
         let go as not located.
     guided : bool
-        Pick the channels that a source heard on one channel fewer than
-        ``min_channels`` (at least three) misses, where it predicts their
-        onsets, and try its window again with them (step 6 of the module
-        docstring).
+        Where a location needs every hydrophone (four, or ``min_channels``
+        of them), pick the channel that a source heard on all the others
+        misses, where it predicts its onset, and associate again (step 6 of
+        the module docstring).
     """
 
     min_channels: int = 4
@@ -340,7 +342,12 @@ def locate(record, medium, region=None, picker=CATALOGUE_PICKER, locator=Locator
     bounds = (x_lo, x_hi, y_lo, y_hi)
     setting = (medium, xyz, grid, model, locator, need, bounds, source_depth_m, picker,
                (jump_length_m, source))
-    state, found, members_of, unlocated = _associate(picks, *setting, progress)
+    *first, horizon = _associate(picks, *setting, progress)
+    guided = _guided_picks(picks, first[0], *setting) if locator.guided else None
+    if guided is not None:
+        picks, first = _associate_again(picks, guided, first, horizon + 2 * grid.spread_s,
+                                        setting, progress)
+    state, found, members_of, unlocated = first
     order = np.argsort([row[0] for row in found], kind="stable")
     located = {name: np.array([found[i][k] for i in order],
                               dtype=int if name == "channels" else float)
@@ -377,10 +384,11 @@ def _sigma(picks, locator, medium):
 
 
 def _associate(picks, medium, xyz, grid, model, locator, need, bounds, source_depth_m, picker,
-               jumps, progress):
-    """Steps 2–6 of the module docstring on ``picks`` (to which the guided
-    picks are added): each pick's state, the located jumps' rows, their
-    picks, the unlocated detections."""
+               jumps, progress, label="association"):
+    """Steps 2–5 of the module docstring on ``picks``: each pick's state, the
+    located jumps' rows, their picks, the unlocated detections, and how long
+    after a pick the association may still read it (s: seafloor paths and
+    bursts)."""
     x_lo, x_hi, y_lo, y_hi = bounds
     spread = grid.spread_s
     sigma = _sigma(picks, locator, medium)
@@ -392,7 +400,7 @@ def _associate(picks, medium, xyz, grid, model, locator, need, bounds, source_de
     later = _HeardAgain(medium, xyz, grid, model, locator, source_depth_m, picks, sigma,
                         picker, jumps)
     fitter = _Fitter(picks, sigma, model, locator, need)
-    bar = Progress(len(picks), "association", enabled=progress)
+    bar = Progress(len(picks), label, enabled=progress)
     t = picks.time_s
     known = {}  # each seed's best source, while all its picks are free
     while True:
@@ -406,27 +414,8 @@ def _associate(picks, medium, xyz, grid, model, locator, need, bounds, source_de
         count, node, members, origin = _seed_sources(seeds, pool, known, picks, sigma, grid,
                                                      locator.n_sigma)
         if count[0] < need:
-            taken = (state != _HEARD_AGAIN) & (state != _FREE)
-            # Seafloor paths heard on one channel too few are not guided.
-            if locator.guided and count[0] == need - 1 >= 3 and not (
-                    later.echoes(members[0]).size or later.explains(members[0], taken)):
-                added = _guided_picks(picks, members[0], grid.x_m[node[0]], grid.y_m[node[0]],
-                                      fitter, model, bounds, locator, medium, picker)
-                if added:
-                    # The window is tried again with them: indices from
-                    # each one's place on shift up by one.
-                    for onset in added:
-                        at = picks.insert(*onset)
-                        state, lone_best = np.insert(state, at, _FREE), np.insert(lone_best, at, 0)
-                        members_of = [group + (group >= at) for group in members_of]
-                        failure = {k + (k >= at): reason for k, reason in failure.items()}
-                    sigma = _sigma(picks, locator, medium)
-                    fitter.sigma = later.sigma = sigma
-                    t = picks.time_s
-                    known.clear()
-                    bar.total += len(added)
-                    continue
             # No source explains the earliest free pick on enough channels.
+            taken = (state != _HEARD_AGAIN) & (state != _FREE)
             state[first] = _HEARD_AGAIN if later.explains([first], taken) else _LONE
             lone_best[first] = count[0]
             continue
@@ -513,38 +502,91 @@ def _associate(picks, medium, xyz, grid, model, locator, need, bounds, source_de
     for part in _detections(picks, state == _UNLOCATED, spread):
         # picks let go because no candidate that held them could be located
         _unlocated_row(unlocated, picks, part, failure[part[0]])
-    return state, found, members_of, unlocated
+    return state, found, members_of, unlocated, later.span
 
 
-def _guided_picks(picks, group, x0, y0, fitter, model, bounds, locator, medium, picker):
+def _associate_again(picks, guided, first, gap_s, setting, progress):
+    """The picks with the guided ones, and the association made again where
+    they are: over each stretch of the record that holds a guided pick (picks
+    less than ``gap_s`` apart). Across a longer gap no step of the
+    association reads (its windows, seafloor paths and bursts are shorter),
+    so the other stretches keep what ``first`` (state, rows, members,
+    unlocated) found for them."""
+    state, found, members_of, unlocated = first
+    merged = picks.with_guided(*guided)
+    old = np.flatnonzero(~merged.guided)  # where each earlier pick now stands
+    t = merged.time_s
+    stretch = np.concatenate([[0], np.cumsum(np.diff(t) > gap_s)])
+    again = np.isin(stretch, stretch[merged.guided])
+    redo = np.flatnonzero(again)
+    state_redo, found_redo, members_redo, unlocated_redo, _ = _associate(
+        merged.subset(redo), *setting, progress, "association with guided picks")
+    new_state = np.empty(len(merged), dtype=int)
+    new_state[old] = state
+    new_state[redo] = state_redo
+    kept = [i for i, members in enumerate(members_of) if not again[old[members[0]]]]
+    kept_rows = [i for i, t_first in enumerate(unlocated["t_first_s"])
+                 if not again[np.searchsorted(t, t_first)]]
+    return merged, (new_state, [found[i] for i in kept] + found_redo,
+                    [old[members_of[i]] for i in kept] + [redo[m] for m in members_redo],
+                    {name: [values[i] for i in kept_rows] + unlocated_redo[name]
+                     for name, values in unlocated.items()})
+
+
+def _guided_picks(picks, state, medium, xyz, grid, model, locator, need, bounds,
+                  source_depth_m, picker, jumps):
     """Onsets on the channels that a source heard on one channel fewer than a
-    location needs misses (step 6 of the module docstring): its picks
-    ``group``, fitted from (x0, y0) (m). A list of (channel, time (s),
-    standard error (s), SNR (dB), rise (dB)), empty if there are none."""
-    solution = fitter.least_squares(group, x0, y0)
+    location needs misses (step 6 of the module docstring): (channel, time
+    (s), standard error (s), SNR (dB), rise (dB)) of each, or None if there
+    are none."""
+    if need < 4 or need < xyz.shape[0]:
+        # Three picks fix a source and leave nothing to check it with; with
+        # more hydrophones than a location needs, one short of it is heard
+        # by few of them, and eight or sixteen located as many without.
+        return None
+    open_picks = np.flatnonzero((state == _LONE) | (state == _UNLOCATED))
+    if open_picks.size < need - 1:
+        return None
+    sigma = _sigma(picks, locator, medium)
+    # as many seeds at a time as the association's windows hold: best_sources
+    # keeps (channels × seeds × nodes) arrays
+    sources = [best_sources(seeds, picks.channel, picks.time_s, sigma, open_picks, grid,
+                            locator.n_sigma)
+               for seeds in np.array_split(open_picks, -(-open_picks.size // _GUIDED_SEEDS))]
+    fitter = _Fitter(picks, sigma, model, locator, need)
     x_lo, x_hi, y_lo, y_hi = bounds
-    if solution is None or not (x_lo <= solution[0] <= x_hi and y_lo <= solution[1] <= y_hi):
-        return []
-    x, y, t0, covariance = solution[:4]
-    missing = np.setdiff1d(np.arange(picks.noise_pa2.size), picks.channel[group])
-    times, slopes = model(x, y, missing, gradient=True)
-    jac = np.column_stack([slopes[:, 0], slopes[:, 1], np.ones(missing.size)])
-    spread = np.einsum("ij,jk,ik->i", jac, covariance, jac)
-    half = locator.n_sigma * np.sqrt(np.maximum(spread, 0.0) + locator.model_sigma_s ** 2
-                                     + (locator.position_sigma_m / medium.ice.speed_m_s) ** 2)
-    added = []
-    for channel, expected, width in zip(missing, t0 + times, half):
-        mine = picks.time_s[picks.channel == channel]
-        # A window wider than AIC's checks nothing; a channel with a pick in
-        # the window has had its say.
-        if width > picker.aic_before_s or np.any(np.abs(mine - expected) <= width):
+    added, seen = [], set()
+    for heard, at, group in ((c, g, m) for count, _, node, members, _ in sources
+                             for c, g, m in zip(count, node, members)):
+        key = frozenset(group.tolist())
+        if heard != need - 1 or key in seen:
             continue
-        earlier = mine[mine < expected - width]
-        onset = pick_near(picks, channel, expected - width, expected + width,
-                          earlier.max() if earlier.size else -np.inf, picker)
-        if onset is not None:
-            added.append((channel, *onset))
-    return added
+        seen.add(key)
+        solution = fitter.least_squares(group, grid.x_m[at], grid.y_m[at])
+        if solution is None or not (x_lo <= solution[0] <= x_hi and y_lo <= solution[1] <= y_hi):
+            continue
+        x, y, t0, covariance = solution[:4]
+        missing = np.setdiff1d(np.arange(xyz.shape[0]), picks.channel[group])
+        times, slopes = model(x, y, missing, gradient=True)
+        jac = np.column_stack([slopes[:, 0], slopes[:, 1], np.ones(missing.size)])
+        spread = np.einsum("ij,jk,ik->i", jac, covariance, jac)
+        half = locator.n_sigma * np.sqrt(np.maximum(spread, 0.0) + locator.model_sigma_s ** 2
+                                         + (locator.position_sigma_m / medium.ice.speed_m_s) ** 2)
+        for channel, expected, width in zip(missing, t0 + times, half):
+            mine = picks.time_s[picks.channel == channel]
+            # A window wider than AIC's checks nothing; a channel with a
+            # pick in the window has had its say.
+            if width > picker.aic_before_s or np.any(np.abs(mine - expected) <= width):
+                continue
+            earlier = mine[mine < expected - width]
+            onset = pick_near(picks, channel, expected - width, expected + width,
+                              earlier.max() if earlier.size else -np.inf, picker)
+            if onset is not None and not any(c == channel and abs(o[0] - onset[0]) < o[1]
+                                             for c, *o in added):
+                added.append((channel, *onset))
+    if not added:
+        return None
+    return tuple(np.array(column) for column in zip(*added))
 
 
 def _seed_sources(seeds, pool, known, picks, sigma, grid, n_sigma):
