@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from icefrac_acoustics import Medium, synthesize
-from icefrac_acoustics.traveltime import TravelTimeTable, first_arrival, water_leg_times
+from icefrac_acoustics.traveltime import (ArraySeafloorPaths, TravelTimeTable, first_arrival,
+                                          water_leg_times)
 
 RANGES = np.array([1.0, 3.0, 6.0, 10.0, 20.0, 30.0])
 
@@ -96,3 +97,28 @@ def test_table_and_seafloor_paths():
     # Straight down and up: the ice leg, then 53.25 m or 59.75 m of water.
     ice = 0.875 / medium.ice.speed_m_s
     assert paths == pytest.approx([ice + 53.25 / 1440.0, ice + 59.75 / 1440.0], rel=1e-9)
+
+
+@pytest.mark.parametrize("ice", ["fluid", "elastic"])
+def test_array_tables_of_seafloor_paths_follow_the_rays(ice):
+    """The seafloor paths' times from range tables (what the locator's
+    heard-again tests read) against the rays solved at each point of a 30 m
+    floe (1.75–37 m from the hydrophones, within the tables' 40 m), to 1e-9 s,
+    and their gradient against central differences of the rays, to 1e-7 s/m."""
+    medium = Medium.default(ice=ice)
+    xyz = np.array([[31.75, 15.0, 5.0], [-1.75, 15.0, 12.0], [15.0, 31.75, 25.0]])
+    table = ArraySeafloorPaths(medium, xyz, 40.0, orders=3)
+    rng = np.random.default_rng(4)
+    x, y = rng.uniform(0.0, 30.0, 50), rng.uniform(0.0, 30.0, 50)
+    times, gradient = table(x, y, gradient=True)
+
+    def rays(x, y):
+        r = np.hypot(x[None] - xyz[:, :1], y[None] - xyz[:, 1:2])
+        return np.moveaxis(water_leg_times(medium, r, xyz[:, 2:3], 3), 0, 1)
+
+    assert times.shape == (3, 6, 50) and gradient.shape == (3, 6, 50, 2)
+    assert np.abs(times - rays(x, y)).max() < 1e-9
+    step = 1e-4
+    for axis, (dx, dy) in enumerate(((step, 0.0), (0.0, step))):
+        central = (rays(x + dx, y + dy) - rays(x - dx, y - dy)) / (2 * step)
+        assert np.abs(gradient[..., axis] - central).max() < 1e-7
