@@ -376,11 +376,16 @@ def locate(record, medium, region=None, picker=CATALOGUE_PICKER, locator=Locator
                     unlocated=unlocated, picks=picks, meta=meta, pick_state=state)
 
 
+def _model_variance(locator, medium):
+    """What a travel time's variance holds beside its pick's: the model's and
+    the hydrophones' survey's, s²."""
+    return locator.model_sigma_s ** 2 + (locator.position_sigma_m / medium.ice.speed_m_s) ** 2
+
+
 def _sigma(picks, locator, medium):
     """Each pick's travel-time standard error: the picker's, the model's and
     the hydrophones' survey's in quadrature, s."""
-    return np.sqrt(picks.sigma_s ** 2 + locator.model_sigma_s ** 2
-                   + (locator.position_sigma_m / medium.ice.speed_m_s) ** 2)
+    return np.sqrt(picks.sigma_s ** 2 + _model_variance(locator, medium))
 
 
 def _associate(picks, medium, xyz, grid, model, locator, need, bounds, source_depth_m, picker,
@@ -570,8 +575,8 @@ def _guided_picks(picks, state, medium, xyz, grid, model, locator, need, bounds,
         times, slopes = model(x, y, missing, gradient=True)
         jac = np.column_stack([slopes[:, 0], slopes[:, 1], np.ones(missing.size)])
         spread = np.einsum("ij,jk,ik->i", jac, covariance, jac)
-        half = locator.n_sigma * np.sqrt(np.maximum(spread, 0.0) + locator.model_sigma_s ** 2
-                                         + (locator.position_sigma_m / medium.ice.speed_m_s) ** 2)
+        half = locator.n_sigma * np.sqrt(np.maximum(spread, 0.0)
+                                         + _model_variance(locator, medium))
         for channel, expected, width in zip(missing, t0 + times, half):
             mine = picks.time_s[picks.channel == channel]
             # A window wider than AIC's checks nothing; a channel with a
@@ -678,14 +683,13 @@ class _HeardAgain:
         self.excess = seafloor_path_excess_db(
             medium, tuple(depths.tolist()), self.bound_ranges_m, locator.multiple_orders,
             picks.fs_hz, picker, source_depth_m, *jump)[at_depth] + locator.excess_margin_db
-        self.paths = np.moveaxis(water_leg_times(medium, r, xyz[:, 2:3], locator.multiple_orders,
-                                                 source_depth_m), 0, 1)  # (C, K, G)
-        self.span = float(self.paths.max() + locator.burst_s)
-        self.crack_speed_m_s = jump[1].crack_speed_m_s
-        self.xyz = xyz
         self.orders = locator.multiple_orders
         self.path_times = ArraySeafloorPaths(medium, xyz, model.max_range_m, self.orders,
                                              source_depth_m)
+        self.paths = self.path_times(grid.x_m, grid.y_m)  # (C, 2·orders, G)
+        self.span = float(self.paths.max() + locator.burst_s)
+        self.crack_speed_m_s = jump[1].crack_speed_m_s
+        self.xyz = xyz
         self.located = []  # (t0, first-arrival times at each channel, x, y, 3σ reach)
         self.predicted = []  # each located jump's seafloor paths: see echoes
 

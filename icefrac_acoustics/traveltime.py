@@ -200,14 +200,15 @@ class ArrayTravelTimes:
         # (channels, paths, *shape)
         row = (channels[extra] * np.ones(i.shape, dtype=int))[:, None]
         path = np.arange(self._time.shape[1])[(None, slice(None)) + (None,) * x.ndim]
-        i, u, r, dx, dy = i[:, None], u[:, None], r[:, None], dx[:, None], dy[:, None]
+        i, u, r, inside = i[:, None], u[:, None], r[:, None], inside[:, None]
+        dx, dy = dx[:, None], dy[:, None]
         t0, t1 = self._time[row, path, i], self._time[row, path, i + 1]
         p0, p1 = self._slowness[row, path, i], self._slowness[row, path, i + 1]
         h = self.spacing_m
         u2, u3 = u * u, u * u * u
         time = ((2 * u3 - 3 * u2 + 1) * t0 + (u3 - 2 * u2 + u) * h * p0
                 + (-2 * u3 + 3 * u2) * t1 + (u3 - u2) * h * p1)
-        past = r - np.minimum(r, self.max_range_m - 1e-9)
+        past = r - inside
         time = time + past * p1
         if not gradient:
             return time
