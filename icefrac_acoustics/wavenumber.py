@@ -26,7 +26,7 @@ set budget of digits.
 import numpy as np
 from scipy import sparse
 
-from .bessel import bessel_table
+from .bessel import bessel_table, bessel_tables
 from .resources import available_memory_bytes
 
 # Gauss–Legendre panels of 32 nodes, each spanning at most ten periods of
@@ -362,16 +362,16 @@ class RangeGrid:
                            for d in depths for b in range(len(integral.blocks))
                            if self.strides[d, b] == s) for s in self.columns}
             used, points = self._used, self._ranges
-            r = self.spacing_m * points
             main = integral._main
-            # the table on every range, and each stride's part of it
+            strides = list(self.columns)
+            parts = [(main + need[s], np.searchsorted(points, used[s])) for s in strides]
             nearest = integral.depths_m[np.argmax(self.bands.max(axis=1))]
-            integral.fits(2 * 16 * len(integral.orders) * (main + max(need.values())) * r.size,
-                          nearest, f"its range grid's Bessel table ({r.size} ranges)")
-            base = bessel_table(integral.orders, integral.nodes[:main + max(need.values())], r)
-            self._bessel = {s: np.stack([t[:main + need[s], np.searchsorted(points, used[s])]
-                                         for t in base])
-                            for s in self.columns}
+            integral.fits(16 * len(integral.orders) * sum(n * c.size for n, c in parts),
+                          nearest, f"its range grid's Bessel tables ({points.size} ranges)")
+            # each stride's table, the values strides share computed once
+            tables = bessel_tables(integral.orders, integral.nodes[:main + max(need.values())],
+                                   self.spacing_m * points, parts)
+            self._bessel = dict(zip(strides, tables))
         return self._bessel
 
     def tables(self, depth_m, span_m=None):

@@ -4,7 +4,8 @@ import pytest
 from scipy import special
 
 from icefrac_acoustics import Medium
-from icefrac_acoustics.bessel import LARGE, bessel_table, hankel_coefficients
+from icefrac_acoustics.bessel import (LARGE, _horner_coefficients, bessel_table, bessel_tables,
+                                      hankel_coefficients)
 from icefrac_acoustics.green import FluidIceMonopole
 from icefrac_acoustics.plate import ElasticIceSource
 from icefrac_acoustics.wavenumber import WavenumberIntegral
@@ -38,3 +39,41 @@ def test_tables_on_the_contour_agree_with_amos(ice):
                           * np.cosh(z.imag), 1.0)
     for m, t in zip(orders, table):
         assert (np.abs(t - special.jv(m, z)) / envelope).max() < 2e-13
+
+
+def test_tables_of_shared_ranges_are_the_full_tables_parts():
+    """Each part of :func:`bessel_tables` (its first rows of k, its own
+    ranges, some shared with other parts) is the table of its own k and r."""
+    k = np.linspace(0.0, 90.0, 200) - 0.3j
+    r = np.linspace(0.0, 33.0, 150)
+    parts = [(200, np.arange(0, 150, 2)), (120, np.arange(0, 150, 3)), (7, np.array([149, 5]))]
+    tables = bessel_tables((0, 2), k, r, parts)
+    for (rows, columns), table in zip(parts, tables):
+        assert table.shape == (2, rows, columns.size)
+        assert np.array_equal(table, bessel_table((0, 2), k[:rows], r[columns]))
+    with pytest.raises(ValueError, match="201 wavenumbers of 200"):
+        bessel_tables((0,), k, r, [(201, np.arange(3))])
+
+
+def test_hankels_expansion_is_cut_where_its_next_term_is_negligible():
+    """Far beyond |z| = 25 fewer of the expansion's terms serve: from where
+    each first term may start, the first term left out is below 1e-16 (and
+    at 25, with all sixteen, below 1e-15 for m ≤ 2). Against AMOS over
+    |z| = 25 to 3,000, from the axis to 11 below it (the contour's deepest),
+    as close as all sixteen terms come: 2e-15 of J's envelope and the phase's
+    rounding, 2e-16 |z|."""
+    orders = (0, 2)
+    _, _, enough = _horner_coefficients(orders)
+    assert enough[0] == LARGE ** 2 and np.all(np.diff(enough) > 0)
+    for first, size2 in enumerate(enough):
+        kept = 8 - first  # terms of P: a_0, a_2, …; of Q: a_1, a_3, …
+        for m in orders:
+            a = np.abs(hankel_coefficients(m, 18))
+            left_out = max(a[2 * kept] / size2 ** kept, a[2 * kept + 1] / size2 ** (kept + 0.5))
+            assert left_out < (1e-15 if first == 0 else 1e-16 * (1 + 1e-12))
+    rng = np.random.default_rng(0)
+    z = np.geomspace(LARGE, 3000.0, 4000) - 11j * rng.uniform(0.0, 1.0, 4000)
+    envelope = np.sqrt(2 / (np.pi * np.abs(z))) * np.cosh(z.imag)
+    table = bessel_table(orders, z, np.array([1.0]))[:, :, 0]
+    for m, t in zip(orders, table):
+        assert (np.abs(t - special.jv(m, z)) / envelope / (2e-15 + 2e-16 * np.abs(z))).max() < 1
