@@ -31,11 +31,12 @@ import math
 
 import numba
 import numpy as np
+from scipy import special
 
 LARGE = 25.0
 _TERMS = 16  # a_0 … a_15
 _SERIES = 2.0
-_SERIES_TERMS = 16  # (|z|²/4)^j/(j!)² < 1e-25 at j = 16, |z| = 2
+_SERIES_TERMS = 12  # (|z|²/4)^j/(j!)² < 5e-18 at j = 12, |z| = 2
 _MILLER_START = 30
 _LEFT_OUT = 1e-16  # Hankel's first term left out, beyond |z| = LARGE
 
@@ -48,17 +49,23 @@ def hankel_coefficients(order, terms=_TERMS):
     return a
 
 
+def series_coefficients(order, terms=_SERIES_TERMS):
+    """(−1/4)^j / (j! (j + m)!), j < ``terms``, highest first (Horner's form in z²)."""
+    j = np.arange(terms)
+    return ((-0.25) ** j / (special.factorial(j) * special.factorial(j + order)))[::-1].copy()
+
+
 @numba.njit(cache=True)
-def _series(z, order):
-    """J_m(z) = (z/2)^m Σ_j (−z²/4)^j / (j! (j + m)!), for |z| < ``_SERIES``."""
-    x = -0.25 * z * z
-    term = 1.0 + 0.0j
-    for j in range(1, order + 1):
-        term *= 0.5 * z / j
-    total = term
-    for j in range(1, _SERIES_TERMS):
-        term *= x / (j * (j + order))
-        total += term
+def _series(z, order, coefficients):
+    """J_m(z) = (z/2)^m Σ_j (−z²/4)^j / (j! (j + m)!), for |z| < ``_SERIES``
+    (``coefficients`` those of the sum in powers of z², highest first)."""
+    z2 = z * z
+    total = coefficients[0] + 0.0j
+    for j in range(1, coefficients.size):
+        total = total * z2 + coefficients[j]
+    half = 0.5 * z
+    for _ in range(order):
+        total *= half
     return total
 
 
@@ -67,25 +74,23 @@ def _miller(z, orders, low, values):
     """J_m(z) for each order into ``values`` by the backward recurrence
     f_{n−1} = (2n/z) f_n − f_{n+1} from n = |z| + ``_MILLER_START``,
     normalised by e^{iz} = J₀ + 2 Σ iⁿ Jₙ (e^{−iz} and (−i)ⁿ above the axis):
-    for Im z ≤ 0 the sum is as large as its terms (no cancellation). ``low``
-    holds f_0 … f_{max order}."""
+    for Im z ≤ 0 the sum is as large as its terms (no cancellation). The
+    sum from f_n's four residues n mod 4, each times its power of i once at
+    the end. ``low`` holds f_0 … f_{max order}."""
     top = int(abs(z)) + _MILLER_START
     keep = low.size - 1
     two_over = 2.0 / z
-    below = z.imag <= 0.0
-    step = -1j if below else 1j  # iⁿ⁻¹ = iⁿ · (−i)
-    phase = 1.0 + 0.0j
-    for _ in range(top % 4):
-        phase /= step
+    residues = np.zeros(4, dtype=np.complex128)
     f_up, f = 0.0j, 1.0 + 0.0j  # f_{n+1}, f_n at n = top
-    total = 0.0j  # Σ_{n ≥ 1} iⁿ f_n
     for n in range(top, 0, -1):
-        total += phase * f
-        phase *= step
+        residues[n & 3] += f
         if n <= keep:
             low[n] = f
         f_up, f = f, (n * two_over) * f - f_up
     low[0] = f
+    below = z.imag <= 0.0
+    odd = 1j * (residues[1] - residues[3])  # Σ iⁿ f_n over odd n
+    total = residues[0] - residues[2] + (odd if below else -odd)
     scale = np.exp(1j * z if below else -1j * z) / (f + 2.0 * total)
     for o in range(orders.size):
         values[o] = scale * low[orders[o]]
@@ -123,8 +128,8 @@ def _hankel(z, w, root, orders, p_coefficients, q_coefficients, first_term, valu
 
 
 @numba.njit(cache=True)
-def _tables(orders, p_coefficients, q_coefficients, enough, k, r, reach, owners, start, rows,
-            order_step, row_step, out):
+def _tables(orders, series, p_coefficients, q_coefficients, enough, k, r, reach, owners, start,
+            rows, order_step, row_step, out):
     """J_m(k_i r_j) into the flat ``out`` at start[e] + m·order_step[e] +
     i·row_step[e] for each owner e of range j, owners[j]:owners[j + 1], that
     has more than i rows (rows[e]); ``reach[j]``: the most rows any owner of
@@ -152,7 +157,7 @@ def _tables(orders, p_coefficients, q_coefficients, enough, k, r, reach, owners,
             size2 = z.real * z.real + z.imag * z.imag
             if size2 < _SERIES * _SERIES:
                 for o in range(orders.size):
-                    values[o] = _series(z, orders[o])
+                    values[o] = _series(z, orders[o], series[o])
             elif size2 < LARGE * LARGE:
                 _miller(z, orders, low, values)
             else:
@@ -230,7 +235,8 @@ def bessel_tables(orders, k, r, parts):
     out = np.empty(offsets[-1], dtype=complex)
     p, q, enough = _horner_coefficients(orders)
     owner = owner[by_range]
-    _tables(orders, p, q, enough, k, r, reach, owners, start[by_range], rows[owner],
+    series = np.array([series_coefficients(m) for m in orders]).reshape(orders.size, -1)
+    _tables(orders, series, p, q, enough, k, r, reach, owners, start[by_range], rows[owner],
             (rows * width)[owner], width[owner], out)
     return [out[offsets[i]:offsets[i + 1]].reshape(orders.size, n, c.size)
             for i, (n, c) in enumerate(zip(rows, columns))]
