@@ -11,8 +11,8 @@ import time
 
 import numpy as np
 
-from .compare import catalogue_comparison
-from .crackfront import compare_fronts, crack_front, crack_speed
+from .compare import catalogue_comparison, front_against_breaks
+from .crackfront import crack_front, crack_speed
 from .detect import CATALOGUE_PICKER
 from .gutenberg import (GutenbergRichter, loading_windows, sliding_b, statistics,
                         windowed_statistics)
@@ -115,9 +115,8 @@ def catalogue(record, medium, region=None, breaks=None, history=None, notch_tip_
         true_magnitudes = magnitude_of_breaks(breaks, medium)
         true_stats = _statistics(breaks["t_s"], true_magnitudes, windows, gutenberg)
         summary["statistics"]["breaks"] = true_stats
-        true_front = crack_front(breaks["t_s"], breaks["x_m"], breaks["y_m"], origin)
-        front_summary["against_breaks"] = compare_fronts(
-            front, true_front, speed, crack_speed(breaks["t_s"], breaks["x_m"], breaks["y_m"]))
+        front_summary["against_breaks"] = front_against_breaks(front, speed, breaks, medium,
+                                                               origin)
         summary["comparison_with_breaks"] = catalogue_comparison(
             located, breaks, medium, snr_db, unlocated_s=location.unlocated["t_first_s"])
         plot.update(true_magnitudes=true_magnitudes, true_stats=true_stats,

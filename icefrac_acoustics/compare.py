@@ -13,6 +13,7 @@ apart.
 import numpy as np
 from scipy import optimize, signal, stats
 
+from .crackfront import compare_fronts, crack_front, crack_speed
 from .events import jump_directions
 
 
@@ -82,6 +83,19 @@ def first_sound_points(breaks, medium):
     tx, ty = jump_directions(breaks)
     behind = 0.5 * breaks["length_m"] * medium.ice.speed_m_s / medium.water.speed_m_s
     return breaks["x_m"] - behind * tx, breaks["y_m"] - behind * ty
+
+
+def front_against_breaks(front, speed, breaks, medium, origin_xy):
+    """A located crack front (:func:`.crackfront.crack_front`) and its speed
+    (:func:`.crackfront.crack_speed`) against the break log's
+    (:func:`.crackfront.compare_fronts`). A located jump is where its first
+    sound comes from, not its midpoint (:func:`error_to_first_sound`), so
+    the break log's tip is that of the same points, (α₁/c)·L/2 behind the
+    midpoints; its speed is the floe's own, of the midpoints (``run.json``
+    → ``crack_path``)."""
+    true_front = crack_front(breaks["t_s"], *first_sound_points(breaks, medium), origin_xy)
+    return compare_fronts(front, true_front, speed,
+                          crack_speed(breaks["t_s"], breaks["x_m"], breaks["y_m"]))
 
 
 def jump_snr_db(breaks, medium, hydrophones_xyz_m, noise_pa2, fs_hz=20000.0,

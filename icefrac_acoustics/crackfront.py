@@ -12,7 +12,9 @@
   and the catalogue of the located jumps, so that the two compare.
 
 The break log gives the same two (:func:`crack_front` on its breaks), and
-:func:`compare_fronts` sets one against the other at the located jumps' times.
+:func:`compare_fronts` sets one against the other at the located jumps' times
+(:func:`.compare.front_against_breaks`: the break log's tip of the points a
+location finds, its speed of the midpoints).
 """
 import numpy as np
 

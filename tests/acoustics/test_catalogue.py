@@ -2,6 +2,8 @@
 import numpy as np
 import pytest
 
+from icefrac_acoustics import Medium
+from icefrac_acoustics.compare import first_sound_points, front_against_breaks
 from icefrac_acoustics.crackfront import compare_fronts, crack_front, crack_speed
 from icefrac_acoustics.gutenberg import (GutenbergRichter, completeness, loading_windows,
                                          sliding_b, statistics, windowed_statistics)
@@ -122,3 +124,26 @@ def test_the_b_value_figures_legend_names_the_jack_load_however_few_the_events(e
     labels = [text.get_text() for text in ax.get_legend().get_texts()]
     assert "jack load" in labels and ("b, record" in labels) == bool(events)
     assert not [r for r in caplog.records if "legend" in r.getMessage()]
+
+
+def test_the_located_tip_is_set_against_the_break_logs_tip_of_the_same_points():
+    """A catalogue that places every jump where its first sound comes from,
+    (α₁/c)·L/2 behind its midpoint, has the break log's tip exactly; placed
+    at the midpoints it would be that far ahead. The speed compared with is
+    the floe's own, of the midpoints."""
+    medium = Medium.default()
+    n, origin = 8, (10.0, 15.0)
+    breaks = {"t_s": 0.002 * np.arange(n), "x_m": 10.5 + 0.5 * np.arange(n),
+              "y_m": np.full(n, 15.0), "length_m": np.full(n, 0.55), "nx": np.zeros(n),
+              "ny": np.ones(n)}
+    x, y = first_sound_points(breaks, medium)
+    speed = crack_speed(breaks["t_s"], x, y)
+    heard = front_against_breaks(crack_front(breaks["t_s"], x, y, origin), speed, breaks,
+                                 medium, origin)
+    assert heard["tip_error_m_max"] == pytest.approx(0.0, abs=1e-12)
+    midpoints = crack_front(breaks["t_s"], breaks["x_m"], breaks["y_m"], origin)
+    ahead = front_against_breaks(midpoints, speed, breaks, medium, origin)
+    assert ahead["tip_error_m_median"] == pytest.approx(
+        0.5 * 0.55 * medium.ice.speed_m_s / medium.water.speed_m_s)
+    assert heard["true_speed_m_s"] == crack_speed(breaks["t_s"], breaks["x_m"],
+                                                  breaks["y_m"])["speed_m_s"]
