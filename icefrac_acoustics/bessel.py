@@ -243,16 +243,8 @@ def bessel_tables(orders, k, r, parts):
 
 
 def bessel_table(orders, k, r):
-    """J_m(k_i r_j) for each order m: complex array (orders, k.size, r.size).
-
-    Parameters
-    ----------
-    orders : sequence of int
-        Non-negative integer orders.
-    k : 1-D array
-        Wavenumbers, rad/m, Re k ≥ 0 (a contour in the right half-plane).
-    r : 1-D array
-        Ranges, m, ≥ 0.
-    """
+    """J_m(k_i r_j) for each order m: complex array (orders, k.size, r.size),
+    the orders, wavenumbers (rad/m) and ranges (m) as :func:`bessel_tables`
+    takes them."""
     r = np.atleast_1d(r)
     return bessel_tables(orders, k, r, [(np.size(k), np.arange(r.size))])[0]
