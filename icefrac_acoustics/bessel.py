@@ -70,17 +70,17 @@ def _series(z, order, coefficients):
 
 
 @numba.njit(cache=True)
-def _miller(z, orders, low, values):
+def _miller(z, orders, low, residues, values):
     """J_m(z) for each order into ``values`` by the backward recurrence
     f_{n−1} = (2n/z) f_n − f_{n+1} from n = |z| + ``_MILLER_START``,
     normalised by e^{iz} = J₀ + 2 Σ iⁿ Jₙ (e^{−iz} and (−i)ⁿ above the axis):
     for Im z ≤ 0 the sum is as large as its terms (no cancellation). The
     sum from f_n's four residues n mod 4, each times its power of i once at
-    the end. ``low`` holds f_0 … f_{max order}."""
+    the end. ``low`` holds f_0 … f_{max order}, ``residues`` the four sums."""
     top = int(abs(z)) + _MILLER_START
     keep = low.size - 1
     two_over = 2.0 / z
-    residues = np.zeros(4, dtype=np.complex128)
+    residues[:] = 0.0
     f_up, f = 0.0j, 1.0 + 0.0j  # f_{n+1}, f_n at n = top
     for n in range(top, 0, -1):
         residues[n & 3] += f
@@ -138,6 +138,7 @@ def _tables(orders, series, p_coefficients, q_coefficients, enough, k, r, reach,
     allows, the backward recurrence down to ``_SERIES``, the power series
     below."""
     low = np.empty(orders.max() + 1, dtype=np.complex128)
+    residues = np.empty(4, dtype=np.complex128)
     values = np.empty(orders.size, dtype=np.complex128)
     # √(2/(πz)) = √(2/π) √(1/k) / √r and 1/z = (1/k)(1/r): the square root
     # and the division once per node and per range (r > 0 is real)
@@ -159,7 +160,7 @@ def _tables(orders, series, p_coefficients, q_coefficients, enough, k, r, reach,
                 for o in range(orders.size):
                     values[o] = _series(z, orders[o], series[o])
             elif size2 < LARGE * LARGE:
-                _miller(z, orders, low, values)
+                _miller(z, orders, low, residues, values)
             else:
                 first = 0
                 while first + 1 < enough.size and size2 >= enough[first + 1]:
