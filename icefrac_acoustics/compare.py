@@ -120,7 +120,7 @@ def jump_snr_db(breaks, medium, hydrophones_xyz_m, noise_pa2, fs_hz=20000.0,
     record = synthesize(alone, medium, xyz, fs_hz=fs_hz, source=source, progress=False)
     filtered = signal.sosfilt(picker.band(fs_hz), record.channels, axis=1)
     x, y = first_sound_points(breaks, medium)
-    n_sta = max(1, int(round(picker.sta_s * fs_hz)))
+    n_sta = picker.windows(fs_hz)[0]
     snr = np.empty((n, xyz.shape[0]))
     for c, channel in enumerate(filtered):
         sta = short_term_average(channel, fs_hz, picker.sta_s)

@@ -147,6 +147,12 @@ class Picker:
             raise ValueError(f"Picker.lowpass_hz ({self.lowpass_hz!r} Hz) must exceed "
                              f"highpass_hz ({self.highpass_hz!r} Hz)")
 
+    def windows(self, fs_hz):
+        """The STA's window and the energy ratio's window before, in samples
+        at ``fs_hz`` (at least one each)."""
+        return (max(1, int(round(self.sta_s * fs_hz))),
+                max(1, int(round(self.before_s * fs_hz))))
+
     def band(self, fs_hz):
         """The causal filter a record sampled at ``fs_hz`` is heard through
         (second-order sections): the high-pass, and the low-pass where the
@@ -257,7 +263,7 @@ def pick_record(record, picker=Picker()):
     return Picks(channel=channel[order], time_s=time[order], sigma_s=sigma[order],
                  snr_db=snr[order], rise_db=rise[order], noise_pa2=np.array(noise),
                  level_db=level, t_first_s=float(record.t_s[0]), fs_hz=fs,
-                 sta_samples=max(1, int(round(picker.sta_s * fs))), filtered_pa=filtered)
+                 sta_samples=picker.windows(fs)[0], filtered_pa=filtered)
 
 
 def pick_near(picks, channel, start_s, end_s, after_s=-np.inf, picker=CATALOGUE_PICKER):
@@ -278,8 +284,7 @@ def pick_near(picks, channel, start_s, end_s, after_s=-np.inf, picker=CATALOGUE_
     noise = float(picks.noise_pa2[channel])
     if noise <= 0:
         return None
-    n_sta = max(1, int(round(picker.sta_s * fs)))
-    n_before = max(1, int(round(picker.before_s * fs)))
+    n_sta, n_before = picker.windows(fs)
     lo = max(int(np.floor((start_s - picks.t_first_s) * fs)), 0)
     hi = min(int(np.ceil((end_s - picks.t_first_s) * fs)) + 1, x.size)
     if hi <= lo:
@@ -296,7 +301,7 @@ def pick_near(picks, channel, start_s, end_s, after_s=-np.inf, picker=CATALOGUE_
         if np.isfinite(after_s) else 0
     onset = _onset(part, sta, noise, max(lo - first - n_sta, previous),
                    min(hi - first + n_sta, part.size), rise,
-                   noise * 10 ** (picker.guided_noise_db / 10), fs, picker)
+                   noise * 10 ** (picker.guided_noise_db / 10), n_sta, fs, picker)
     if onset is None:
         return None
     _, time, sigma, peak, rise_db = onset
@@ -334,7 +339,7 @@ def energy_ratio(x, n_after, n_before, floor):
 
 
 def _pick_channel(x, t_first, fs, picker):
-    n_sta = max(1, int(round(picker.sta_s * fs)))
+    n_sta, n_before = picker.windows(fs)
     sta = short_term_average(x, fs, picker.sta_s)
     full = sta[n_sta:]
     noise = float(np.median(full)) if full.size else 0.0
@@ -342,7 +347,7 @@ def _pick_channel(x, t_first, fs, picker):
     if noise <= 0:  # a silent channel
         return np.empty(0), np.empty(0), np.empty(0), np.empty(0), 0.0, sta
     loud = noise * 10 ** (picker.noise_db / 10)
-    ratio, after = energy_ratio(x, n_sta, max(1, int(round(picker.before_s * fs))), noise)
+    ratio, after = energy_ratio(x, n_sta, n_before, noise)
     # Where what follows is not loud enough a trigger may end but not start.
     ratio = np.where(after >= loud, ratio, np.minimum(ratio, np.nextafter(picker.trigger_ratio, 0)))
     before, margin = int(round(picker.aic_before_s * fs)), int(round(picker.aic_after_s * fs))
@@ -357,7 +362,7 @@ def _pick_channel(x, t_first, fs, picker):
         # not picked at the other's onset).
         rise = on + int(np.argmax(ratio[on:off + 1]))
         onset = _onset(x, sta, noise, max(rise - before, previous, 0),
-                       min(rise + n_sta + margin, x.size), rise, loud, fs, picker)
+                       min(rise + n_sta + margin, x.size), rise, loud, n_sta, fs, picker)
         if onset is None:
             continue  # no clear onset where the energy rose
         at, time, sigma, peak, rise_db = onset
@@ -369,12 +374,12 @@ def _pick_channel(x, t_first, fs, picker):
     return np.array(times), np.array(sigmas), np.array(snrs), np.array(rises), noise, sta
 
 
-def _onset(x, sta, noise, lo, hi, rise, loud, fs, picker):
+def _onset(x, sta, noise, lo, hi, rise, loud, n_sta, fs, picker):
     """The onset AIC finds in samples ``lo`` to ``hi``, before the steepest
     rise at sample ``rise`` (see the module docstring), held to a peak STA
-    of ``loud`` (Pa²): (sample, time from the first sample (s), standard
-    error (s), peak STA (Pa²), rise (dB)), or None where there is no clear one."""
-    n_sta = max(1, int(round(picker.sta_s * fs)))
+    (over ``n_sta``-sample windows) of ``loud`` (Pa²): (sample, time from the
+    first sample (s), standard error (s), peak STA (Pa²), rise (dB)), or None
+    where there is no clear one."""
     while True:
         onset, sigma = aic_pick(x[lo:hi], noise)
         if onset is None:

@@ -252,7 +252,7 @@ def seafloor_path_excess_db(medium, receiver_depths_m, ranges_m, orders, fs_hz,
     record = synthesize(events, medium, xyz, fs_hz=fs_hz, source=source,
                         source_depth_m=source_depth_m, window_s=spacing, progress=False)
     sos = picker.band(fs_hz)
-    window = np.arange(2 * max(1, int(round(picker.sta_s * fs_hz))) + 1)
+    window = np.arange(2 * picker.windows(fs_hz)[0] + 1)
     t0 = events["t_s"].reshape(-1, ranges.size)                         # (directions, R)
     excess = np.empty((depths.size, orders, ranges.size))
     for d in range(depths.size):
