@@ -269,7 +269,6 @@ def test_a_hydrophone_whose_gain_is_off_shows_in_its_station_correction():
         assert np.all(np.abs(corrections - expected) < np.where(expected > 0, 0.3, 0.25))
 
 
-
 def test_a_channel_too_weak_to_trigger_is_picked_where_the_others_place_the_jump():
     """Six jumps 150 ms apart, four hydrophones, one of them at a tenth of
     its gain (20 dB less): there most first arrivals rise less than the
@@ -302,6 +301,7 @@ def test_a_channel_too_weak_to_trigger_is_picked_where_the_others_place_the_jump
                                             EDGES[3, 2])[0]
     for pick in guided:
         assert np.abs(picks.time_s[pick] - arrival).min() <= 3 * picks.sigma_s[pick]
+
 
 def test_noise_alone_triggers_nothing():
     """The thresholds come from the record's own noise: 10 s of it, flat or
