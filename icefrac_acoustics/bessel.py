@@ -129,14 +129,17 @@ def _hankel(z, w, root, orders, p_coefficients, q_coefficients, first_term, valu
 
 @numba.njit(cache=True)
 def _tables(orders, series, p_coefficients, q_coefficients, enough, k, r, reach, owners, start,
-            rows, order_step, row_step, out):
-    """J_m(k_i r_j) into the flat ``out`` at start[e] + m·order_step[e] +
-    i·row_step[e] for each owner e of range j, owners[j]:owners[j + 1], that
-    has more than i rows (rows[e]); ``reach[j]``: the most rows any owner of
-    range j has. Hankel's expansion at |z| ≥ ``LARGE`` from the first term
-    that ``enough`` (|z|² from which each first term suffices, increasing)
-    allows, the backward recurrence down to ``_SERIES``, the power series
-    below."""
+            rows, order_step, row_step, planes, out):
+    """J_m(k_i r_j) into the flat real ``out`` at position n = start[e] +
+    m·order_step[e] + i·row_step[e] for each owner e of range j,
+    owners[j]:owners[j + 1], that has more than i rows (rows[e]); ``reach[j]``:
+    the most rows any owner of range j has. ``planes`` (scale, imaginary,
+    sum): the real part goes to out[scale·n], the imaginary part ``imaginary``
+    further on and, for ``sum`` > 0, their sum ``sum`` further on. Hankel's
+    expansion at |z| ≥ ``LARGE`` from the first term that ``enough`` (|z|²
+    from which each first term suffices, increasing) allows, the backward
+    recurrence down to ``_SERIES``, the power series below."""
+    scale, imaginary, total = planes
     low = np.empty(orders.max() + 1, dtype=np.complex128)
     residues = np.empty(4, dtype=np.complex128)
     values = np.empty(orders.size, dtype=np.complex128)
@@ -171,7 +174,11 @@ def _tables(orders, series, p_coefficients, q_coefficients, enough, k, r, reach,
                 if i < rows[e]:
                     at = start[e] + i * row_step[e]
                     for o in range(orders.size):
-                        out[at + o * order_step[e]] = values[o]
+                        n = scale * (at + o * order_step[e])
+                        out[n] = values[o].real
+                        out[n + imaginary] = values[o].imag
+                        if total > 0:
+                            out[n + total] = values[o].real + values[o].imag
 
 
 def _horner_coefficients(orders):
@@ -192,7 +199,7 @@ def _horner_coefficients(orders):
     return p, q, np.maximum.accumulate(enough)
 
 
-def bessel_tables(orders, k, r, parts):
+def bessel_tables(orders, k, r, parts, gauss=False):
     """J_m(k_i r_j) on parts of one (k, r) table, each value computed once.
 
     Parameters
@@ -206,11 +213,16 @@ def bessel_tables(orders, k, r, parts):
     parts : sequence of (rows, columns)
         Each part's first ``rows`` wavenumbers and its ranges, indices into
         ``r``.
+    gauss : bool
+        Return each table as the three real arrays that Gauss's form of a
+        complex matrix product takes (see :func:`.wavenumber.gauss_product`).
 
     Returns
     -------
     list of complex arrays, (orders, rows, len(columns)) for each part: what
-    ``bessel_table(orders, k[:rows], r[columns])`` gives.
+    ``bessel_table(orders, k[:rows], r[columns])`` gives; with ``gauss``,
+    real arrays (3, orders, rows, len(columns)): the real part, the
+    imaginary part and their sum.
     """
     orders = np.asarray(orders, dtype=np.int64)
     k = np.ascontiguousarray(k, dtype=complex)
@@ -233,12 +245,19 @@ def bessel_tables(orders, k, r, parts):
     reach = np.zeros(r.size, dtype=np.int64)
     np.maximum.at(reach, at, rows[owner])
     width = np.array([c.size for c in columns], dtype=np.int64)
-    out = np.empty(offsets[-1], dtype=complex)
+    total = int(offsets[-1])
+    # planar real arrays, one after the other, or a complex array's floats
+    out = np.empty(3 * total) if gauss else np.empty(total, dtype=complex)
+    planes = (1, total, 2 * total) if gauss else (2, 1, 0)
     p, q, enough = _horner_coefficients(orders)
     owner = owner[by_range]
     series = np.array([series_coefficients(m) for m in orders]).reshape(orders.size, -1)
     _tables(orders, series, p, q, enough, k, r, reach, owners, start[by_range], rows[owner],
-            (rows * width)[owner], width[owner], out)
+            (rows * width)[owner], width[owner], planes, out.view(np.float64))
+    if gauss:
+        out = out.reshape(3, total)
+        return [out[:, offsets[i]:offsets[i + 1]].reshape(3, orders.size, n, c.size)
+                for i, (n, c) in enumerate(zip(rows, columns))]
     return [out[offsets[i]:offsets[i + 1]].reshape(orders.size, n, c.size)
             for i, (n, c) in enumerate(zip(rows, columns))]
 

@@ -353,8 +353,9 @@ class RangeGrid:
         self._tables = {}
 
     def _bessel_tables(self):
-        """J_m(k r_j) for each stride: {stride: (orders, nodes, columns)}, on
-        both corners and the main nodes that stride's blocks need."""
+        """J_m(k r_j) for each stride: {stride: (3, orders, nodes, columns)},
+        real part, imaginary part and their sum, on both corners and the main
+        nodes that stride's blocks need."""
         if self._bessel is None:
             integral = self.integral
             depths = range(integral.depths_m.size)
@@ -366,11 +367,12 @@ class RangeGrid:
             strides = list(self.columns)
             parts = [(main + need[s], np.searchsorted(points, used[s])) for s in strides]
             nearest = integral.depths_m[np.argmax(self.bands.max(axis=1))]
-            integral.fits(16 * len(integral.orders) * sum(n * c.size for n, c in parts),
+            integral.fits(24 * len(integral.orders) * sum(n * c.size for n, c in parts),
                           nearest, f"its range grid's Bessel tables ({points.size} ranges)")
-            # each stride's table, the values strides share computed once
+            # each stride's table, the values strides share computed once, as
+            # gauss_product takes them
             tables = bessel_tables(integral.orders, integral.nodes[:main + max(need.values())],
-                                   self.spacing_m * points, parts)
+                                   self.spacing_m * points, parts, gauss=True)
             self._bessel = dict(zip(strides, tables))
         return self._bessel
 
@@ -403,16 +405,16 @@ class RangeGrid:
                     corner, main = integral.rows(b, depth_m)
                     width, split = weighted.shape[1], corner.stop - corner.start
                     for i in range(orders):
-                        j = bessel[int(s)][i, :, first:last]
+                        j = bessel[int(s)][:, i, :, first:last]
+                        into = table[i, :, col:col + width]
                         if corner.stop == main.start:
                             # the one-panel corner lies just before the main
                             # nodes: one product (a second, of 32 nodes, and
                             # the sum of the two cost 10 % more)
-                            part = j[corner.start:main.stop].T @ weighted[i].T
+                            gauss_product(j[:, corner.start:main.stop], weighted[i], into)
                         else:
-                            part = j[corner].T @ weighted[i, :, :split].T
-                            part += j[main].T @ weighted[i, :, split:].T
-                        table[i, :, col:col + width] = part
+                            gauss_product(j[:, corner], weighted[i, :, :split], into)
+                            into += gauss_product(j[:, main], weighted[i, :, split:])
                     col += width
                 if np.array_equal(freqs, np.arange(freqs[0], freqs[0] + freqs.size)):
                     freqs = slice(freqs[0], freqs[0] + freqs.size)  # the usual case, faster
@@ -439,6 +441,30 @@ class RangeGrid:
                                        table.shape[0] // orders, order_weights[:, order])
             field[order, freqs] = weights @ table
         return field
+
+
+def gauss_product(j, w, out=None):
+    """Jᵀ Wᵀ, complex (columns, frequencies), by Gauss's form of a complex
+    matrix product: three real products where the complex one takes four
+    (Higham 1992, SIAM J. Matrix Anal. Appl. 13, 681–687).
+
+    ``j`` = (A, B, A + B), real (3, nodes, columns), J = A + iB; ``w``
+    complex (frequencies, nodes); ``out`` complex (columns, frequencies) to
+    write into (default: a new array). With X + iY = Jᵀ and U + iV = Wᵀ,
+    P₁ = (X + Y)U, P₂ = X(V − U), P₃ = Y(U + V) and Jᵀ Wᵀ = P₁ − P₃ +
+    i(P₁ + P₂). A range grid's Bessel table serves every block of
+    frequencies at every depth, so its three parts are made once
+    (:func:`.bessel.bessel_tables` with ``gauss``), W's per product. Each
+    element's error is round-off of Σ|J||W| (Higham's bound, with |X| + |Y|
+    and |U| + |V| in place of |X| and |U|).
+    """
+    u = np.ascontiguousarray(w.real)
+    first = j[2].T @ u.T
+    if out is None:
+        out = np.empty(first.shape, dtype=complex)
+    np.subtract(first, j[1].T @ (w.imag + u).T, out=out.real)
+    np.add(first, j[0].T @ (w.imag - u).T, out=out.imag)
+    return out
 
 
 def lagrange_weights(position):

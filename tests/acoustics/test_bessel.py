@@ -53,6 +53,11 @@ def test_tables_of_shared_ranges_are_the_full_tables_parts():
         assert np.array_equal(table, bessel_table((0, 2), k[:rows], r[columns]))
     with pytest.raises(ValueError, match="201 wavenumbers of 200"):
         bessel_tables((0,), k, r, [(201, np.arange(3))])
+    # Gauss's form: the same values as real part, imaginary part and their sum
+    for table, planar in zip(tables, bessel_tables((0, 2), k, r, parts, gauss=True)):
+        assert planar.shape == (3,) + table.shape
+        assert np.array_equal(planar[0], table.real) and np.array_equal(planar[1], table.imag)
+        assert np.array_equal(planar[2], table.real + table.imag)
 
 
 def test_hankels_expansion_is_cut_where_its_next_term_is_negligible():

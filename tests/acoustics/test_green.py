@@ -224,3 +224,22 @@ def test_lagrange_weights_are_exact_on_grid_points_and_sum_to_one():
     for row in (0, 1, 4):
         hit = np.flatnonzero(first[row] + np.arange(weights.shape[1]) == position[row])
         assert weights[row, hit[0]] == 1.0 and np.count_nonzero(weights[row]) == 1
+
+
+def test_gauss_product_is_the_complex_product():
+    """Gauss's three real products give Jᵀ Wᵀ to round-off of |J||W|, on
+    slices of a wider table (as the range grid reads it) and into ``out``."""
+    from icefrac_acoustics.wavenumber import gauss_product
+    rng = np.random.default_rng(5)
+    j = rng.standard_normal((70, 50)) + 1j * rng.standard_normal((70, 50))
+    j *= np.exp(rng.uniform(-8, 8, 50))  # columns of very different sizes
+    w = rng.standard_normal((9, 40)) + 1j * rng.standard_normal((9, 40))
+    planar = np.stack([j.real, j.imag, j.real + j.imag])[:, 20:60, 5:45]
+    expected = j[20:60, 5:45].T @ w.T
+    bound = np.abs(j[20:60, 5:45]).T @ np.abs(w).T
+    got = gauss_product(planar, w)
+    assert got.shape == (40, 9)
+    assert (np.abs(got - expected) / bound).max() < 1e-14
+    into = np.zeros((40, 20), dtype=complex)
+    gauss_product(planar, w, into[:, 3:12])
+    assert np.array_equal(into[:, 3:12], got) and not into[:, :3].any()
