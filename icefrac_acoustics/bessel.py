@@ -133,13 +133,14 @@ def _tables(orders, series, p_coefficients, q_coefficients, enough, k, r, reach,
     """J_m(k_i r_j) into the flat real ``out`` at position n = start[e] +
     m·order_step[e] + i·row_step[e] for each owner e of range j,
     owners[j]:owners[j + 1], that has more than i rows (rows[e]); ``reach[j]``:
-    the most rows any owner of range j has. ``planes`` (scale, imaginary,
-    sum): the real part goes to out[scale·n], the imaginary part ``imaginary``
-    further on and, for ``sum`` > 0, their sum ``sum`` further on. Hankel's
+    the most rows any owner of range j has. ``planes`` = (scale, imaginary,
+    summed): the real part goes to out[scale·n], the imaginary part
+    ``imaginary`` further on and, for ``summed`` > 0, their sum ``summed``
+    further on. Hankel's
     expansion at |z| ≥ ``LARGE`` from the first term that ``enough`` (|z|²
     from which each first term suffices, increasing) allows, the backward
     recurrence down to ``_SERIES``, the power series below."""
-    scale, imaginary, total = planes
+    scale, imaginary, summed = planes
     low = np.empty(orders.max() + 1, dtype=np.complex128)
     residues = np.empty(4, dtype=np.complex128)
     values = np.empty(orders.size, dtype=np.complex128)
@@ -177,8 +178,8 @@ def _tables(orders, series, p_coefficients, q_coefficients, enough, k, r, reach,
                         n = scale * (at + o * order_step[e])
                         out[n] = values[o].real
                         out[n + imaginary] = values[o].imag
-                        if total > 0:
-                            out[n + total] = values[o].real + values[o].imag
+                        if summed > 0:
+                            out[n + summed] = values[o].real + values[o].imag
 
 
 def _horner_coefficients(orders):
