@@ -34,8 +34,12 @@
    where an earlier one's seafloor paths do, and on a line of hydrophones
    its picks then fit those paths at some node.
 5. What is not located is said, not guessed. A candidate whose picks fit no
-   single source at ``confidence`` (overlapping jumps), or whose position
-   falls outside the region, gives way to the window's next (another seed's
+   single source at ``confidence`` (overlapping jumps), whose position
+   falls outside the region, or whose standard error in x or y is wider
+   than the region (three picks that no source fits exactly: the least
+   squares stops where their travel times' gradients are nearly parallel,
+   and its covariance says the jump could be anywhere) gives way to the
+   window's next (another seed's
    group may hold the right pick where its own took a wrong one), up to
    ``candidates`` of them; when none locates, the earliest pick of the first
    is let go as unlocated, with that candidate's reason, and the window is
@@ -447,6 +451,11 @@ def _associate(picks, medium, xyz, grid, model, locator, need, bounds, source_de
             x, y = solution[1][:2]
             return x_lo <= x <= x_hi and y_lo <= y <= y_hi
 
+        def unresolved(solution):
+            """Its larger standard error (m) where that is wider than the region, or None."""
+            error = float(np.sqrt(max(solution[1][3][0, 0], solution[1][3][1, 1])))
+            return error if error > max(x_hi - x_lo, y_hi - y_lo) else None
+
         def heard_as_jump():
             """The first candidate that locates and whose own seafloor paths
             were heard: it is a jump, whatever earlier sound it also fits."""
@@ -484,6 +493,11 @@ def _associate(picks, medium, xyz, grid, model, locator, need, bounds, source_de
             if not inside(solution):
                 x, y = solution[1][:2]
                 reasons.append(f"located at ({x:.1f}, {y:.1f}) m, outside the search region")
+                continue
+            error = unresolved(solution)
+            if error is not None:
+                reasons.append(f"its picks on {len(solution[0])} channels do not place it: "
+                               f"±{error:.3g} m, wider than the search region")
                 continue
             group, (x, y, t0, covariance, residual, _) = solution
             state[group] = _JUMP

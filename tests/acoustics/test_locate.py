@@ -591,13 +591,32 @@ def _picks_of(channel, time_s, snr_db, channels, duration_s=0.3):
                  fs_hz=FS, sta_samples=40, filtered_pa=np.zeros((channels, n)))
 
 
-def _locate_picks(monkeypatch, picks, medium):
-    """``locate`` on a silent 0.3 s record of the edge array whose picks are ``picks``."""
+def _locate_picks(monkeypatch, picks, medium, hydrophones=EDGES):
+    """``locate`` on a silent 0.3 s record of ``hydrophones`` (default: the
+    edge array) whose picks are ``picks``."""
     monkeypatch.setattr(sys.modules["icefrac_acoustics.locate"], "pick_record",
                         lambda record, picker: picks)
-    record = Record(t_s=np.arange(int(0.3 * FS)) / FS, p_pa=np.zeros((4, int(0.3 * FS))),
-                    fs_hz=FS, hydrophones_xyz_m=EDGES)
+    n = int(0.3 * FS)
+    record = Record(t_s=np.arange(n) / FS, p_pa=np.zeros((len(hydrophones), n)), fs_hz=FS,
+                    hydrophones_xyz_m=hydrophones)
     return locate(record, medium, region=FLOE, progress=False)
+
+
+@pytest.mark.parametrize("ice", ["fluid", "elastic"])
+def test_three_picks_that_place_no_source_are_not_a_location(monkeypatch, ice):
+    """Three hydrophones around the floe, and on each a pick at times that no
+    source fits exactly (those of a false event of the floe's 90 dB record):
+    the least squares stops by hydrophone 0, where the three travel times'
+    gradients are nearly parallel, with a standard error of hundreds of
+    kilometres. That is no location: nothing is located, and the reason
+    says so."""
+    three = np.array([[-2.0, 5.0, 5.0], [32.0, 8.0, 9.0], [14.0, 33.0, 14.0]])
+    picks = _picks_of([0, 1, 2], [0.0786, 0.0941, 0.0965], [15.0, 19.0, 27.0], channels=3)
+    location = _locate_picks(monkeypatch, picks, Medium.default(ice=ice), three)
+    assert location.located["t0_s"].size == 0
+    assert any(reason.startswith("its picks on 3 channels do not place it")
+               and "wider than the search region" in reason
+               for reason in location.unlocated["reason"])
 
 
 @pytest.mark.parametrize("seafloor_db", [20.0, 50.0])
