@@ -136,10 +136,10 @@ def _tables(orders, series, p_coefficients, q_coefficients, enough, k, r, reach,
     the most rows any owner of range j has. ``planes`` = (scale, imaginary,
     summed): the real part goes to out[scale·n], the imaginary part
     ``imaginary`` further on and, for ``summed`` > 0, their sum ``summed``
-    further on. Hankel's
-    expansion at |z| ≥ ``LARGE`` from the first term that ``enough`` (|z|²
-    from which each first term suffices, increasing) allows, the backward
-    recurrence down to ``_SERIES``, the power series below."""
+    further on. Hankel's expansion at |z| ≥ ``LARGE`` from the first term
+    that ``enough`` (|z|² from which each first term suffices, increasing)
+    allows, the backward recurrence down to ``_SERIES``, the power series
+    below."""
     scale, imaginary, summed = planes
     low = np.empty(orders.max() + 1, dtype=np.complex128)
     residues = np.empty(4, dtype=np.complex128)

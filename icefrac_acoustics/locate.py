@@ -462,6 +462,7 @@ def _associate(picks, medium, xyz, grid, model, locator, need, bounds, source_de
             for b in ranked:
                 solution = fit(b)
                 if not isinstance(solution, str) and inside(solution) and \
+                        unresolved(solution) is None and \
                         later.own_paths_heard(solution[0], *solution[1][:4], state == _FREE):
                     return solution
             return None
