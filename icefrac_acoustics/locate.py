@@ -447,22 +447,25 @@ def _associate(picks, medium, xyz, grid, model, locator, need, bounds, source_de
                 fits[b] = fitter.fit(members[b], grid.x_m[node[b]], grid.y_m[node[b]], pool)
             return fits[b]
 
-        def inside(solution):
-            x, y = solution[1][:2]
-            return x_lo <= x <= x_hi and y_lo <= y <= y_hi
-
-        def unresolved(solution):
-            """Its larger standard error (m) where that is wider than the region, or None."""
-            error = float(np.sqrt(max(solution[1][3][0, 0], solution[1][3][1, 1])))
-            return error if error > max(x_hi - x_lo, y_hi - y_lo) else None
+        def refusal(solution):
+            """Why a fit is no location (step 5 of the module docstring), or None."""
+            if isinstance(solution, str):
+                return solution
+            x, y, _, covariance = solution[1][:4]
+            if not (x_lo <= x <= x_hi and y_lo <= y <= y_hi):
+                return f"located at ({x:.1f}, {y:.1f}) m, outside the search region"
+            error = float(np.sqrt(max(covariance[0, 0], covariance[1, 1])))
+            if error > max(x_hi - x_lo, y_hi - y_lo):
+                return (f"its picks on {len(solution[0])} channels do not place it: "
+                        f"±{error:.3g} m, wider than the search region")
+            return None
 
         def heard_as_jump():
             """The first candidate that locates and whose own seafloor paths
             were heard: it is a jump, whatever earlier sound it also fits."""
             for b in ranked:
                 solution = fit(b)
-                if not isinstance(solution, str) and inside(solution) and \
-                        unresolved(solution) is None and \
+                if refusal(solution) is None and \
                         later.own_paths_heard(solution[0], *solution[1][:4], state == _FREE):
                     return solution
             return None
@@ -488,17 +491,9 @@ def _associate(picks, medium, xyz, grid, model, locator, need, bounds, source_de
                     state[fitted[np.argmin(t[fitted])]] = _HEARD_AGAIN
                     break
                 solution = jump
-            if isinstance(solution, str):
-                reasons.append(solution)
-                continue
-            if not inside(solution):
-                x, y = solution[1][:2]
-                reasons.append(f"located at ({x:.1f}, {y:.1f}) m, outside the search region")
-                continue
-            error = unresolved(solution)
-            if error is not None:
-                reasons.append(f"its picks on {len(solution[0])} channels do not place it: "
-                               f"±{error:.3g} m, wider than the search region")
+            reason = refusal(solution)
+            if reason is not None:
+                reasons.append(reason)
                 continue
             group, (x, y, t0, covariance, residual, _) = solution
             state[group] = _JUMP
