@@ -9,7 +9,8 @@ import pytest
 from icefrac_acoustics import Medium, cli, synthesize
 from icefrac_acoustics.compare import catalogue_comparison, first_sound_points, match_breaks
 from icefrac_acoustics.detect import CATALOGUE_PICKER, Picker, aic_pick, pick_record
-from icefrac_acoustics.locate import PICK_STATES, Locator, locate, seafloor_path_excess_db
+from icefrac_acoustics.heardagain import seafloor_path_excess_db
+from icefrac_acoustics.locate import PICK_STATES, Locator, locate
 from icefrac_acoustics.noise import AmbientNoise, add_noise
 from icefrac_acoustics.output import write_record
 from icefrac_acoustics.sizes import SizeModel, event_sizes, station_corrections
@@ -150,7 +151,7 @@ def test_jumps_15_ms_apart_are_told_apart_and_a_burst_is_one_event():
 
 @pytest.mark.parametrize("ice", ["fluid", "elastic"])
 def test_seafloor_paths_are_as_loud_as_the_field_says(ice):
-    """:func:`.locate.seafloor_path_excess_db` against the picker: jumps at
+    """:func:`.heardagain.seafloor_path_excess_db` against the picker: jumps at
     ranges and in directions the bound was not made at, 7 m deep, in quiet
     water; each seafloor path picked is no louder against its jump's first
     arrival than the bound (1.5 dB for the pick's timing and the ranges
