@@ -75,6 +75,16 @@ def seafloor_path_excess_db(medium, receiver_depths_m, ranges_m, orders, fs_hz,
     return excess
 
 
+def inside_ellipse(dx_m, dy_m, covariance, n_sigma, grown_m=0.0):
+    """Whether offsets (dx, dy) (m, arrays) lie inside the ``n_sigma`` error
+    ellipse of a position's 2 × 2 ``covariance`` (m²), grown by ``grown_m``
+    (m, per offset): (dx, dy) (C + (g/n)² I)⁻¹ (dx, dy)ᵀ ≤ n², so that it is
+    a circle of radius g where C = 0 and the ellipse itself where g = 0."""
+    extra = (np.asarray(grown_m, dtype=float) / n_sigma) ** 2
+    a, b, c = covariance[0, 0] + extra, covariance[0, 1], covariance[1, 1] + extra
+    return c * dx_m ** 2 - 2 * b * dx_m * dy_m + a * dy_m ** 2 <= n_sigma ** 2 * (a * c - b * b)
+
+
 class HeardAgain:
     """Seafloor paths, recognised as the jumps that made them heard again.
 
@@ -85,23 +95,28 @@ class HeardAgain:
     (each pick's standard error and ``multiple_sigma_s`` in quadrature), and
     that source was heard first: its first arrivals, from the same node at
     the same origin time, fall on all channels but one on a pick already
-    taken (in a located jump or left out), or where the record was loud (the
-    STA the picker's ``noise_db`` above the noise) from a source that could
-    be of a located jump's burst: within ``burst_s`` of its origin and no
-    farther from it than the crack runs in between (``crack_speed_m_s``,
-    plus the location's 3σ reach), where the onsets of the burst's jumps
-    are lost in its sound. (Loud sound alone is no evidence: after a burst
-    the record is loud for tens of milliseconds, and any node would do.)
-    A lone pick is heard again on
-    the same terms. Loudness tells apart what timing cannot (a symmetric
-    array hears a jump near its middle with the same delays between its
-    hydrophones as that jump's seafloor paths): the n-th pair of paths
-    (n = 0, 1, 2) is at most :func:`seafloor_path_excess_db` (in the
+    taken (left out, or in a located jump, of whose burst the source could
+    be), or where the record was loud (the STA the picker's ``noise_db``
+    above the noise) from a source that could be of a located jump's burst,
+    where the onsets of the burst's jumps are lost in its sound. A source
+    could be of a located jump's burst within ``burst_s`` of its origin and
+    inside its ``n_sigma`` error ellipse grown by how far the crack runs in
+    between (``crack_speed_m_s``). (Loud sound alone is no evidence: after
+    a burst the record is loud for tens of milliseconds, and any node would
+    do. A located jump's pick is its first arrival, and evidence of no
+    source elsewhere: on a line of hydrophones, where a location is poor
+    across the line, some node far off it would fit.) A lone pick is heard
+    again on the same terms. Loudness tells apart what timing cannot (a
+    symmetric array hears a jump near its middle with the same delays
+    between its hydrophones as that jump's seafloor paths): the n-th pair of
+    paths (n = 0, 1, 2) is at most :func:`seafloor_path_excess_db` (in the
     medium's own field, for the record's jumps, at each hydrophone's depth)
     plus ``excess_margin_db`` louder than the first arrival heard on the same
     channel (a pick's ``snr_db``): in 30 m of water the first pair, steep and
     off the seafloor once, is some 25 dB weaker at 2 m and up to a few dB
-    louder at 40 m; each further pair some 15 dB weaker.
+    louder at 40 m; each further pair some 15 dB weaker. The bound is read
+    at the node's ranges, or, for a source of a located jump's burst, at
+    that jump's, where it was placed.
 
     A group can also be seafloor paths on some channels only, joined with a
     later jump's first arrivals on the others: :meth:`echoes` finds the picks
@@ -139,15 +154,28 @@ class HeardAgain:
         self.span = float(self.paths.max() + locator.burst_s)
         self.crack_speed_m_s = jump[1].crack_speed_m_s
         self.xyz = xyz
-        self.located = []  # (t0, first-arrival times at each channel, x, y, 3σ reach)
+        self.located = []  # (t0, x, y, covariance of x and y) of each located jump
+        self.jump_of = np.full(len(picks), -1)  # the located jump each pick is in
         self.predicted = []  # each located jump's seafloor paths: see echoes
 
     def add(self, t0, first_s, group, x_m, y_m, covariance):
         """A located jump: origin time (s), first-arrival travel times to each
         channel (s), its picks, position (m), covariance of (x, y, t₀)."""
-        self.located.append((t0, first_s, x_m, y_m, self.n_sigma * np.sqrt(
-            np.linalg.eigvalsh(covariance[:2, :2]).max())))
+        self.jump_of[group] = len(self.located)
+        self.located.append((t0, x_m, y_m, covariance[:2, :2]))
         self.predicted.append(self._own_paths(t0, first_s, group, x_m, y_m, covariance))
+
+    def _in_burst(self, jump, origin_s, nodes):
+        """Whether a source at ``nodes`` (grid indices) at ``origin_s`` (s,
+        one per node) could be of a located jump's burst: within ``burst_s``
+        of its origin, and inside its ``n_sigma`` error ellipse grown by how
+        far the crack runs in between (``crack_speed_m_s``) and half a grid
+        cell."""
+        t0, x, y, covariance = self.located[jump]
+        gap = np.abs(origin_s - t0)
+        return (gap <= self.burst_s) & inside_ellipse(
+            self.grid.x_m[nodes] - x, self.grid.y_m[nodes] - y, covariance, self.n_sigma,
+            self.crack_speed_m_s * gap + self.grid.step_m / np.sqrt(2.0))
 
     def _own_paths(self, t0, first_s, group, x_m, y_m, covariance):
         """A jump's seafloor paths predicted from where and when it is
@@ -249,7 +277,7 @@ class HeardAgain:
         t, c = picks.time_s[group], picks.channel[group]
         earlier = np.flatnonzero(taken & (picks.time_s < t.min())
                                  & (picks.time_s > t.min() - self.span))
-        recent = [row for row in self.located if t.min() - row[0] < self.span]
+        recent = [k for k, row in enumerate(self.located) if t.min() - row[0] < self.span]
         if earlier.size == 0 and not recent:
             return False
         weight = 1.0 / (picks.sigma_s[group] ** 2 + self.multiple_sigma ** 2)
@@ -277,12 +305,22 @@ class HeardAgain:
             half_cell = self.grid.step_m / np.sqrt(2.0)
             heard = np.zeros(arrival.shape, dtype=bool)
             louder = np.zeros(nodes.size, dtype=bool)
+            jumps = set(recent) | set(self.jump_of[earlier][self.jump_of[earlier] >= 0].tolist())
+            in_burst = {k: self._in_burst(k, mean[nodes], nodes) for k in jumps}
             near = np.zeros(nodes.size, dtype=bool)
-            for t0, _, x, y, error in recent:
-                gap = np.abs(mean[nodes] - t0)
-                near |= (gap <= self.burst_s) & (
-                    np.hypot(self.grid.x_m[nodes] - x, self.grid.y_m[nodes] - y)
-                    <= self.crack_speed_m_s * gap + error + half_cell)
+            # How far each node's seafloor paths ran, for the loudness bound:
+            # from the earliest located jump whose burst it could be of, as
+            # that jump was placed (across a line of hydrophones a node may
+            # lie metres off it, where the bound is several dB looser).
+            range_m = self.range_m[:, nodes].copy()
+            placed = np.zeros(nodes.size, dtype=bool)
+            for k in sorted(jumps):
+                if k in recent:
+                    near |= in_burst[k]
+                _, x, y, _ = self.located[k]
+                mine = in_burst[k] & ~placed
+                range_m[:, mine] = np.hypot(x - self.xyz[:, :1], y - self.xyz[:, 1:2])
+                placed |= mine
             for j in range(arrival.shape[0]):
                 # What was heard when this source's first arrival came: a
                 # pick, or loud sound (another jump's, or seafloor paths) in
@@ -295,13 +333,16 @@ class HeardAgain:
                                                          self.multiple_sigma)[:, None]
                                  + half_cell * slowness[j][None, :])
                     hit = gap <= tolerance
+                    of = self.jump_of[mine]
+                    for i in np.flatnonzero(of >= 0):
+                        hit[i] &= in_burst[of[i]]
                     heard[j] = hit.any(axis=0)
                     level = np.maximum(level, np.where(hit, picks.snr_db[mine][:, None],
                                                        -np.inf).max(axis=0))
                 heard[j] |= (level >= self.loud_db) & near
                 if np.any(c == j):
                     louder |= (picks.snr_db[group][c == j].max() - level
-                               > np.interp(self.range_m[j, nodes], self.bound_ranges_m,
+                               > np.interp(range_m[j], self.bound_ranges_m,
                                            self.excess[j, n]))
             if np.any((heard.sum(axis=0) >= self.evidence) & ~louder):
                 return True

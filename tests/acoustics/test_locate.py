@@ -9,7 +9,7 @@ import pytest
 from icefrac_acoustics import Medium, cli, synthesize
 from icefrac_acoustics.compare import catalogue_comparison, first_sound_points, match_breaks
 from icefrac_acoustics.detect import CATALOGUE_PICKER, Picker, aic_pick, pick_record
-from icefrac_acoustics.heardagain import seafloor_path_excess_db
+from icefrac_acoustics.heardagain import inside_ellipse, seafloor_path_excess_db
 from icefrac_acoustics.locate import PICK_STATES, Locator, locate
 from icefrac_acoustics.noise import AmbientNoise, add_noise
 from icefrac_acoustics.output import write_record
@@ -192,6 +192,25 @@ def test_seafloor_paths_are_as_loud_as_the_field_says(ice):
                     slack.append(limit - level)
     assert len(slack) >= n and np.mean(slack) < 4.0
     assert np.abs(bound["fluid"] - bound["elastic"])[0, 1:4].max() > 3.0
+
+
+def test_a_source_of_a_located_jumps_burst_lies_in_its_error_ellipse_not_its_widest_circle():
+    """A jump placed from a line of hydrophones is known to 1 m along the
+    line and 4 m across it: the earlier source of later seafloor paths may be
+    it only within that ellipse (3σ), grown by how far the crack ran."""
+    turn = np.deg2rad(30.0)
+    rotation = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]])
+    covariance = rotation @ np.diag([1.0, 16.0]) @ rotation.T
+    across, along = rotation[:, 1], rotation[:, 0]
+    offsets = np.array([11.5 * across, 12.5 * across, 2.9 * along, 3.1 * along, 11.5 * along])
+    assert inside_ellipse(offsets[:, 0], offsets[:, 1], covariance, 3.0).tolist() == [
+        True, False, True, False, False]
+    # grown by 6 m: 3 √(1 + 4) = 6.7 m along, 3 √(16 + 4) = 13.4 m across
+    assert inside_ellipse(offsets[:, 0], offsets[:, 1], covariance, 3.0, 6.0).tolist() == [
+        True, True, True, True, False]
+    # no error: the circle of the crack's run alone
+    assert inside_ellipse(np.array([4.9, 5.1]), np.zeros(2), np.zeros((2, 2)), 3.0,
+                          5.0).tolist() == [True, False]
 
 
 def test_sizes_track_the_opening_times_length():
