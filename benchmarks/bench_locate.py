@@ -12,7 +12,7 @@ Errors are to where each jump's first sound comes from. One core.
     OPENBLAS_NUM_THREADS=1 /usr/bin/python3 benchmarks/bench_locate.py [--run out/floe30m]
         [--seafloor-depth M] [--table] [--bursts] [--picks] [--cost] [--cases] [--losses]
         [--speed] [--sizes] [--quality] [--scaled] [--depths] [--survey] [--rates]
-        [--seafloor] [--mixed-depths]
+        [--seafloor] [--mixed-depths] [--shapes]
 
 - ``--table``: the docs' table: the default array and two others, noise 70,
   80 and 90 dB re 1 µPa²/Hz; each row's detected and located fractions
@@ -27,6 +27,9 @@ Errors are to where each jump's first sound comes from. One core.
   1,000 random jumps), its parts;
 - ``--cases``: cases the tests do not hold (other noise seeds and spectra,
   depths, sixteen hydrophones, three, another floe seed if given by --run2);
+- ``--shapes``: array shapes that neither the tests nor the other rows hold
+  (an L, a line farther off, a cluster 6 m across, five scattered, three in
+  a line), at 75 and 85 dB and over 45 m of seafloor depth;
 - ``--speed``: the break log's own crack speed (``crackfront.crack_speed``)
   as a record that told jumps apart only from 0.5–10 ms on would give it:
   the log thinned so that each jump kept follows the last one kept by at
@@ -644,6 +647,44 @@ def cost(floe):
               f"{whole:.1f} | {cpu:.1f} |")
 
 
+# Array shapes no test and no other row holds, as a field team might lay them.
+SHAPES = {
+    "5 in an L along the west and south edges, 6 m deep": np.array(
+        [[-2.0, 0.0, 6.0], [-2.0, 15.0, 6.0], [-2.0, 30.0, 6.0], [15.0, -2.0, 6.0],
+         [30.0, -2.0, 6.0]]),
+    "6 in a line 10 m off the east edge, 4-14 m deep": np.column_stack(
+        [np.full(6, 40.0), np.linspace(0.0, 30.0, 6), np.arange(4.0, 15.0, 2.0)]),
+    "4 in a cluster 6 m across off the north-east corner, 5-9 m deep": np.array(
+        [[33.0, 33.0, 5.0], [39.0, 33.0, 7.0], [33.0, 39.0, 9.0], [39.0, 39.0, 6.0]]),
+    "5 scattered under and around the floe, 3-25 m deep": np.array(
+        [[5.0, 25.0, 3.0], [28.0, 3.0, 25.0], [15.0, 15.0, 12.0], [-3.0, 8.0, 9.0],
+         [33.0, 20.0, 18.0]]),
+    "3 in a line off the north edge, 5 m deep": np.array(
+        [[5.0, 33.0, 5.0], [15.0, 33.0, 5.0], [25.0, 33.0, 5.0]]),
+}
+
+
+def shapes(floe):
+    """:data:`SHAPES` at 75 and 85 dB (noise seed 7), and over 45 m of
+    seafloor depth at 80 dB."""
+    print(f"\nOther array shapes ({floe.folder})\n")
+    print("| array | seafloor, noise (dB) | well-heard located | false events | in 95 % ellipse "
+          "| error median / p90 (m) | within 1 m |")
+    print("|---|---|---|---|---|---|---|")
+    deeper = Floe(floe.folder, 45.0)
+    for depth, level, source in ((30, 75.0, floe), (30, 85.0, floe), (45, 80.0, deeper)):
+        for name, xyz in SHAPES.items():
+            found, _, _ = source.row(name, xyz, AmbientNoise(level, "flat", seed=7))
+            c = found.summary["comparison_with_breaks"]
+            a, w = c["all"], c["well_heard"]
+            heard = (f"{w['located']}/{w['bursts']}" if w["bursts"]
+                     else f"{a['located']}/{a['bursts']} (all bursts)")
+            print(f"| {name} | {depth} m, {level:g} | {heard} | {c['false_events']} of "
+                  f"{c['located_events']} | {percent(c['in_95_ellipse'])} | "
+                  f"{metres(w['error_m_median'])} / {metres(w['error_m_p90'])} | "
+                  f"{percent(w['within_1m'])} |")
+
+
 def cases(floe, extra_runs):
     table(floe, CASES, (70.0, 80.0, 90.0), "Other arrays, 70-90 dB flat")
     default = {"4 off the edges' middles, 5 m deep (default)":
@@ -679,7 +720,7 @@ def main(argv=None):
         "scaled": lambda floe: table(floe, scaled_arrays(floe.size), (70.0, 80.0, 90.0),
                                      f"The arrays drawn for a {floe.size:g} m floe"),
         "bursts": bursts, "picks": picks, "cost": cost,
-        "cases": lambda floe: cases(floe, args.run2),
+        "cases": lambda floe: cases(floe, args.run2), "shapes": shapes,
         "losses": lambda floe: losses(floe, dict(ARRAYS, **CASES)),
         "speed": speed_resolution, "sizes": sizes_read_back, "quality": error_cuts,
         "depths": hydrophone_depths,
