@@ -12,7 +12,7 @@ Errors are to where each jump's first sound comes from. One core.
     OPENBLAS_NUM_THREADS=1 /usr/bin/python3 benchmarks/bench_locate.py [--run out/floe30m]
         [--seafloor-depth M] [--table] [--bursts] [--picks] [--cost] [--cases] [--losses]
         [--speed] [--sizes] [--quality] [--scaled] [--depths] [--survey] [--rates]
-        [--seafloor] [--mixed-depths] [--shapes]
+        [--seafloor] [--mixed-depths] [--shapes] [--scatter]
 
 - ``--table``: the docs' table: the default array and two others, noise 70,
   80 and 90 dB re 1 µPa²/Hz; each row's detected and located fractions
@@ -27,6 +27,9 @@ Errors are to where each jump's first sound comes from. One core.
   1,000 random jumps), its parts;
 - ``--cases``: cases the tests do not hold (other noise seeds and spectra,
   depths, sixteen hydrophones, three, another floe seed if given by --run2);
+- ``--scatter``: how far the hydrophones' sizes of one jump heard alone
+  disagree (what sets ``SizeModel.max_scatter_log10``), and what that limit
+  lets go of three hydrophones' catalogue of the floe's record;
 - ``--shapes``: array shapes that neither the tests nor the other rows hold
   (an L, a line farther off, a cluster 6 m across, five scattered, three in
   a line), at 75 and 85 dB and over 45 m of seafloor depth;
@@ -685,6 +688,68 @@ def shapes(floe):
                   f"{percent(w['within_1m'])} |")
 
 
+def scatter_alone(floe):
+    """How far the hydrophones' sizes of one jump disagree: jumps heard alone
+    (60 a record, 150 ms apart, random places on the floe and directions,
+    lengths 0.4–0.8 m, two seeds; the run's stack and crack source), at the
+    three hydrophones around the floe
+    and three other arrays, 70–90 dB flat; the scatter of log₁₀ L·D₀ between
+    the hydrophones of each located jump, none let go
+    (``SizeModel.max_scatter_log10``, which it sets, None); and then, on the
+    floe's own record, what that limit lets go."""
+    print("\nThe scatter of log10 L*D0 between hydrophones, jumps heard alone\n")
+    print("| array | jumps located | median | 90 % | 99 % | largest |")
+    print("|---|---|---|---|---|---|")
+    names = ("3 around, 5-14 m deep", "4 off the edges' middles, 5 m deep (default)",
+             "4 in a line 3 m off the south edge, 5-8 m deep",
+             "8 on a ring of 17 m, 5 and 8 m deep")
+    every = dict(ARRAYS, **CASES)
+    alone = {name: [] for name in names}
+    for seed in (101, 102):
+        rng = np.random.default_rng(seed)
+        n = 60
+        angle, length = rng.uniform(0, 2 * np.pi, n), rng.uniform(0.4, 0.8, n)
+        jumps = {"t_s": 0.05 + 0.15 * np.arange(n), "iter": np.arange(n, dtype=float),
+                 "id1": np.arange(n, dtype=float), "id2": np.arange(n) + 1.0,
+                 "x_m": rng.uniform(2, 28, n), "y_m": rng.uniform(2, 28, n),
+                 "length_m": length, "nx": np.cos(angle), "ny": np.sin(angle),
+                 "opening_m": rng.uniform(0.8e-4, 1.6e-4, n) * length, "energy_j": np.ones(n)}
+        for name in names:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # the last windows cut at the end
+                clean = synthesize(jumps, floe.medium, every[name], fs_hz=FS,
+                                   duration_s=jumps["t_s"][-1] + 0.3, source=floe.source,
+                                   progress=False)
+            for level in (70.0, 80.0, 90.0):
+                found = catalogue(add_noise(clean, AmbientNoise(level, "flat", seed=seed)),
+                                  floe.medium, region=(0.0, 30.0, 0.0, 30.0), progress=False,
+                                  sizes=dataclasses.replace(floe.sizes(),
+                                                            max_scatter_log10=None))
+                alone[name].extend(found.events["size_scatter_log10"])
+    for name, values in alone.items():
+        v = np.asarray(values)
+        v = v[np.isfinite(v)]
+        q = np.percentile(v, [50, 90, 99])
+        print(f"| {name} | {v.size} | {q[0]:.2f} | {q[1]:.2f} | {q[2]:.2f} | {v.max():.2f} |")
+    print("\nThe floe's record at three hydrophones, flat noise: let go with max_scatter_log10 "
+          f"= {SizeModel().max_scatter_log10:g} / none\n")
+    print("| noise (dB) | bursts located | false events | in 95 % ellipse |")
+    print("|---|---|---|---|")
+    name = names[0]
+    for level in (70.0, 80.0, 90.0):
+        record = floe.record(name, every[name], AmbientNoise(level, "flat", seed=1))
+        rows = []
+        for limit in (SizeModel().max_scatter_log10, None):
+            found = catalogue(record, floe.medium, region=(0.0, floe.size, 0.0, floe.size),
+                              breaks=floe.breaks, progress=False,
+                              sizes=dataclasses.replace(floe.sizes(), max_scatter_log10=limit))
+            rows.append(found.summary["comparison_with_breaks"])
+        print(f"| {level:g} | " + " | ".join(" / ".join(cell(c) for c in rows) for cell in (
+            lambda c: f"{c['all']['located']}/{c['all']['bursts']}",
+            lambda c: f"{c['false_events']} of {c['located_events']}",
+            lambda c: percent(c["in_95_ellipse"]))) + " |")
+
+
 def cases(floe, extra_runs):
     table(floe, CASES, (70.0, 80.0, 90.0), "Other arrays, 70-90 dB flat")
     default = {"4 off the edges' middles, 5 m deep (default)":
@@ -721,6 +786,7 @@ def main(argv=None):
                                      f"The arrays drawn for a {floe.size:g} m floe"),
         "bursts": bursts, "picks": picks, "cost": cost,
         "cases": lambda floe: cases(floe, args.run2), "shapes": shapes,
+        "scatter": scatter_alone,
         "losses": lambda floe: losses(floe, dict(ARRAYS, **CASES)),
         "speed": speed_resolution, "sizes": sizes_read_back, "quality": error_cuts,
         "depths": hydrophone_depths,

@@ -87,14 +87,17 @@ def catalogue(record, medium, region=None, breaks=None, history=None, notch_tip_
     location = locate(record, medium, region=region, picker=picker, locator=locator,
                       source_depth_m=source_depth_m, progress=progress,
                       jump_length_m=sizes.jump_length_m, source=sizes.source)
+    clock = time.perf_counter()
+    if location.located["t0_s"].size:
+        columns, log_sizes = event_sizes(record, location, medium, sizes, picker,
+                                         source_depth_m, return_channels=True)
+        location, columns, log_sizes = _amplitudes_checked(location, columns, log_sizes,
+                                                           sizes.max_scatter_log10)
     located = location.located
     if located["t0_s"].size == 0:
         raise ValueError(f"no crack jump located ({len(location.picks)} picks, "
                          f"{location.meta['unlocated']} detection(s) not located): there is "
                          "no catalogue to make")
-    clock = time.perf_counter()
-    columns, log_sizes = event_sizes(record, location, medium, sizes, picker, source_depth_m,
-                                     return_channels=True)
     events = dict(located, **columns)
     sizes_s = time.perf_counter() - clock
     windows = loading_windows(history) if history is not None else None
@@ -125,6 +128,7 @@ def catalogue(record, medium, region=None, breaks=None, history=None, notch_tip_
                            "sizes": {"jump_length_m": sizes.jump_length_m,
                                      "crack_speed_m_s": sizes.source.crack_speed_m_s,
                                      "window_s": sizes.window_s, "lead_s": sizes.lead_s,
+                                     "max_scatter_log10": sizes.max_scatter_log10,
                                      "magnitude": "Mw = (2/3)(log10 M0 - 9.1), "
                                                   "M0 = rho1 alpha1^2 H1 L D0 (N m)",
                                      "source_level": "peak free-field pressure at 1 m in the "
@@ -132,6 +136,22 @@ def catalogue(record, medium, region=None, breaks=None, history=None, notch_tip_
                            "gutenberg_richter": asdict(gutenberg)}
     location.meta["timings_s"]["sizes"] = sizes_s
     return Catalogue(events=events, location=location, front=front, summary=summary, plot=plot)
+
+
+def _amplitudes_checked(location, columns, log_sizes, limit):
+    """The location, sizes and channels' sizes without the jumps located
+    from three picks whose amplitudes disagree by more than ``limit``
+    (log₁₀; see :class:`.sizes.SizeModel`), let go with that reason."""
+    scatter = columns["size_scatter_log10"]
+    doubtful = (location.located["channels"] <= 3) & (scatter > (np.inf if limit is None
+                                                                  else limit))
+    if not doubtful.any():
+        return location, columns, log_sizes
+    reasons = [f"its amplitudes on {n} channels disagree by {value:.2f} in log10 L*D0, more "
+               f"than one jump's ({limit:g}); three picks leave no time to check its place with"
+               for n, value in zip(location.located["channels"][doubtful], scatter[doubtful])]
+    return (location.without(doubtful, reasons),
+            {name: values[~doubtful] for name, values in columns.items()}, log_sizes[~doubtful])
 
 
 def _statistics(times_s, magnitudes, windows, settings):

@@ -213,6 +213,25 @@ class Location:
     meta: dict = field(default_factory=dict)
     pick_state: np.ndarray = None
 
+    def without(self, rows, reasons):
+        """This location with the located jumps ``rows`` (a boolean mask) let
+        go, each as a detection not located with its reason (a list, one
+        per jump let go)."""
+        keep = ~np.asarray(rows, dtype=bool)
+        unlocated = {name: list(values) for name, values in self.unlocated.items()}
+        state = self.pick_state.copy()
+        for i, reason in zip(np.flatnonzero(~keep), reasons):
+            state[self.members[i]] = _UNLOCATED
+            _unlocated_row(unlocated, self.picks, self.members[i], reason)
+        order = np.argsort(unlocated["t_first_s"], kind="stable")
+        unlocated = {name: [values[i] for i in order] for name, values in unlocated.items()}
+        meta = dict(self.meta, located=int(keep.sum()), unlocated=len(unlocated["reason"]),
+                    picks_in_located_jumps=int(np.count_nonzero(state == _JUMP)),
+                    picks_in_unlocated=int(np.count_nonzero(state == _UNLOCATED)))
+        return Location(located={name: values[keep] for name, values in self.located.items()},
+                        members=[m for m, kept in zip(self.members, keep) if kept],
+                        unlocated=unlocated, picks=self.picks, meta=meta, pick_state=state)
+
 
 def check_array(record, medium):
     """The record's hydrophones as (N, 3), refused by name if they cannot

@@ -75,18 +75,39 @@ class SizeModel:
         in 30 m of water).
     lead_s : float
         How long before the first arrival the window starts, s.
+    max_scatter_log10 : float or None
+        The largest scatter of log₁₀ L·D₀ between the hydrophones of a jump
+        located from three picks that :func:`.catalogue.catalogue` keeps:
+        three picks fix a source and leave no time to check it with, and
+        three picks of different jumps of a burst (first arrivals and
+        seafloor paths) always fit some place; there the amplitudes, each
+        corrected for the field from that place, disagree. 0.6 (a factor
+        4): of 206 jumps heard alone on three hydrophones around the 30 m
+        floe at 70–90 dB (random places and directions, the floe's own
+        stack and crack source: their crack's pattern and the noise make
+        the scatter) the largest was 0.50, and 99 % were below 0.45
+        (``benchmarks/bench_locate.py --scatter``); the tenth above them is
+        for what 206 jumps do not show. A hydrophone whose gain is off by a
+        factor of 15 or more (log₁₀ 15 on one channel of three is 0.55 of
+        scatter) fails most such jumps: its station correction
+        (:func:`station_corrections`) shows it. None: keep every jump.
     """
 
     jump_length_m: float = 0.55
     source: CrackSource = CrackSource()
     window_s: float = 0.006
     lead_s: float = 0.0005
+    max_scatter_log10: float = 0.6
 
     def __post_init__(self):
         for name in ("jump_length_m", "window_s", "lead_s"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"SizeModel.{name} must be positive, got {value!r}")
+        limit = self.max_scatter_log10
+        if limit is not None and not (math.isfinite(limit) and limit > 0):
+            raise ValueError(f"SizeModel.max_scatter_log10 must be positive or None, got "
+                             f"{limit!r}")
 
 
 def moment_nm(opening_length_m2, medium):

@@ -1,5 +1,5 @@
 """Crack jumps detected, located and sized from synthetic multichannel records."""
-from dataclasses import asdict
+from dataclasses import asdict, replace
 import json
 import sys
 
@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from icefrac_acoustics import Medium, cli, synthesize
+from icefrac_acoustics.catalogue import catalogue
 from icefrac_acoustics.compare import catalogue_comparison, first_sound_points, match_breaks
 from icefrac_acoustics.detect import CATALOGUE_PICKER, Picker, aic_pick, pick_record
 from icefrac_acoustics.heardagain import inside_ellipse, seafloor_path_excess_db
@@ -211,6 +212,34 @@ def test_a_source_of_a_located_jumps_burst_lies_in_its_error_ellipse_not_its_wid
     # no error: the circle of the crack's run alone
     assert inside_ellipse(np.array([4.9, 5.1]), np.zeros(2), np.zeros((2, 2)), 3.0,
                           5.0).tolist() == [True, False]
+
+
+def test_three_picks_whose_amplitudes_disagree_are_let_go_with_the_reason():
+    """Three picks leave a location no time to check it with: where its
+    channels' amplitudes, each corrected for the field from the place found,
+    disagree by more than one jump's do, the jump is let go, and says why.
+    One channel 100 times too loud for the last third of the record (its
+    noise level, a median, stays the rest's) makes every jump there
+    disagree by about 0.9 in log₁₀; before it, and in the record as made,
+    none is let go."""
+    events = separated_jumps(8, 0.55, seed=3)
+    record = noisy_record(events, ARRAYS["three, mixed depths"])
+    loud = record.p_pa.copy()
+    loud[0, record.t_s >= 0.9] *= 100.0
+    skewed = replace(record, p_pa=loud)
+    as_made = catalogue(record, Medium.default(), region=FLOE, progress=False)
+    checked = catalogue(skewed, Medium.default(), region=FLOE, progress=False)
+    unchecked = catalogue(skewed, Medium.default(), region=FLOE, progress=False,
+                          sizes=SizeModel(max_scatter_log10=None))
+    disagree = [r for r in checked.location.unlocated["reason"] if "amplitudes" in r]
+    late = unchecked.events["t0_s"] >= 0.85
+    assert not any("amplitudes" in r for r in as_made.location.unlocated["reason"])
+    limit = SizeModel().max_scatter_log10
+    assert np.all(as_made.events["size_scatter_log10"] <= limit)
+    assert late.sum() >= 2 and np.all(unchecked.events["size_scatter_log10"][late] > limit)
+    assert len(disagree) == late.sum()
+    np.testing.assert_array_equal(checked.events["t0_s"], unchecked.events["t0_s"][~late])
+    assert checked.location.meta["located"] == checked.events["t0_s"].size
 
 
 def test_sizes_track_the_opening_times_length():
