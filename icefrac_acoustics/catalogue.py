@@ -2,6 +2,11 @@
 Gutenberg–Richter statistics, the crack front, and, with the break log, what
 broke set beside what was heard.
 
+A jump located from three picks (three hydrophones: no time is left to
+check its place with) is kept only where its hydrophones' sizes agree as
+one jump's do (:class:`.sizes.SizeModel` ``max_scatter_log10``); one whose
+do not is let go as a detection not located, with that reason.
+
 :func:`catalogue` computes it all and writes nothing; :func:`.output.write_catalogue`
 writes it (``catalogue.csv``, ``unlocated.csv``, ``crack_front.csv``,
 ``locate.json``, figures).
@@ -142,9 +147,10 @@ def _amplitudes_checked(location, columns, log_sizes, limit):
     """The location, sizes and channels' sizes without the jumps located
     from three picks whose amplitudes disagree by more than ``limit``
     (log₁₀; see :class:`.sizes.SizeModel`), let go with that reason."""
+    if limit is None:
+        return location, columns, log_sizes
     scatter = columns["size_scatter_log10"]
-    doubtful = (location.located["channels"] <= 3) & (scatter > (np.inf if limit is None
-                                                                  else limit))
+    doubtful = (location.located["channels"] <= 3) & (scatter > limit)
     if not doubtful.any():
         return location, columns, log_sizes
     reasons = [f"its amplitudes on {n} channels disagree by {value:.2f} in log10 L*D0, more "
