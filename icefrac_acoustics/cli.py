@@ -55,6 +55,11 @@ def _non_negative_arg(text):
     return _number_arg(text, zero=True)
 
 
+def _limit_arg(text):
+    """A positive limit, or "none" for no limit."""
+    return None if text.strip().lower() == "none" else _positive_arg(text)
+
+
 def _parser():
     parser = argparse.ArgumentParser(prog="python3 -m icefrac_acoustics",
                                      description="Hydrophone records of sea-ice crack jumps.")
@@ -127,6 +132,13 @@ def _parser():
                        help="standard error of each hydrophone's surveyed horizontal "
                             "position, m; it widens the picks' errors and the locations' "
                             "ellipses (default 0: the positions are exact, as in synth)")
+    where.add_argument("--max-scatter", type=_limit_arg,
+                       default=SizeModel().max_scatter_log10, metavar="LOG10",
+                       help="a jump located from three picks is kept only where its "
+                            "hydrophones' log10 L*D0 scatter by at most this (default "
+                            f"{SizeModel().max_scatter_log10:g}, what jumps heard alone "
+                            "make); none: keep every one (a hydrophone whose gain is not "
+                            "known)")
     return parser
 
 
@@ -340,7 +352,8 @@ def _locate(args):
     try:
         hydrophones = check_array(record, medium)
         length = ((run or {}).get("model") or {}).get("mean_link_length_m")
-        sizes = SizeModel(source=source, **({"jump_length_m": length} if length else {}))
+        sizes = SizeModel(source=source, max_scatter_log10=args.max_scatter,
+                          **({"jump_length_m": length} if length else {}))
         found = catalogue(record, medium, region=region, breaks=breaks, history=history,
                           notch_tip_xy=(run or {}).get("notch_tip_m"), sizes=sizes,
                           locator=Locator(position_sigma_m=args.position_error))

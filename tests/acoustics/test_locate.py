@@ -482,7 +482,8 @@ def test_locate_command_writes_the_catalogue_its_statistics_and_the_crack_front(
     write_record(noisy_record(events), tmp_path)
     _floe_run(tmp_path, events)
     out = tmp_path / "where"
-    assert cli.main(["locate", str(tmp_path), "--out", str(out), "--position-error", "0.2"]) == 0
+    assert cli.main(["locate", str(tmp_path), "--out", str(out), "--position-error", "0.2",
+                     "--max-scatter", "none"]) == 0
     lines = (out / "catalogue.csv").read_text().splitlines()
     header = lines[0].split(",")
     for column in ("t0_s", "x_m", "y_m", "sx_m", "sy_m", "channels", "residual_s", "snr_db",
@@ -498,6 +499,7 @@ def test_locate_command_writes_the_catalogue_its_statistics_and_the_crack_front(
         assert sum(w["events"] for w in stats["windows"].values()) == stats["events"]
     assert meta["statistics"]["breaks"]["events"] == 12
     assert meta["settings"]["locator"]["position_sigma_m"] == 0.2
+    assert meta["settings"]["sizes"]["max_scatter_log10"] is None
     assert len(meta["station_corrections_log10"]) == 4
     assert "speed_m_s" in meta["crack_front"]
     assert meta["comparison_with_breaks"]["all"]["located"] == 12
@@ -530,7 +532,10 @@ def test_locate_command_refuses_bad_records_and_writes_nothing(tmp_path):
     with pytest.raises(SystemExit):
         cli.main(["locate", str(tmp_path / "quiet"), "--out", str(tmp_path / "o5"),
                   "--position-error", "-1"])
-    assert not any((tmp_path / f"o{i}").exists() for i in range(1, 6))
+    with pytest.raises(SystemExit):
+        cli.main(["locate", str(tmp_path / "quiet"), "--out", str(tmp_path / "o6"),
+                  "--max-scatter", "0"])
+    assert not any((tmp_path / f"o{i}").exists() for i in range(1, 7))
 
 
 def _medium_heard_in(tmp_path, monkeypatch, meta, run, options=()):
