@@ -223,14 +223,30 @@ class Location:
         for i, reason in zip(np.flatnonzero(~keep), reasons):
             state[self.members[i]] = _UNLOCATED
             _unlocated_row(unlocated, self.picks, self.members[i], reason)
-        order = np.argsort(unlocated["t_first_s"], kind="stable")
-        unlocated = {name: [values[i] for i in order] for name, values in unlocated.items()}
-        meta = dict(self.meta, located=int(keep.sum()), unlocated=len(unlocated["reason"]),
-                    picks_in_located_jumps=int(np.count_nonzero(state == _JUMP)),
-                    picks_in_unlocated=int(np.count_nonzero(state == _UNLOCATED)))
-        return Location(located={name: values[keep] for name, values in self.located.items()},
+        unlocated = _in_time_order(unlocated)
+        located = {name: values[keep] for name, values in self.located.items()}
+        meta = dict(self.meta, **_counts(self.picks, state, located, unlocated))
+        return Location(located=located,
                         members=[m for m, kept in zip(self.members, keep) if kept],
                         unlocated=unlocated, picks=self.picks, meta=meta, pick_state=state)
+
+
+def _in_time_order(unlocated):
+    """The detections not located (:data:`UNLOCATED_COLUMNS`) by their first pick's time."""
+    order = np.argsort(unlocated["t_first_s"], kind="stable")
+    return {name: [values[i] for i in order] for name, values in unlocated.items()}
+
+
+def _counts(picks, state, located, unlocated):
+    """What ``meta`` counts of the picks' states (:data:`PICK_STATES`), the
+    located jumps and the detections not located."""
+    jump = state == _JUMP
+    return {"picks_in_located_jumps": int(np.count_nonzero(jump)),
+            "guided_picks_in_located_jumps": int(np.count_nonzero(picks.guided & jump)),
+            "picks_heard_again": int(np.count_nonzero(state == _HEARD_AGAIN)),
+            "picks_unexplained": int(np.count_nonzero(state == _LONE)),
+            "picks_in_unlocated": int(np.count_nonzero(state == _UNLOCATED)),
+            "located": int(located["t0_s"].size), "unlocated": len(unlocated["reason"])}
 
 
 def check_array(record, medium):
@@ -317,8 +333,7 @@ def locate(record, medium, region=None, picker=CATALOGUE_PICKER, locator=Locator
     located = {name: np.array([found[i][k] for i in order],
                               dtype=int if name == "channels" else float)
                for k, name in enumerate(LOCATED_COLUMNS)}
-    order_u = np.argsort(unlocated["t_first_s"], kind="stable")
-    unlocated = {name: [values[i] for i in order_u] for name, values in unlocated.items()}
+    unlocated = _in_time_order(unlocated)
     meta = {
         "picker": asdict(picker), "locator": asdict(locator),
         "region_m": [x_lo, x_hi, y_lo, y_hi], "hydrophones_xyz_m": xyz.tolist(),
@@ -326,14 +341,9 @@ def locate(record, medium, region=None, picker=CATALOGUE_PICKER, locator=Locator
         "grid_nodes": int(grid.x_m.size), "arrival_spread_s": spread,
         "picks": len(picks),
         "picks_per_channel": np.bincount(picks.channel, minlength=xyz.shape[0]).tolist(),
-        "picks_in_located_jumps": int(np.count_nonzero(state == _JUMP)),
         "guided_picks": int(np.count_nonzero(picks.guided)),
-        "guided_picks_in_located_jumps": int(np.count_nonzero(picks.guided & (state == _JUMP))),
-        "picks_heard_again": int(np.count_nonzero(state == _HEARD_AGAIN)),
-        "picks_unexplained": int(np.count_nonzero(state == _LONE)),
-        "picks_in_unlocated": int(np.count_nonzero(state == _UNLOCATED)),
+        **_counts(picks, state, located, unlocated),
         "noise_level_pa2": picks.noise_pa2.tolist(),
-        "located": int(located["t0_s"].size), "unlocated": len(unlocated["reason"]),
         "timings_s": {"setup": setup_s, "picking": pick_s,
                       "association_and_location": time.perf_counter() - clock},
     }
