@@ -67,6 +67,11 @@ class SourceGrid:
         return cls(gx, gy, times, slowness, float(step_m))
 
     @property
+    def half_diagonal_m(self):
+        """Half a cell's diagonal, m: how far a source may lie from its nearest node."""
+        return self.step_m / np.sqrt(2.0)
+
+    @property
     def spread_s(self):
         """The largest difference of arrival times across the array for a
         source anywhere on the grid, s: all first arrivals of one jump fall
@@ -108,7 +113,7 @@ def best_sources(seeds, channel, time_s, sigma_s, available, grid, n_sigma):
     count = np.ones(t0.shape, dtype=int)
     chi2 = np.zeros(t0.shape)
     chosen = np.full((n_channels,) + t0.shape, -1)
-    half_diagonal = grid.step_m / np.sqrt(2.0)
+    half_diagonal = grid.half_diagonal_m
     for j in range(n_channels):
         pool = available[channel[available] == j]
         if pool.size == 0:

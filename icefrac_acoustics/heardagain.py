@@ -175,7 +175,7 @@ class HeardAgain:
         gap = np.abs(origin_s - t0)
         return (gap <= self.burst_s) & inside_ellipse(
             self.grid.x_m[nodes] - x, self.grid.y_m[nodes] - y, covariance, self.n_sigma,
-            self.crack_speed_m_s * gap + self.grid.step_m / np.sqrt(2.0))
+            self.crack_speed_m_s * gap + self.grid.half_diagonal_m)
 
     def _own_paths(self, t0, first_s, group, x_m, y_m, covariance):
         """A jump's seafloor paths predicted from where and when it is
@@ -302,7 +302,7 @@ class HeardAgain:
                 continue
             arrival = mean[nodes] + self.grid.times_s[:, nodes]        # (C, nodes)
             slowness = np.linalg.norm(self.grid.slowness_s_m[:, nodes], axis=-1)
-            half_cell = self.grid.step_m / np.sqrt(2.0)
+            half_cell = self.grid.half_diagonal_m
             heard = np.zeros(arrival.shape, dtype=bool)
             louder = np.zeros(nodes.size, dtype=bool)
             jumps = set(recent) | set(self.jump_of[earlier][self.jump_of[earlier] >= 0].tolist())
