@@ -45,7 +45,8 @@ def pull(generator, seed, angle):
     O.bodies[int(left[np.argmin(np.abs(pk.pos[left, 1] - SIDE / 2))])].state.blockedDOFs = "xyzXYZ"
     peak, force = 0.0, []
     while True:
-        O.run(20, True)
+        for _ in range(20):
+            O.step()  # not O.run(20, True), whose wait sleeps: 3/4 of the pulls' time
         f = -sum(O.forces.f(int(i))[0] for i in right)
         force.append(f)
         peak = max(peak, f)
