@@ -24,7 +24,6 @@ import time
 import warnings
 
 import numpy as np
-from numba.typed import List
 import pyfftw
 import scipy
 
@@ -38,7 +37,7 @@ from .source import (CrackSource, crack_azimuthal_weight, crack_normals, directi
                      jump_rate_spectrum, uniform_phasor)
 from .wavenumber import WavenumberIntegral, lagrange_weights
 from .fftw import WindowTransform
-from .windows import pair_records
+from .windows import end_to_end, pair_records
 
 # Samples the window starts before the earliest possible arrival, so that the
 # band-limited onset is not cut.
@@ -279,9 +278,9 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
         layouts = []
         for depth, span in zip(depths, spans):
             groups = grid.tables(depth, span)
-            layouts.append((List([rows for _, _, rows, _ in groups]),
+            layouts.append((grid.packed(depth, span),
                             np.array([rows.shape[0] // orders for _, _, rows, _ in groups]),
-                            List([frequency_index[freqs] for _, freqs, _, _ in groups]),
+                            end_to_end([frequency_index[freqs] for _, freqs, _, _ in groups]),
                             [(stride, first) for stride, _, _, first in groups]))
     emission = np.empty((min(_BATCH, n_events), freq.size), dtype=complex)
     # numpy's and FFTW's transforms use exp(−iωt) forward, the conjugate of
@@ -313,18 +312,18 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
                 if orders > 1:
                     weights[:, 1] = twice[pair]
                 tables, columns, frequencies, strides = layouts[d]
-                firsts, stencils = List(), List()
-                for stride, first in strides:
-                    at, stencil = lagrange_weights(r[pair] / (stride * grid.spacing_m))
-                    firsts.append(at - first)
-                    stencils.append(stencil)
+                interpolations = [lagrange_weights(r[pair] / (stride * grid.spacing_m))
+                                  for stride, _ in strides]
+                firsts = np.array([at - first for (at, _), (_, first)
+                                   in zip(interpolations, strides)])
+                stencils = np.array([stencil for _, stencil in interpolations])
                 by_range = np.argsort(r[pair], kind="stable")
             else:  # each pair's own field, a row of one table
                 rows = heard_all[d][:, batch].reshape(channel.size, freq.size)
-                tables, columns = List([rows]), np.array([channel.size])
-                frequencies = List([frequency_index])
+                tables, columns = end_to_end([rows]), np.array([channel.size])
+                frequencies = end_to_end([frequency_index])
                 weights = np.ones((channel.size, 1))
-                firsts, stencils = List([np.arange(channel.size)]), List([weights])
+                firsts, stencils = np.arange(channel.size)[None], weights[None]
                 by_range = np.arange(channel.size)
             pair_records(tables, columns, frequencies, firsts, stencils, weights, shift, tau,
                          jump, emitted, omega[0], spacing, by_range, channel, start[pair],

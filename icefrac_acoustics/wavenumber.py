@@ -350,7 +350,7 @@ class RangeGrid:
         # against a direct sum at as many ranges
         self.points = max(s * (n - 1) for s, n in self.columns.items()) // _STRIDE_STEPS + 1
         self._bessel = None
-        self._tables = {}
+        self._tables, self._packed = {}, {}
 
     def _bessel_tables(self):
         """J_m(k r_j) for each stride: {stride: (3, orders, nodes, columns)},
@@ -383,22 +383,29 @@ class RangeGrid:
         m (None: all up to the largest; a table per depth over only the
         ranges its hydrophones hear costs only what they need).
         Interpolate at grid position r/(stride · spacing) − first column."""
-        low, high = (0.0, self.integral.max_range_m) if span_m is None else span_m
-        key = (float(depth_m), float(low), float(high))
+        key = self._key(depth_m, span_m)
         if key not in self._tables:
+            _, low, high = key
             integral, bessel = self.integral, self._bessel_tables()
             strides = self.strides[np.flatnonzero(integral.depths_m == key[0])[0]]
             orders = len(integral.orders)
-            groups = []
+            layout = []
             for s in np.unique(strides):
                 # the stencils of every range in the span (see lagrange_weights)
                 spacing = s * self.spacing_m
                 first = max(0, int(np.floor(low / spacing)) - _STENCIL // 2 + 1)
                 last = min(self.columns[int(s)], int(np.floor(high / spacing)) + _STENCIL // 2 + 1)
-                n = last - first
                 members = np.flatnonzero(strides == s)
                 freqs = np.concatenate([integral.blocks[b][0] for b in members])
-                table = np.empty((orders, n, freqs.size), dtype=complex)
+                layout.append((s, first, last, members, freqs))
+            # the tables end to end in one buffer, as windows.pair_records reads them
+            sizes = [orders * (last - first) * freqs.size for _, first, last, _, freqs in layout]
+            starts = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+            buffer = np.empty(starts[-1], dtype=complex)
+            groups = []
+            for (s, first, last, members, freqs), at, size in zip(layout, starts, sizes):
+                n = last - first
+                table = buffer[at:at + size].reshape(orders, n, freqs.size)
                 col = 0
                 for b in members:
                     weighted = integral.weighted(b, depth_m)
@@ -421,7 +428,20 @@ class RangeGrid:
                 # Stored (order × grid point, frequency): interpolation then reads rows.
                 groups.append((int(s), freqs, table.reshape(orders * n, -1), first))
             self._tables[key] = groups
+            self._packed[key] = (buffer.view(np.float64), 2 * starts)
         return self._tables[key]
+
+    def packed(self, depth_m, span_m=None):
+        """The tables of :meth:`tables` as they lie in memory, end to end:
+        (values, starts), table s's real and imaginary parts interleaved in
+        values[starts[s]:starts[s + 1]] (as :func:`.windows.end_to_end` lays
+        out arrays)."""
+        self.tables(depth_m, span_m)
+        return self._packed[self._key(depth_m, span_m)]
+
+    def _key(self, depth_m, span_m):
+        low, high = (0.0, self.integral.max_range_m) if span_m is None else span_m
+        return float(depth_m), float(low), float(high)
 
     def __call__(self, depth_m, range_m, order_weights=None):
         """Σ_m w_m G_m at the ranges: (n_range, n_freq), 1/m.

@@ -88,6 +88,18 @@ def _crack_factor(out, omega_first, spacing_rad_s, s, tau):
         f += 1
 
 
+def end_to_end(arrays):
+    """Arrays laid end to end, flattened: (values, starts), array s in
+    values[starts[s]:starts[s + 1]], a complex one as its real and imaginary
+    parts interleaved. :func:`pair_records` takes its groups' tables and
+    frequencies so, not as numba's typed lists, which compile anew in every
+    process (a second of each floe run's acoustics). One array is not copied."""
+    flat = [np.ascontiguousarray(a).reshape(-1) for a in arrays]
+    flat = [a.view(np.float64) if np.iscomplexobj(a) else a for a in flat]
+    starts = np.concatenate([[0], np.cumsum([a.size for a in flat])]).astype(np.int64)
+    return (flat[0] if len(flat) == 1 else np.concatenate(flat)), starts
+
+
 # Pairs interpolated together (one matrix product over the table rows their
 # stencils share), and how many rows beyond one stencil such a group may span.
 _GROUP_PAIRS = 16
@@ -109,9 +121,11 @@ def pair_records(tables, columns, freq_index, firsts, stencils, order_weights, s
 
     Per pair p, at each frequency: the field G = Σ_o w_po Σ_q l_pq
     T[o·columns + |first_p + q|], interpolated in the range table T of the
-    frequency's group (``tables[s]``, C-contiguous, (orders · columns[s],
-    frequencies ``freq_index[s]``); ``firsts[s]``, ``stencils[s]`` of shape
-    (pairs,), (pairs, stencil); ``order_weights`` w of shape (pairs, orders));
+    frequency's group s (``tables``, :func:`end_to_end` of the groups'
+    C-contiguous complex tables of shape (orders · columns[s], frequencies
+    ``freq_index`` s), ``freq_index`` the groups' frequencies end to end;
+    ``firsts[s]``, ``stencils[s]`` of shape (pairs,), (pairs, stencil);
+    ``order_weights`` w of shape (pairs, orders));
     the moving crack's D = (e^{iωs} − e^{iω(s+τ)})/τ (−iω e^{iωs} at τ = 0),
     s = ``start_s``, τ = ``delay_s``, ω = ``omega_first`` + fΔω; the
     emission E = ``emitted`` row ``jump_p``. conj(G·D·E) (the exp(+iωt)
@@ -128,43 +142,44 @@ def pair_records(tables, columns, freq_index, firsts, stencils, order_weights, s
     each table row is read once for all of them; then each pair's spectrum,
     transform and addition, with its spectrum and window in cache.
     """
+    table_values, table_starts = tables
+    freq_values, freq_starts = freq_index
     n_freq = emitted.shape[1]
     n_orders = order_weights.shape[1]
-    n_tables = len(tables)
+    n_tables = columns.size
+    n_stencil = stencils.shape[2]
     n_pairs = order.size
     n_samples = pressure.shape[1]
     width = window.size
-    span_max = 0
-    for s in range(n_tables):
-        span_max = max(span_max, stencils[s].shape[1] + _GROUP_SLACK)
-    weights = np.zeros((n_orders, _GROUP_PAIRS, span_max))
-    fields = [np.empty((_GROUP_PAIRS, 2 * freq_index[s].size)) for s in range(n_tables)]
+    weights = np.zeros((n_orders, _GROUP_PAIRS, n_stencil + _GROUP_SLACK))
+    fields = [np.empty((_GROUP_PAIRS, 2 * (freq_starts[s + 1] - freq_starts[s])))
+              for s in range(n_tables)]
     factor = np.empty(n_freq, dtype=np.complex128)
     lows, highs = np.empty(n_tables, dtype=np.int64), np.empty(n_tables, dtype=np.int64)
     begin = 0
     while begin < n_pairs:
         for s in range(n_tables):
-            lows[s], highs[s] = _stencil_rows(firsts[s], stencils[s].shape[1], order[begin])
+            lows[s], highs[s] = _stencil_rows(firsts[s], n_stencil, order[begin])
         end = begin + 1
         while end < n_pairs and end - begin < _GROUP_PAIRS:
             fits = True
             for s in range(n_tables):
-                low, high = _stencil_rows(firsts[s], stencils[s].shape[1], order[end])
-                if (max(high, highs[s]) - min(low, lows[s]) + 1
-                        > stencils[s].shape[1] + _GROUP_SLACK):
+                low, high = _stencil_rows(firsts[s], n_stencil, order[end])
+                if max(high, highs[s]) - min(low, lows[s]) + 1 > n_stencil + _GROUP_SLACK:
                     fits = False
                     break
             if not fits:
                 break
             for s in range(n_tables):
-                low, high = _stencil_rows(firsts[s], stencils[s].shape[1], order[end])
+                low, high = _stencil_rows(firsts[s], n_stencil, order[end])
                 lows[s], highs[s] = min(low, lows[s]), max(high, highs[s])
             end += 1
         count = end - begin
         for s in range(n_tables):
-            rows = tables[s].view(np.float64)
+            row_width = 2 * (freq_starts[s + 1] - freq_starts[s])
+            rows = table_values[table_starts[s]:table_starts[s + 1]].reshape(
+                (n_orders * columns[s], row_width))
             first, stencil = firsts[s], stencils[s]
-            n_stencil = stencil.shape[1]
             lo = lows[s]
             span = highs[s] - lo + 1
             weights[:, :count, :span] = 0.0
@@ -186,7 +201,7 @@ def pair_records(tables, columns, freq_index, firsts, stencils, order_weights, s
             e = emitted[jump[p]]
             for s in range(n_tables):
                 g = fields[s][i]
-                index = freq_index[s]
+                index = freq_values[freq_starts[s]:freq_starts[s + 1]]
                 for j in range(index.size):
                     f = index[j]
                     spectrum[f] = np.conj((g[2 * j] + 1j * g[2 * j + 1]) * factor[f] * e[f])

@@ -256,10 +256,9 @@ def test_compiled_pair_records_are_the_windows_of_field_times_directivity_times_
     times e^{σt}, into its channel from its first sample on; pairs far
     apart, folded at r = 0, more near one another than one group takes, and
     windows cut at both ends of the record."""
-    from numba.typed import List
     from icefrac_acoustics.source import moving_crack_factor
     from icefrac_acoustics.fftw import WindowTransform
-    from icefrac_acoustics.windows import pair_records
+    from icefrac_acoustics.windows import end_to_end, pair_records
     rng = np.random.default_rng(2)
     n_window, spacing, damping = 64, 2 * np.pi * 5.0, 17.0
     n_freq = n_window // 2 + 1
@@ -268,12 +267,11 @@ def test_compiled_pair_records_are_the_windows_of_field_times_directivity_times_
     columns = [40, 25]
     tables = [rng.normal(size=(2 * c, g.size)) + 1j * rng.normal(size=(2 * c, g.size))
               for c, g in zip(columns, groups)]
-    stencil_points = [6, 4]
     # the first folds onto rows 2, 1, 0, 1, …; then 37 within a few rows
     first = np.concatenate([[-2, 5, 20], rng.integers(-3, 12, 37)])
     pairs = first.size
     firsts = [first, first // 2]
-    stencils = [rng.normal(size=(pairs, n)) for n in stencil_points]
+    stencils = rng.normal(size=(2, pairs, 6))
     order_weights = rng.normal(size=(pairs, 2))
     start, tau = rng.uniform(-0.005, 0.02, pairs), rng.uniform(0.0, 2e-3, pairs)
     tau[1::4] = 0.0
@@ -283,8 +281,8 @@ def test_compiled_pair_records_are_the_windows_of_field_times_directivity_times_
     undamp = np.exp(damping * np.arange(n_window) / 1000.0)
     pressure = np.zeros((2, 320))
     transform = WindowTransform(n_window)
-    pair_records(List(tables), np.array(columns), List(groups), List(firsts), List(stencils),
-                 order_weights, start, tau, jump, emitted, omega[0], spacing,
+    pair_records(end_to_end(tables), np.array(columns), end_to_end(groups), np.array(firsts),
+                 stencils, order_weights, start, tau, jump, emitted, omega[0], spacing,
                  np.argsort(first, kind="stable"), channel, first_sample, undamp,
                  transform.plan, transform.spectrum, transform.window, pressure)
     expected = np.zeros((2, 320 + 2 * n_window))
