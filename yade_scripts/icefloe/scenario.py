@@ -15,7 +15,7 @@ import time
 from icefrac_acoustics.events import read_breaks
 from icefrac_acoustics.floerun import read_history
 
-from . import breaklog, loop, plots, scene
+from . import breaklog, loop, scene
 from .model import prepare
 from .record import RunRecord
 
@@ -55,6 +55,9 @@ def run(spec, model=None, model_s=None, progress=print):
         rows = read_history(record.history_path)
         results = record.results(counts, breaks, rows)
     if spec.figures:
+        # imported only here: matplotlib's pyplot costs a fifth of a second of
+        # start-up that a run without figures (every study run) need not pay
+        from . import plots
         with record.stage("figures"):
             plots.all_figures(model, breaks, rows, results, os.path.join(spec.out, "figures"))
     if spec.acoustics:
