@@ -175,8 +175,6 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
     spread = medium.elastic and source_depth_m is None
     h = medium.ice.thickness_m / 2.0 if source_depth_m is None else float(source_depth_m)
     medium.check_source_depth(h)
-    normals = crack_normals(table["nx"], table["ny"]) if medium.elastic else None
-
     dt = 1.0 / fs_hz
     n_window = 1 << math.ceil(math.log2(window_s * fs_hz))
     if medium.elastic and n_window * dt > _ELASTIC_WINDOW_S:
@@ -184,155 +182,20 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
                          f"ice takes at most {_ELASTIC_WINDOW_S} s (a longer window damps the "
                          "complex frequencies less, and the plate's complex modes come nearer "
                          "the integration contour: see plate.plate_contour_depth)")
-    # Geometry of every (hydrophone, jump) pair, shape (channels, jumps).
-    dx = hydrophones[:, :1] - table["x_m"]
-    dy = hydrophones[:, 1:2] - table["y_m"]
-    # A jump straight above a hydrophone: the field is regular at r = 0,
-    # but the transforms take r > 0; a millimetre changes nothing audible.
-    r = np.maximum(np.hypot(dx, dy), 1e-3)
-    slant = np.hypot(r, hydrophones[:, 2:] - h)
-    tx, ty = jump_directions(table)
-    cos_angle = (tx * dx + ty * dy) / slant
-    # the order-2 field's weight, cos 2(φ − α) (an empty row for a monopole)
-    twice = (crack_azimuthal_weight(*normals, dx, dy) if normals is not None
-             else np.empty((hydrophones.shape[0], 0, table["t_s"].size)))
-    # No sound can arrive before the jump's nearest point is reached at the
-    # fastest speed in the stack (the crack reaches down to the ice's bottom).
-    lowest = medium.ice_bottom_m if spread else h
-    nearest = np.maximum(np.hypot(r, hydrophones[:, 2:] - lowest) - 0.5 * table["length_m"],
-                         0.0)
-    earliest = table["t_s"] + nearest / medium.max_speed_m_s
-    start = np.floor(earliest * fs_hz).astype(np.int64) - _LEAD_SAMPLES
-
-    n_events, n_channels = table["t_s"].size, hydrophones.shape[0]
-    last_end = int(start.max()) + n_window if n_events else n_window
-    if duration_s is None:
-        n_samples = max(last_end, 1)
-    else:
-        if not (np.isfinite(duration_s) and duration_s > 0):
-            raise ValueError(f"duration_s must be positive, got {duration_s!r}")
-        n_samples = int(round(duration_s * fs_hz))
-        late = np.flatnonzero(table["t_s"] >= n_samples * dt)
-        if late.size:
-            raise ValueError(f"duration_s = {duration_s} s ends before {late.size} of the "
-                             f"{n_events} crack jumps (the first at t = "
-                             f"{table['t_s'][late[0]]} s); lengthen the record or pass "
-                             "duration_s=None")
-    cut = int(np.count_nonzero(start + n_window > n_samples))
-    if cut:
-        warnings.warn(f"{cut} jump window(s) run past the record's end at "
-                      f"{n_samples * dt:.6g} s and are cut there", stacklevel=2)
-
-    # Complex frequencies ω + iσ give the spectrum of the window times e^{−σt}:
-    # what rings on past the window's end comes back, wrapped onto its start,
-    # weakened by e^{−σ T_w}; multiplying the window by e^{σt} undoes the rest.
-    damping = math.log(1.0 / _WRAP_SUPPRESSION) / (n_window * dt)
-    freq = np.fft.rfftfreq(n_window, dt)
-    omega = 2.0 * np.pi * freq + 1j * damping
-    undamp = np.exp(damping * np.arange(n_window) * dt)
-    spacing = 2.0 * np.pi * (freq[1] - freq[0])
-    phasor = uniform_phasor(freq.size, spacing, damping)
+    pairs = _Pairs(table, hydrophones, medium, h, spread, fs_hz)
+    n_samples, cut = _record_samples(table["t_s"], pairs.start, n_window, fs_hz, duration_s)
+    spectra = _Spectra(n_window, dt)
     setup_s = time.perf_counter() - clock
+
     clock = time.perf_counter()
-    # One wavenumber integral for every hydrophone depth (the kernel once per
-    # frequency), one Bessel table per range grid for all of them.
-    depths, depth_index = np.unique(hydrophones[:, 2], return_inverse=True)
-    members = [np.flatnonzero(depth_index == d) for d in range(depths.size)]
-    needed = float(r.max()) if n_events else 1.0
-    integral, reused = _integral(medium, model, freq, None if spread else h, depths, damping,
-                                 needed, max_range_m, fields, (n_window, float(fs_hz)))
-    on_grid = integral is not None and (fields is not None
-                                     or integral.range_grid().points < r.size)
-    if integral is None:  # stationary phase: cheap at any range
-        heard_all = [np.ascontiguousarray(stationary_phase(medium, omega, r[m].ravel(), h,
-                                                           depth).T)
-                     .reshape(m.size, n_events, freq.size) for m, depth in zip(members, depths)]
-    elif on_grid:
-        # Tables kept in ``fields`` serve later calls too: those span every
-        # range; a call's own span only the ranges its hydrophones hear.
-        spans = [None if fields is not None else (float(r[m].min()), float(r[m].max()))
-                 for m in members]
-        for depth, span in zip(depths, spans):
-            integral.range_grid().tables(depth, span)
-    else:
-        heard_all = []
-        for m, depth in zip(members, depths):
-            field = integral.direct(depth, r[m].ravel())  # (orders, frequencies, pairs)
-            if len(integral.orders) > 1:
-                field = field[0] + field[1] * twice[m].ravel()
-            else:
-                field = field[0]
-            heard_all.append(np.ascontiguousarray(field.T).reshape(m.size, n_events, freq.size))
-    filter_response = antialias_response(omega, fs_hz) if antialias else np.ones(freq.size)
+    heard = _Field(medium, model, spectra, None if spread else h, hydrophones[:, 2], pairs,
+                   fields, max_range_m, fs_hz)
     table_s = time.perf_counter() - clock
 
     clock = time.perf_counter()
-    pressure = np.zeros((n_channels, n_samples))
-    transform = WindowTransform(n_window)
-    orders = 1 if integral is None else len(integral.orders)
-    frequency_index = np.arange(freq.size)
-    if on_grid:
-        # per depth: its tables (one per stride), their columns per order,
-        # their frequencies, and each's stride and first column
-        grid = integral.range_grid()
-        layouts = []
-        for depth, span in zip(depths, spans):
-            groups = grid.tables(depth, span)
-            layouts.append((grid.packed(depth, span),
-                            np.array([rows.shape[0] // orders for _, _, rows, _ in groups]),
-                            end_to_end([frequency_index[freqs] for _, freqs, _, _ in groups]),
-                            [(stride, first) for stride, _, _, first in groups]))
-    emission = np.empty((min(_BATCH, n_events), freq.size), dtype=complex)
-    # numpy's and FFTW's transforms use exp(−iωt) forward, the conjugate of
-    # this package's convention; 1/dt turns the spectrum into samples,
-    # 1/n_window is the normalisation FFTW's inverse leaves out.
-    scale = filter_response / (dt * n_window)
-    bar = Progress(n_events * n_channels, "synthesis", enabled=progress)
-    for first_jump in range(0, n_events, _BATCH):
-        batch = slice(first_jump, min(first_jump + _BATCH, n_events))
-        count = batch.stop - batch.start
-        emitted = emission[:count]
-        for row in range(0, count, _EMISSION_ROWS):
-            stop = min(row + _EMISSION_ROWS, count)
-            rows = slice(batch.start + row, batch.start + stop)
-            emitted[row:stop] = jump_rate_spectrum(
-                omega, table["length_m"][rows, None], table["opening_m"][rows, None], medium,
-                source, phasor)
-        emitted *= scale
-        for d, depth in enumerate(depths):
-            # the depth's pairs, hydrophone by hydrophone: (channel, jump)
-            channel = np.repeat(members[d], count)
-            jump = np.tile(np.arange(count), members[d].size)
-            pair = (channel, batch.start + jump)
-            shift, tau = directivity_times(table["length_m"][batch][jump], cos_angle[pair],
-                                           medium, source,
-                                           table["t_s"][batch][jump] - start[pair] * dt)
-            if on_grid:
-                weights = np.ones((channel.size, orders))  # m = 0, and m = 2
-                if orders > 1:
-                    weights[:, 1] = twice[pair]
-                tables, columns, frequencies, strides = layouts[d]
-                interpolations = [lagrange_weights(r[pair] / (stride * grid.spacing_m))
-                                  for stride, _ in strides]
-                firsts = np.array([at - first for (at, _), (_, first)
-                                   in zip(interpolations, strides)])
-                stencils = np.array([stencil for _, stencil in interpolations])
-                by_range = np.argsort(r[pair], kind="stable")
-            else:  # each pair's own field, a row of one table
-                rows = heard_all[d][:, batch].reshape(channel.size, freq.size)
-                tables, columns = end_to_end([rows]), np.array([channel.size])
-                frequencies = end_to_end([frequency_index])
-                weights = np.ones((channel.size, 1))
-                firsts, stencils = np.arange(channel.size)[None], weights[None]
-                by_range = np.arange(channel.size)
-            pair_records(tables, columns, frequencies, firsts, stencils, weights, shift, tau,
-                         jump, emitted, omega[0], spacing, by_range, channel, start[pair],
-                         undamp, transform.plan, transform.spectrum, transform.window, pressure)
-            bar.advance(channel.size)
-    bar.close()
+    pressure = _overlap_add(table, medium, source, spectra, pairs, heard, n_samples,
+                            antialias, fs_hz, progress)
     synthesis_s = time.perf_counter() - clock
-    evaluation = ("stationary phase" if integral is None else
-                  f"range grid, {integral.range_grid().points} points" if on_grid else "direct")
 
     meta = {
         "model": model,
@@ -352,10 +215,10 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
         "source_depth_m": None if spread else h,
         "window_samples": n_window,
         "window_s": n_window * dt,
-        "damping_per_s": damping,
-        "events": n_events,
+        "damping_per_s": spectra.damping,
+        "events": table["t_s"].size,
         "cut_windows": cut,
-        "field_evaluation": {f"{depth:g} m": evaluation for depth in depths},
+        "field_evaluation": {f"{depth:g} m": heard.evaluation for depth in heard.depths},
         "antialias": "butterworth order 8 at 0.4 fs" if antialias else None,
         "source": {"crack_speed_m_s": source.crack_speed_m_s,
                    "roughening_amplitude": source.roughening_amplitude,
@@ -365,11 +228,198 @@ def synthesize(events, medium, hydrophone_xyz_m, fs_hz=20000.0, duration_s=None,
                      "scipy": scipy.__version__, "pyfftw": pyfftw.__version__},
         "timings_s": {"setup": setup_s, "transfer_function": table_s,
                       "synthesis": synthesis_s},
-        "fields_reused": reused,
+        "fields_reused": heard.reused,
     })
     return Record(t_s=np.arange(n_samples) * dt,
                   p_pa=pressure[0] if one_channel else pressure, fs_hz=fs_hz, meta=meta,
                   hydrophones_xyz_m=hydrophones)
+
+
+class _Pairs:
+    """The geometry of every (hydrophone, jump) pair, arrays of shape
+    (channels, jumps): the range ``r`` (m), the cosine of the angle between
+    the jump's direction and the line to the hydrophone ``cos_angle``, the
+    order-2 field's weight cos 2(φ − α) ``twice`` (an empty row for fluid ice's
+    monopole), and the sample each pair's window ``start``s at."""
+
+    def __init__(self, table, hydrophones, medium, h, spread, fs_hz):
+        dx = hydrophones[:, :1] - table["x_m"]
+        dy = hydrophones[:, 1:2] - table["y_m"]
+        # A jump straight above a hydrophone: the field is regular at r = 0,
+        # but the transforms take r > 0; a millimetre changes nothing audible.
+        self.r = np.maximum(np.hypot(dx, dy), 1e-3)
+        slant = np.hypot(self.r, hydrophones[:, 2:] - h)
+        tx, ty = jump_directions(table)
+        self.cos_angle = (tx * dx + ty * dy) / slant
+        self.twice = (crack_azimuthal_weight(*crack_normals(table["nx"], table["ny"]), dx, dy)
+                      if medium.elastic else
+                      np.empty((hydrophones.shape[0], 0, table["t_s"].size)))
+        # No sound can arrive before the jump's nearest point is reached at the
+        # fastest speed in the stack (the crack reaches down to the ice's bottom).
+        lowest = medium.ice_bottom_m if spread else h
+        nearest = np.maximum(np.hypot(self.r, hydrophones[:, 2:] - lowest)
+                             - 0.5 * table["length_m"], 0.0)
+        earliest = table["t_s"] + nearest / medium.max_speed_m_s
+        self.start = np.floor(earliest * fs_hz).astype(np.int64) - _LEAD_SAMPLES
+
+
+def _record_samples(t_s, start, n_window, fs_hz, duration_s):
+    """The record's length in samples, and how many pairs' windows it cuts
+    (warned of); ``duration_s`` None: long enough for the last window."""
+    if duration_s is None:
+        n_samples = max(int(start.max()) + n_window if t_s.size else n_window, 1)
+    else:
+        if not (np.isfinite(duration_s) and duration_s > 0):
+            raise ValueError(f"duration_s must be positive, got {duration_s!r}")
+        n_samples = int(round(duration_s * fs_hz))
+        late = np.flatnonzero(t_s >= n_samples / fs_hz)
+        if late.size:
+            raise ValueError(f"duration_s = {duration_s} s ends before {late.size} of the "
+                             f"{t_s.size} crack jumps (the first at t = {t_s[late[0]]} s); "
+                             "lengthen the record or pass duration_s=None")
+    cut = int(np.count_nonzero(start + n_window > n_samples))
+    if cut:
+        warnings.warn(f"{cut} jump window(s) run past the record's end at "
+                      f"{n_samples / fs_hz:.6g} s and are cut there", stacklevel=3)
+    return n_samples, cut
+
+
+class _Spectra:
+    """The windows' frequencies. Complex frequencies ω + iσ give the spectrum
+    of the window times e^{−σt}: what rings on past the window's end comes
+    back, wrapped onto its start, weakened by e^{−σ T_w}; multiplying the
+    window by ``undamp`` = e^{σt} undoes the rest."""
+
+    def __init__(self, n_window, dt):
+        self.n_window = n_window
+        self.damping = math.log(1.0 / _WRAP_SUPPRESSION) / (n_window * dt)
+        self.freq = np.fft.rfftfreq(n_window, dt)
+        self.omega = 2.0 * np.pi * self.freq + 1j * self.damping
+        self.undamp = np.exp(self.damping * np.arange(n_window) * dt)
+        self.spacing = 2.0 * np.pi * (self.freq[1] - self.freq[0])
+        self.phasor = uniform_phasor(self.freq.size, self.spacing, self.damping)
+
+
+class _Field:
+    """The field of a unit jump at every pair, as :func:`.windows.pair_records`
+    reads it: one wavenumber integral for every hydrophone depth (the kernel
+    once per frequency), and either its range grid's tables (one Bessel table
+    for all depths; a table per depth over the ranges its hydrophones hear),
+    or, with fewer ranges than the grid has points, each pair's own field
+    summed at its range, or by stationary phase (``model="asymptotic"``)."""
+
+    def __init__(self, medium, model, spectra, h, hydrophone_depths, pairs, fields,
+                 max_range_m, fs_hz):
+        self.depths, depth_index = np.unique(hydrophone_depths, return_inverse=True)
+        self.members = [np.flatnonzero(depth_index == d) for d in range(self.depths.size)]
+        self.r = r = pairs.r
+        freq = spectra.freq
+        needed = float(r.max()) if r.size else 1.0
+        integral, self.reused = _integral(medium, model, freq, h, self.depths, spectra.damping,
+                                          needed, max_range_m, fields,
+                                          (spectra.n_window, float(fs_hz)))
+        self.orders = 1 if integral is None else len(integral.orders)
+        self.grid = None
+        if integral is None:  # stationary phase: cheap at any range
+            self.evaluation = "stationary phase"
+            self._own = [np.ascontiguousarray(stationary_phase(medium, spectra.omega,
+                                                               r[m].ravel(), h, depth).T)
+                         .reshape(m.size, r.shape[1], freq.size)
+                         for m, depth in zip(self.members, self.depths)]
+        elif fields is not None or integral.range_grid().points < r.size:
+            self.grid = integral.range_grid()
+            self.evaluation = f"range grid, {self.grid.points} points"
+            # Tables kept in ``fields`` serve later calls too: those span every
+            # range; a call's own span only the ranges its hydrophones hear.
+            frequency = np.arange(freq.size)
+            self._layouts = []
+            for m, depth in zip(self.members, self.depths):
+                span = None if fields is not None else (float(r[m].min()), float(r[m].max()))
+                groups = self.grid.tables(depth, span)
+                # its tables (one per stride) end to end, their columns per
+                # order, their frequencies, and each's stride and first column
+                self._layouts.append((self.grid.packed(depth, span),
+                                      np.array([rows.shape[0] // self.orders
+                                                for _, _, rows, _ in groups]),
+                                      end_to_end([frequency[f] for _, f, _, _ in groups]),
+                                      [(stride, first) for stride, _, _, first in groups]))
+        else:
+            self.evaluation = "direct"
+            self._own = []
+            for m, depth in zip(self.members, self.depths):
+                own = integral.direct(depth, r[m].ravel())  # (orders, frequencies, pairs)
+                own = own[0] + own[1] * pairs.twice[m].ravel() if self.orders > 1 else own[0]
+                self._own.append(np.ascontiguousarray(own.T).reshape(m.size, r.shape[1],
+                                                                     freq.size))
+
+    def interpolation(self, d, channel, jump, batch, twice):
+        """:func:`.windows.pair_records`' tables, columns, frequencies,
+        stencils' first rows, stencils and order weights, and the order to
+        take the pairs in, for the pairs (``channel``, jump ``batch.start`` +
+        ``jump``) at depth ``d``; ``twice`` the pairs' order-2 weights."""
+        pair = (channel, batch.start + jump)
+        if self.grid is None:  # each pair's own field, a row of one table
+            rows = self._own[d][:, batch].reshape(channel.size, -1)
+            weights = np.ones((channel.size, 1))
+            return (end_to_end([rows]), np.array([channel.size]),
+                    end_to_end([np.arange(rows.shape[1])]), np.arange(channel.size)[None],
+                    weights[None], weights), np.arange(channel.size)
+        weights = np.ones((channel.size, self.orders))  # m = 0, and m = 2
+        if self.orders > 1:
+            weights[:, 1] = twice[pair]
+        tables, columns, frequencies, strides = self._layouts[d]
+        at = [lagrange_weights(self.r[pair] / (stride * self.grid.spacing_m))
+              for stride, _ in strides]
+        firsts = np.array([first_row - first for (first_row, _), (_, first) in zip(at, strides)])
+        stencils = np.array([stencil for _, stencil in at])
+        return ((tables, columns, frequencies, firsts, stencils, weights),
+                np.argsort(self.r[pair], kind="stable"))
+
+
+def _overlap_add(table, medium, source, spectra, pairs, heard, n_samples, antialias, fs_hz,
+                 progress):
+    """The record (channels, samples): every pair's window, its field times
+    the moving crack's directivity and delay times the jump's emission,
+    added in at its start; ``_BATCH`` jumps at a time, each depth's pairs in
+    one :func:`.windows.pair_records` call."""
+    n_events, n_channels = table["t_s"].size, pairs.r.shape[0]
+    pressure = np.zeros((n_channels, n_samples))
+    transform = WindowTransform(spectra.n_window)
+    emission = np.empty((min(_BATCH, n_events), spectra.freq.size), dtype=complex)
+    # numpy's and FFTW's transforms use exp(−iωt) forward, the conjugate of
+    # this package's convention; 1/dt turns the spectrum into samples,
+    # 1/n_window is the normalisation FFTW's inverse leaves out.
+    dt = 1.0 / fs_hz
+    filter_response = (antialias_response(spectra.omega, fs_hz) if antialias
+                       else np.ones(spectra.freq.size))
+    scale = filter_response / (dt * spectra.n_window)
+    bar = Progress(n_events * n_channels, "synthesis", enabled=progress)
+    for first_jump in range(0, n_events, _BATCH):
+        batch = slice(first_jump, min(first_jump + _BATCH, n_events))
+        count = batch.stop - batch.start
+        emitted = emission[:count]
+        for row in range(0, count, _EMISSION_ROWS):
+            stop = min(row + _EMISSION_ROWS, count)
+            rows = slice(batch.start + row, batch.start + stop)
+            emitted[row:stop] = jump_rate_spectrum(
+                spectra.omega, table["length_m"][rows, None], table["opening_m"][rows, None],
+                medium, source, spectra.phasor)
+        emitted *= scale
+        for d, members in enumerate(heard.members):
+            # the depth's pairs, hydrophone by hydrophone: (channel, jump)
+            channel = np.repeat(members, count)
+            jump = np.tile(np.arange(count), members.size)
+            pair = (channel, batch.start + jump)
+            shift, tau = directivity_times(table["length_m"][batch][jump],
+                                           pairs.cos_angle[pair], medium, source,
+                                           table["t_s"][batch][jump] - pairs.start[pair] * dt)
+            field, order = heard.interpolation(d, channel, jump, batch, pairs.twice)
+            pair_records(*field, shift, tau, jump, emitted, spectra.omega[0], spectra.spacing,
+                         order, channel, pairs.start[pair], spectra.undamp, transform.plan,
+                         transform.spectrum, transform.window, pressure)
+            bar.advance(channel.size)
+    bar.close()
+    return pressure
 
 
 def _integral(medium, model, freq, h, depths, damping, needed, max_range_m, fields, window):
