@@ -340,62 +340,21 @@ def fit(points, grids, simulated, observed, names, speeds_m_s=(430.0,), derived=
     log_speeds = np.log(np.asarray(speeds_m_s, float))
     fine_log_speeds = fine_speeds(log_speeds)
 
-    quads, logdets, features_used, scatter_dof = {}, {}, {}, {}
-    left_out, variances, rhos, calibrations, model = {}, {}, {}, {}, {}
-    for name, samples in simulated.items():
-        samples = np.asarray(samples, float)
-        cov, dof, dev, present = pooled_covariance(samples)      # cov (S, F, F)
-        pooled = np.diagonal(cov, axis1=-2, axis2=-1)
-        use = np.isfinite(pooled).all(axis=0) & (dof > 0)
-        left_out[name] = [n for n, ok in zip(names, use) if not ok]
-        if not use.any():
-            raise ValueError(f"{name}: no point ran two seeds, the scatter is unknown")
-        dev = dev[..., use]
-        usable = present.any(axis=1)
-        x = _scaled(points[usable], axes, varied)
-        pooled = pooled[:, use] + MIN_SCATTER ** 2                # (S, F')
-        corr = _correlations(dev[usable] / np.sqrt(pooled), present[usable], covariance)
-        rho = shared_packing_correlation(dev, present, points[:, 1])
-        means = seed_means(samples[usable])[..., use]             # (P', S, F')
-        mu = np.empty((fine_points.shape[0], log_speeds.size, use.sum()))
-        s2 = np.empty_like(mu)
-        calibration = []
-        for f in range(use.sum()):
-            gp = GaussianProcess(x, means[:, :, f], pooled[:, f],
-                                 _structure(present[usable], points[usable, 1], rho[f]))
-            mu[:, :, f], s2[:, :, f] = gp.predict(x_fine)
-            calibration.append(gp.calibration)
-        if log_speeds.size > 1:
-            mu = PchipInterpolator(log_speeds, mu, axis=1)(fine_log_speeds)
-            s2 = _linear(log_speeds, s2, fine_log_speeds, axis=1)
-            corr = _linear(log_speeds, corr, fine_log_speeds, axis=0)
-            pooled = _linear(log_speeds, pooled, fine_log_speeds, axis=0)
-        y = np.asarray(observed[name], float)[use]
-        quad = np.empty((fine_points.shape[0], fine_log_speeds.size))
-        logdet = np.empty_like(quad)
-        n = fine_points.shape[0]
-        for j in range(fine_log_speeds.size):
-            sd = np.sqrt(pooled[j])
-            c = np.broadcast_to(corr[j], (n,) + corr[j].shape)
-            quad[:, j], logdet[:, j] = _batched_quadratic(
-                y - mu[:, j], c * np.outer(sd, sd), c, s2[:, j])
-        quads[name], logdets[name], features_used[name] = quad, logdet, use
-        scatter_dof[name] = dof
-        variances[name], rhos[name] = pooled, rho
-        calibrations[name] = calibration
-        model[name] = (y, mu, s2, np.sqrt(pooled))
-
-    terms = sum(int(u.sum()) for u in features_used.values())
+    terms_of = {name: _observation_terms(points, np.asarray(samples, float),
+                                         np.asarray(observed[name], float), names, axes,
+                                         varied, x_fine, log_speeds, fine_log_speeds,
+                                         covariance, name)
+                for name, samples in simulated.items()}
+    terms = sum(int(t.used.sum()) for t in terms_of.values())
     speed_parameters = len(simulated) if log_speeds.size > 1 else 0
     dof = terms - len(varied) - speed_parameters
-    chi2_fine = sum(q.min(axis=1) for q in quads.values())
+    chi2_fine = sum(t.quad.min(axis=1) for t in terms_of.values())
     chi2_min = float(chi2_fine.min())
     scale = (max(1.0, chi2_min / dof)
              if dof > 0 and chi2_min > chi2_distribution.ppf(MISFIT_QUANTILE, dof) else 1.0)
-    loglike = {name: -0.5 * ((scatter_dof[name] + 1)
-                             * np.log1p(quads[name] / (scale * scatter_dof[name]))
-                             + logdets[name] + features_used[name].sum() * np.log(scale))
-               for name in simulated}
+    loglike = {name: -0.5 * ((t.scatter_dof + 1) * np.log1p(t.quad / (scale * t.scatter_dof))
+                             + t.logdet + t.used.sum() * np.log(scale))
+               for name, t in terms_of.items()}
     marginal = {name: logsumexp(ll, axis=1) - np.log(ll.shape[1]) for name, ll in loglike.items()}
     log_post_points = sum(marginal.values())
     log_posterior = np.full(supported.shape, -np.inf)
@@ -432,8 +391,9 @@ def fit(points, grids, simulated, observed, names, speeds_m_s=(430.0,), derived=
             speeds[name] = (float(v[j_best]), *(float(np.exp(q)) for q in (lo, hi, lo95, hi95)))
         else:
             speeds[name] = None
-        y, mu, s2, sd = model[name]
-        used = [n for n, ok in zip(names, features_used[name]) if ok]
+        t = terms_of[name]
+        y, mu, s2, sd = t.observed, t.mean, t.surrogate_variance, t.scatter
+        used = [n for n, ok in zip(names, t.used) if ok]
         pulls[name] = {
             feature: {"observed": float(y[f]), "model": float(mu[best_flat, j_best, f]),
                       "scatter": float(sd[j_best, f]),
@@ -444,12 +404,100 @@ def fit(points, grids, simulated, observed, names, speeds_m_s=(430.0,), derived=
     result = Fit(best=best, interval68=interval68, interval95=interval95, varied=varied,
                  chi2_min=chi2_min, terms=terms, dof=dof, scale=scale, axes=axes,
                  log_posterior=log_posterior, crack_speed=speeds, pulls=pulls,
-                 left_out=left_out, variance=variances, shared_packing_correlation=rhos,
-                 surrogate_calibration=calibrations)
+                 left_out={name: t.left_out for name, t in terms_of.items()},
+                 variance={name: t.variance for name, t in terms_of.items()},
+                 shared_packing_correlation={name: t.rho for name, t in terms_of.items()},
+                 surrogate_calibration={name: t.calibration for name, t in terms_of.items()})
     for quantity, values in (derived or {}).items():
         result.derived[quantity] = _derived(points, values, varied, axes, mesh, weights,
                                             best_index)
     return result
+
+
+@dataclass
+class _Terms:
+    """One observation's part of the misfit (:func:`_observation_terms`).
+
+    Attributes
+    ----------
+    quad, logdet : ndarray
+        (fine points, fine speeds): rᵀC⁻¹r and log det C of its residual.
+    used : ndarray
+        (features,) bool: the features whose seeds' scatter is known.
+    left_out : list of str
+        The names of the others.
+    scatter_dof : ndarray
+        (features,) the seeds' degrees of freedom.
+    variance, scatter : ndarray
+        (fine speeds, used features): the seeds' pooled variance, its root.
+    rho : ndarray
+        The runs' shared-packing correlation, per feature.
+    calibration : list
+        Each feature's surrogate's calibration.
+    observed : ndarray
+        (used features,) the observation's features.
+    mean, surrogate_variance : ndarray
+        (fine points, fine speeds, used features): the surrogate's prediction.
+    """
+
+    quad: np.ndarray
+    logdet: np.ndarray
+    used: np.ndarray
+    left_out: list
+    scatter_dof: np.ndarray
+    variance: np.ndarray
+    scatter: np.ndarray
+    rho: np.ndarray
+    calibration: list
+    observed: np.ndarray
+    mean: np.ndarray
+    surrogate_variance: np.ndarray
+
+
+def _observation_terms(points, samples, observed, names, axes, varied, x_fine,
+                       log_speeds, fine_log_speeds, covariance, name):
+    """The misfit's terms of one observation: the seeds' pooled scatter and
+    correlations, a Gaussian-process surrogate of each feature's seed mean
+    over the points (interpolated in log speed), and at every fine point and
+    speed the quadratic form and log-determinant of the residual."""
+    cov, dof, dev, present = pooled_covariance(samples)      # cov (S, F, F)
+    pooled = np.diagonal(cov, axis1=-2, axis2=-1)
+    use = np.isfinite(pooled).all(axis=0) & (dof > 0)
+    if not use.any():
+        raise ValueError(f"{name}: no point ran two seeds, the scatter is unknown")
+    dev = dev[..., use]
+    usable = present.any(axis=1)
+    x = _scaled(points[usable], axes, varied)
+    pooled = pooled[:, use] + MIN_SCATTER ** 2                # (S, F')
+    corr = _correlations(dev[usable] / np.sqrt(pooled), present[usable], covariance)
+    rho = shared_packing_correlation(dev, present, points[:, 1])
+    means = seed_means(samples[usable])[..., use]             # (P', S, F')
+    n = x_fine.shape[0]
+    mu = np.empty((n, log_speeds.size, use.sum()))
+    s2 = np.empty_like(mu)
+    calibration = []
+    for f in range(use.sum()):
+        gp = GaussianProcess(x, means[:, :, f], pooled[:, f],
+                             _structure(present[usable], points[usable, 1], rho[f]))
+        mu[:, :, f], s2[:, :, f] = gp.predict(x_fine)
+        calibration.append(gp.calibration)
+    if log_speeds.size > 1:
+        mu = PchipInterpolator(log_speeds, mu, axis=1)(fine_log_speeds)
+        s2 = _linear(log_speeds, s2, fine_log_speeds, axis=1)
+        corr = _linear(log_speeds, corr, fine_log_speeds, axis=0)
+        pooled = _linear(log_speeds, pooled, fine_log_speeds, axis=0)
+    y = observed[use]
+    quad = np.empty((n, fine_log_speeds.size))
+    logdet = np.empty_like(quad)
+    for j in range(fine_log_speeds.size):
+        sd = np.sqrt(pooled[j])
+        c = np.broadcast_to(corr[j], (n,) + corr[j].shape)
+        quad[:, j], logdet[:, j] = _batched_quadratic(
+            y - mu[:, j], c * np.outer(sd, sd), c, s2[:, j])
+    return _Terms(quad=quad, logdet=logdet, used=use,
+                  left_out=[f for f, ok in zip(names, use) if not ok], scatter_dof=dof,
+                  variance=pooled, rho=rho, calibration=calibration, observed=y, mean=mu,
+                  surrogate_variance=s2, scatter=np.sqrt(pooled))
 
 
 def _linear(x, values, x_new, axis):
