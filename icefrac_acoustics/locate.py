@@ -323,7 +323,7 @@ def locate(record, medium, region=None, picker=CATALOGUE_PICKER, locator=Locator
     bounds = (x_lo, x_hi, y_lo, y_hi)
     setting = (medium, xyz, grid, model, locator, need, bounds, source_depth_m, picker,
                (jump_length_m, source))
-    *first, horizon = _associate(picks, *setting, progress)
+    *first, horizon = _Association(picks, *setting).run(progress)
     guided = _guided_picks(picks, first[0], *setting) if locator.guided else None
     if guided is not None:
         picks, first = _associate_again(picks, guided, first, horizon + 2 * grid.spread_s,
@@ -363,49 +363,72 @@ def _sigma(picks, locator, medium):
     return np.sqrt(picks.sigma_s ** 2 + _model_variance(locator, medium))
 
 
-def _associate(picks, medium, xyz, grid, model, locator, need, bounds, source_depth_m, picker,
-               jumps, progress, label="association"):
-    """Steps 2–5 of the module docstring on ``picks``: each pick's state, the
+class _Association:
+    """Steps 2–5 of the module docstring on ``picks``: each window's
+    candidate sources tried in turn, until one is located, its picks are
+    heard again, or none can be; :meth:`run` gives each pick's state, the
     located jumps' rows, their picks, the unlocated detections, and how long
     after a pick the association may still read it (s: seafloor paths and
     bursts)."""
-    x_lo, x_hi, y_lo, y_hi = bounds
-    spread = grid.spread_s
-    sigma = _sigma(picks, locator, medium)
-    state = np.full(len(picks), _FREE)
-    lone_best = np.zeros(len(picks), dtype=int)
-    failure = {}
-    found, members_of = [], []
-    unlocated = {name: [] for name in UNLOCATED_COLUMNS}
-    later = HeardAgain(medium, xyz, grid, model, locator, source_depth_m, picks, sigma,
-                        picker, jumps)
-    fitter = _Fitter(picks, sigma, model, locator, need)
-    bar = Progress(len(picks), label, enabled=progress)
-    t = picks.time_s
-    known = {}  # each seed's best source, while all its picks are free
-    while True:
-        free = np.flatnonzero(state == _FREE)
-        bar.advance(len(picks) - free.size - bar.done)
-        if free.size == 0:
-            break
+
+    def __init__(self, picks, medium, xyz, grid, model, locator, need, bounds, source_depth_m,
+                 picker, jumps):
+        self.picks, self.grid, self.model, self.locator, self.need = picks, grid, model, \
+            locator, need
+        self.bounds = bounds
+        self.sigma = _sigma(picks, locator, medium)
+        self.state = np.full(len(picks), _FREE)
+        self.lone_best = np.zeros(len(picks), dtype=int)
+        self.failure = {}
+        self.found, self.members_of = [], []
+        self.later = HeardAgain(medium, xyz, grid, model, locator, source_depth_m, picks,
+                                self.sigma, picker, jumps)
+        self.fitter = _Fitter(picks, self.sigma, model, locator, need)
+        self.known = {}  # each seed's best source, while all its picks are free
+
+    def run(self, progress, label="association"):
+        picks, state = self.picks, self.state
+        bar = Progress(len(picks), label, enabled=progress)
+        while True:
+            free = np.flatnonzero(state == _FREE)
+            bar.advance(len(picks) - free.size - bar.done)
+            if free.size == 0:
+                break
+            self._window(free)
+        bar.close()
+        unlocated = {name: [] for name in UNLOCATED_COLUMNS}
+        spread = self.grid.spread_s
+        for part in _detections(picks, state == _LONE, spread):
+            _unlocated_row(unlocated, picks, part, f"no source explains its picks on "
+                           f"{self.need} channels (at most {int(self.lone_best[part].max())})")
+        for part in _detections(picks, state == _UNLOCATED, spread):
+            # picks let go because no candidate that held them could be located
+            _unlocated_row(unlocated, picks, part, self.failure[part[0]])
+        return state, self.found, self.members_of, unlocated, self.later.span
+
+    def _window(self, free):
+        """The window of the earliest free pick: its picks' best sources, tried
+        in turn (see :meth:`_try`)."""
+        t, state, spread = self.picks.time_s, self.state, self.grid.spread_s
         first = free[0]
         seeds = free[t[free] <= t[first] + spread]
         pool = free[t[free] <= t[first] + 2 * spread]
-        count, node, members, origin = _seed_sources(seeds, pool, known, picks, sigma, grid,
-                                                     locator.n_sigma)
-        if count[0] < need:
+        count, node, members, origin = _seed_sources(seeds, pool, self.known, self.picks,
+                                                     self.sigma, self.grid,
+                                                     self.locator.n_sigma)
+        if count[0] < self.need:
             # No source explains the earliest free pick on enough channels.
-            taken = (state != _HEARD_AGAIN) & (state != _FREE)
-            state[first] = _HEARD_AGAIN if later.explains([first], taken) else _LONE
-            lone_best[first] = count[0]
-            continue
+            state[first] = _HEARD_AGAIN if self.later.explains([first], self._taken()) else _LONE
+            self.lone_best[first] = count[0]
+            return
         # The candidates that explain the most channels first; of those, the
         # earliest: a jump's later sound can mimic a source only after it.
         # One that cannot be located gives way to the next (another seed's
         # group may hold the right pick where its own took a wrong one).
+        best_first = np.lexsort((origin, -count))
         ranked, seen = [], set()  # the window's distinct candidates, up to locator.candidates
-        for best in np.lexsort((origin, -count)):
-            if count[best] < need or len(ranked) == locator.candidates:
+        for best in best_first:
+            if count[best] < self.need or len(ranked) == self.locator.candidates:
                 break
             group = frozenset(members[best].tolist())
             if group not in seen:
@@ -415,80 +438,87 @@ def _associate(picks, medium, xyz, grid, model, locator, need, bounds, source_de
 
         def fit(b):
             if b not in fits:
-                fits[b] = fitter.fit(members[b], grid.x_m[node[b]], grid.y_m[node[b]], pool)
+                fits[b] = self.fitter.fit(members[b], self.grid.x_m[node[b]],
+                                          self.grid.y_m[node[b]], pool)
             return fits[b]
-
-        def refusal(solution):
-            """Why a fit is no location (step 5 of the module docstring), or None."""
-            if isinstance(solution, str):
-                return solution
-            x, y, _, covariance = solution[1][:4]
-            if not (x_lo <= x <= x_hi and y_lo <= y <= y_hi):
-                return f"located at ({x:.1f}, {y:.1f}) m, outside the search region"
-            error = float(np.sqrt(max(covariance[0, 0], covariance[1, 1])))
-            if error > max(x_hi - x_lo, y_hi - y_lo):
-                return (f"its picks on {len(solution[0])} channels do not place it: "
-                        f"±{error:.3g} m, wider than the search region")
-            return None
-
-        def heard_as_jump():
-            """The first candidate that locates and whose own seafloor paths
-            were heard: it is a jump, whatever earlier sound it also fits."""
-            for b in ranked:
-                solution = fit(b)
-                if refusal(solution) is None and \
-                        later.own_paths_heard(solution[0], *solution[1][:4], state == _FREE):
-                    return solution
-            return None
 
         reasons = []
         for best in ranked:
-            solution = fit(best)
-            taken = (state != _HEARD_AGAIN) & (state != _FREE)
-            fitted = members[best] if isinstance(solution, str) else solution[0]
-            echoes = later.echoes(fitted)
-            if echoes.size or later.explains(fitted, taken):
-                jump = heard_as_jump()
-                if jump is None and echoes.size:
-                    # Seafloor paths of a located jump on some channels: they
-                    # go, and what is left is tried again (with other picks,
-                    # or alone).
-                    state[echoes] = _HEARD_AGAIN
-                    break
-                if jump is None:
-                    # Only its earliest pick is taken for heard again: a later
-                    # jump's first arrivals on some channels may have joined
-                    # seafloor paths on others, and are tried again in their own.
-                    state[fitted[np.argmin(t[fitted])]] = _HEARD_AGAIN
-                    break
-                solution = jump
-            reason = refusal(solution)
-            if reason is not None:
-                reasons.append(reason)
-                continue
-            group, (x, y, t0, covariance, residual, _) = solution
-            state[group] = _JUMP
-            later.add(t0, model(x, y), group, x, y, covariance)
-            found.append((t0, x, y, np.sqrt(covariance[0, 0]), np.sqrt(covariance[1, 1]),
-                          covariance[0, 1], np.sqrt(covariance[2, 2]), len(group), residual,
-                          float(np.median(picks.snr_db[group]))))
-            members_of.append(np.sort(group))
-            break
-        if reasons and len(reasons) == len(ranked):
-            # None could be located: the earliest pick of the best is let go,
-            # with the best's reason; the rest are tried again without it.
-            group = members[int(np.lexsort((origin, -count))[0])]
-            let_go = group[np.argmin(t[group])]
-            state[let_go] = _UNLOCATED
-            failure[let_go] = reasons[0]
-    bar.close()
-    for part in _detections(picks, state == _LONE, spread):
-        _unlocated_row(unlocated, picks, part, f"no source explains its picks on {need} "
-                       f"channels (at most {int(lone_best[part].max())})")
-    for part in _detections(picks, state == _UNLOCATED, spread):
-        # picks let go because no candidate that held them could be located
-        _unlocated_row(unlocated, picks, part, failure[part[0]])
-    return state, found, members_of, unlocated, later.span
+            reason = self._try(fit(best), members[best], ranked, fit)
+            if reason is None:
+                return
+            reasons.append(reason)
+        if not reasons:
+            return
+        # None could be located: the earliest pick of the best is let go,
+        # with the best's reason; the rest are tried again without it.
+        group = members[int(best_first[0])]
+        let_go = group[np.argmin(t[group])]
+        state[let_go] = _UNLOCATED
+        self.failure[let_go] = reasons[0]
+
+    def _try(self, solution, members, ranked, fit):
+        """One candidate: located (its picks a jump's), or its picks heard
+        again (seafloor paths of a located jump, or an earlier sound), and
+        None; else why it is no location."""
+        state, later = self.state, self.later
+        fitted = members if isinstance(solution, str) else solution[0]
+        echoes = later.echoes(fitted)
+        if echoes.size or later.explains(fitted, self._taken()):
+            jump = self._heard_as_jump(ranked, fit)
+            if jump is None and echoes.size:
+                # Seafloor paths of a located jump on some channels: they
+                # go, and what is left is tried again (with other picks,
+                # or alone).
+                state[echoes] = _HEARD_AGAIN
+                return None
+            if jump is None:
+                # Only its earliest pick is taken for heard again: a later
+                # jump's first arrivals on some channels may have joined
+                # seafloor paths on others, and are tried again in their own.
+                state[fitted[np.argmin(self.picks.time_s[fitted])]] = _HEARD_AGAIN
+                return None
+            solution = jump
+        reason = self._refusal(solution)
+        if reason is not None:
+            return reason
+        group, (x, y, t0, covariance, residual, _) = solution
+        state[group] = _JUMP
+        later.add(t0, self.model(x, y), group, x, y, covariance)
+        self.found.append((t0, x, y, np.sqrt(covariance[0, 0]), np.sqrt(covariance[1, 1]),
+                           covariance[0, 1], np.sqrt(covariance[2, 2]), len(group), residual,
+                           float(np.median(self.picks.snr_db[group]))))
+        self.members_of.append(np.sort(group))
+        return None
+
+    def _taken(self):
+        """The picks of located jumps, or let go."""
+        return (self.state != _HEARD_AGAIN) & (self.state != _FREE)
+
+    def _heard_as_jump(self, ranked, fit):
+        """The first candidate that locates and whose own seafloor paths
+        were heard: it is a jump, whatever earlier sound it also fits."""
+        for b in ranked:
+            solution = fit(b)
+            if self._refusal(solution) is None and \
+                    self.later.own_paths_heard(solution[0], *solution[1][:4],
+                                               self.state == _FREE):
+                return solution
+        return None
+
+    def _refusal(self, solution):
+        """Why a fit is no location (step 5 of the module docstring), or None."""
+        if isinstance(solution, str):
+            return solution
+        x_lo, x_hi, y_lo, y_hi = self.bounds
+        x, y, _, covariance = solution[1][:4]
+        if not (x_lo <= x <= x_hi and y_lo <= y <= y_hi):
+            return f"located at ({x:.1f}, {y:.1f}) m, outside the search region"
+        error = float(np.sqrt(max(covariance[0, 0], covariance[1, 1])))
+        if error > max(x_hi - x_lo, y_hi - y_lo):
+            return (f"its picks on {len(solution[0])} channels do not place it: "
+                    f"±{error:.3g} m, wider than the search region")
+        return None
 
 
 def _associate_again(picks, guided, first, gap_s, setting, progress):
@@ -505,8 +535,8 @@ def _associate_again(picks, guided, first, gap_s, setting, progress):
     stretch = np.concatenate([[0], np.cumsum(np.diff(t) > gap_s)])
     again = np.isin(stretch, stretch[merged.guided])
     redo = np.flatnonzero(again)
-    state_redo, found_redo, members_redo, unlocated_redo, _ = _associate(
-        merged.subset(redo), *setting, progress, "association with guided picks")
+    state_redo, found_redo, members_redo, unlocated_redo, _ = _Association(
+        merged.subset(redo), *setting).run(progress, "association with guided picks")
     new_state = np.empty(len(merged), dtype=int)
     new_state[old] = state
     new_state[redo] = state_redo
