@@ -247,6 +247,11 @@ def _synth(args):
         # the noisy record would be written over it
         raise SystemExit(f"icefrac_acoustics: --clean-out {args.clean_out} is the --out folder: "
                          "give the noise-free record a folder of its own")
+    try:
+        # the breaks first: what follows (the hydrophone, the stack) is read beside them
+        jumps = read_breaks(args.breaks)
+    except (ValueError, OSError) as error:
+        raise SystemExit(f"icefrac_acoustics: {error}") from None
     run = _run_json(args.breaks)
     hydrophones, hydrophones_from = _hydrophones(args, run)
     ice = args.ice or ("fluid" if args.model != "exact" else None)
@@ -255,7 +260,6 @@ def _synth(args):
     try:
         noise = (None if args.noise is None else
                  AmbientNoise(args.noise, args.noise_spectrum, args.noise_seed))
-        jumps = read_breaks(args.breaks)
         _check_duration(jumps, args)
         _check_record_fits(jumps, hydrophones, args)
         record = synthesize(jumps, medium, hydrophones, fs_hz=args.fs,

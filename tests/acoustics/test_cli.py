@@ -85,6 +85,14 @@ def test_missing_hydrophone_is_a_clear_error(tmp_path):
         cli.main(["synth", str(tmp_path / "breaks.csv"), "--out", str(tmp_path / "o")])
 
 
+def test_a_breaks_file_that_is_not_there_is_named_before_anything_beside_it(tmp_path):
+    """No hydrophone is given either: the missing file is what is said."""
+    missing = tmp_path / "no-such-run" / "breaks.csv"
+    with pytest.raises(SystemExit, match=f"No such file or directory: '{missing}'"):
+        cli.main(["synth", str(missing), "--out", str(tmp_path / "o")])
+    assert not (tmp_path / "o").exists()
+
+
 def test_corrupt_breaks_file_names_the_line(run_folder):
     (run_folder / "breaks.csv").write_text(",".join(COLUMNS) + "\n0.1,1,2,3,abc,1,1,0,1,1e-4,1\n")
     with pytest.raises(SystemExit, match=r"breaks.csv:2: could not convert"):
