@@ -57,7 +57,13 @@ def _non_negative_arg(text):
 
 def _limit_arg(text):
     """A positive limit, or "none" for no limit."""
-    return None if text.strip().lower() == "none" else _positive_arg(text)
+    if text.strip().lower() == "none":
+        return None
+    try:
+        return _positive_arg(text)
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(f"must be a positive number or none, got {text!r}") \
+            from None
 
 
 def _parser():

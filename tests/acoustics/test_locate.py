@@ -538,6 +538,14 @@ def test_locate_command_refuses_bad_records_and_writes_nothing(tmp_path):
     assert not any((tmp_path / f"o{i}").exists() for i in range(1, 7))
 
 
+def test_max_scatter_is_a_positive_number_or_none_and_says_so(tmp_path, capsys):
+    for value in ("abc", "-1"):
+        with pytest.raises(SystemExit):
+            cli.main(["locate", str(tmp_path), "--out", str(tmp_path / "o"),
+                      "--max-scatter", value])
+        assert f"must be a positive number or none, got '{value}'" in capsys.readouterr().err
+
+
 def _medium_heard_in(tmp_path, monkeypatch, meta, run, options=()):
     """The medium locate would hear a silent record of ``meta`` in, beside
     ``run`` (None: no run.json), stopped before it locates."""
