@@ -17,14 +17,14 @@ def test_a_refined_identification_runs_finer_grids_and_never_a_run_twice(tmp_pat
     observation = make_observation(tmp_path / "floe4m", SMALL, 4.4e5, 0.22, seed=11)
     out = tmp_path / "out"
     status, printed = identify_cli(observation, "--out", out, "--vary", "strength=3e5:5e5:2",
-                                   "--vary", "lmin=0.2:0.25:2", "--seeds", "2", "--refine", "1",
+                                   "--vary", "lmin=0.18:0.26:2", "--seeds", "2", "--refine", "1",
                                    "--workers", "2")
     assert status == 0, printed[-3000:]
     result = json.loads((out / "identified.json").read_text())
     rounds = result["rounds"]
     # one round asked for, one more allowed while the answer is on an edge
     assert 2 <= len(rounds) <= 3
-    assert rounds[0]["grid"] == {"strength_pa": [3e5, 5e5], "lmin_m": [0.2, 0.25]}
+    assert rounds[0]["grid"] == {"strength_pa": [3e5, 5e5], "lmin_m": [0.18, 0.26]}
     studies = re.findall(r"(\d+) rows, (\d+) complete already, (\d+) to run", printed)
     assert len(studies) == len(rounds)
     for before, now, study in zip(rounds, rounds[1:], studies[1:]):
