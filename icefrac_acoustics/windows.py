@@ -124,8 +124,9 @@ def pair_records(tables, columns, freq_index, firsts, stencils, order_weights, s
     frequency's group s (``tables``, :func:`end_to_end` of the groups'
     C-contiguous complex tables of shape (orders · columns[s], frequencies
     ``freq_index`` s), ``freq_index`` the groups' frequencies end to end;
-    ``firsts[s]``, ``stencils[s]`` of shape (pairs,), (pairs, stencil);
-    ``order_weights`` w of shape (pairs, orders));
+    each pair's first rows ``firsts`` (groups, pairs) and stencils l
+    ``stencils`` (groups, pairs, stencil); ``order_weights`` w of shape
+    (pairs, orders));
     the moving crack's D = (e^{iωs} − e^{iω(s+τ)})/τ (−iω e^{iωs} at τ = 0),
     s = ``start_s``, τ = ``delay_s``, ω = ``omega_first`` + fΔω; the
     emission E = ``emitted`` row ``jump_p``. conj(G·D·E) (the exp(+iωt)
