@@ -306,7 +306,9 @@ class _Field:
     once per frequency), and either its range grid's tables (one Bessel table
     for all depths; a table per depth over the ranges its hydrophones hear),
     or, with fewer ranges than the grid has points, each pair's own field
-    summed at its range, or by stationary phase (``model="asymptotic"``)."""
+    summed at its range, or by stationary phase (``model="asymptotic"``).
+    ``h``: the point source's depth, m, or None for the elastic crack spread
+    over the thickness."""
 
     def __init__(self, medium, model, spectra, h, hydrophone_depths, pairs, fields,
                  max_range_m, fs_hz):
