@@ -252,21 +252,8 @@ def identify(folders, out, grid, seeds=3, *, refine=0, noise_db=None, scheduler=
         grids.append(following)
 
     edge = at_edge(grids[-1], fitted)
-    # The fit spans every round's runs, so its best can lie beyond the last,
-    # narrower grid as well as on its edge.
-    warnings = [f"the best fit of {name} ({fitted.best[name]:.6g} {UNITS[name]}) lies on or "
-                f"beyond the edge of the final grid ({grids[-1].axes[name][0]:.6g}-"
-                f"{grids[-1].axes[name][-1]:.6g} {UNITS[name]}): the truth may lie beyond; "
-                "widen --vary or add --refine" for name in edge]
-    silent = simulations.silent()
-    if silent:
-        warnings.append(f"{len(silent)} run(s) did not crack within the record, left out "
-                        "of the means and the scatter: " + ", ".join(silent))
     missing = simulations.missing()
-    if missing:
-        warnings.append(f"{len(missing)} grid point(s) have no complete run, the fit does "
-                        "without them: " + ", ".join(f"(strength {s:.6g} Pa, lmin {m:.6g} m)"
-                                                     for s, m in missing))
+    warnings = _warnings(fitted, grids[-1], edge, simulations.silent(), missing)
     settled = None if edge else settled_round(fits)
     costs = cost_shares(study, results, observed_s, time.perf_counter() - start)
     paths = [write_identified(out / IDENTIFIED_FILE, fitted, observations, observed,
@@ -282,6 +269,26 @@ def identify(folders, out, grid, seeds=3, *, refine=0, noise_db=None, scheduler=
     for path in paths:
         print(f"  wrote {path}", file=stream)
     return fitted, paths
+
+
+def _warnings(fitted, final_grid, edge, silent, missing):
+    """What the answer should be read with: a best fit on or beyond the final
+    grid's ``edge``, runs that did not crack (``silent``), grid points with no
+    complete run (``missing``)."""
+    # The fit spans every round's runs, so its best can lie beyond the last,
+    # narrower grid as well as on its edge.
+    warnings = [f"the best fit of {name} ({fitted.best[name]:.6g} {UNITS[name]}) lies on or "
+                f"beyond the edge of the final grid ({final_grid.axes[name][0]:.6g}-"
+                f"{final_grid.axes[name][-1]:.6g} {UNITS[name]}): the truth may lie beyond; "
+                "widen --vary or add --refine" for name in edge]
+    if silent:
+        warnings.append(f"{len(silent)} run(s) did not crack within the record, left out "
+                        "of the means and the scatter: " + ", ".join(silent))
+    if missing:
+        warnings.append(f"{len(missing)} grid point(s) have no complete run, the fit does "
+                        "without them: " + ", ".join(f"(strength {s:.6g} Pa, lmin {m:.6g} m)"
+                                                     for s, m in missing))
+    return warnings
 
 
 def _noise_text(observation):
