@@ -373,9 +373,8 @@ class _Association:
 
     def __init__(self, picks, medium, xyz, grid, model, locator, need, bounds, source_depth_m,
                  picker, jumps):
-        self.picks, self.grid, self.model, self.locator, self.need = picks, grid, model, \
-            locator, need
-        self.bounds = bounds
+        self.picks, self.grid, self.model = picks, grid, model
+        self.locator, self.need, self.bounds = locator, need, bounds
         self.sigma = _sigma(picks, locator, medium)
         self.state = np.full(len(picks), _FREE)
         self.lone_best = np.zeros(len(picks), dtype=int)
@@ -387,6 +386,7 @@ class _Association:
         self.known = {}  # each seed's best source, while all its picks are free
 
     def run(self, progress, label="association"):
+        """Every window, from the earliest free pick on, until no pick is free."""
         picks, state = self.picks, self.state
         bar = Progress(len(picks), label, enabled=progress)
         while True:
