@@ -10,6 +10,7 @@ rename, so the file is always whole.
 import contextlib
 import ctypes
 import datetime
+from importlib import metadata
 import json
 import os
 import platform
@@ -42,10 +43,11 @@ def blas():
 
 def versions():
     """Versions of the software a run used."""
-    import matplotlib
     import scipy
+    # from its metadata: importing matplotlib costs a tenth of a second of
+    # every study run's start, which draws no figure
     out = {"icefloe": __version__, "python": sys.version.split()[0], "numpy": np.__version__,
-           "scipy": scipy.__version__, "matplotlib": matplotlib.__version__,
+           "scipy": scipy.__version__, "matplotlib": metadata.version("matplotlib"),
            "blas": blas(), "platform": platform.platform()}
     try:
         import yade.config
