@@ -314,7 +314,7 @@ class _Field:
                  max_range_m, fs_hz):
         self.depths, depth_index = np.unique(hydrophone_depths, return_inverse=True)
         self.members = [np.flatnonzero(depth_index == d) for d in range(self.depths.size)]
-        self.r = r = pairs.r
+        self.pairs, r = pairs, pairs.r
         freq = spectra.freq
         needed = float(r.max()) if r.size else 1.0
         integral, self.reused = _integral(medium, model, freq, h, self.depths, spectra.damping,
@@ -354,28 +354,27 @@ class _Field:
                 self._own.append(np.ascontiguousarray(own.T).reshape(m.size, r.shape[1],
                                                                      freq.size))
 
-    def interpolation(self, d, channel, jump, batch, twice):
+    def interpolation(self, d, pair, batch):
         """:func:`.windows.pair_records`' tables, columns, frequencies,
         stencils' first rows, stencils and order weights, and the order to
-        take the pairs in, for the pairs (``channel``, jump ``batch.start`` +
-        ``jump``) at depth ``d``; ``twice`` the pairs' order-2 weights."""
-        pair = (channel, batch.start + jump)
+        take the pairs in, for the ``pair``s (channels, jumps) at depth ``d``,
+        hydrophone by hydrophone, of the jumps of ``batch``."""
+        n = pair[0].size
         if self.grid is None:  # each pair's own field, a row of one table
-            rows = self._own[d][:, batch].reshape(channel.size, -1)
-            weights = np.ones((channel.size, 1))
-            return (end_to_end([rows]), np.array([channel.size]),
-                    end_to_end([np.arange(rows.shape[1])]), np.arange(channel.size)[None],
-                    weights[None], weights), np.arange(channel.size)
-        weights = np.ones((channel.size, self.orders))  # m = 0, and m = 2
+            rows = self._own[d][:, batch].reshape(n, -1)
+            weights = np.ones((n, 1))
+            return (end_to_end([rows]), np.array([n]), end_to_end([np.arange(rows.shape[1])]),
+                    np.arange(n)[None], weights[None], weights), np.arange(n)
+        weights = np.ones((n, self.orders))  # m = 0, and m = 2
         if self.orders > 1:
-            weights[:, 1] = twice[pair]
+            weights[:, 1] = self.pairs.twice[pair]
         tables, columns, frequencies, strides = self._layouts[d]
-        at = [lagrange_weights(self.r[pair] / (stride * self.grid.spacing_m))
-              for stride, _ in strides]
+        r = self.pairs.r[pair]
+        at = [lagrange_weights(r / (stride * self.grid.spacing_m)) for stride, _ in strides]
         firsts = np.array([first_row - first for (first_row, _), (_, first) in zip(at, strides)])
         stencils = np.array([stencil for _, stencil in at])
         return ((tables, columns, frequencies, firsts, stencils, weights),
-                np.argsort(self.r[pair], kind="stable"))
+                np.argsort(r, kind="stable"))
 
 
 def _overlap_add(table, medium, source, spectra, pairs, heard, n_samples, antialias, fs_hz,
@@ -415,7 +414,7 @@ def _overlap_add(table, medium, source, spectra, pairs, heard, n_samples, antial
             shift, tau = directivity_times(table["length_m"][batch][jump],
                                            pairs.cos_angle[pair], medium, source,
                                            table["t_s"][batch][jump] - pairs.start[pair] * dt)
-            field, order = heard.interpolation(d, channel, jump, batch, pairs.twice)
+            field, order = heard.interpolation(d, pair, batch)
             pair_records(*field, shift, tau, jump, emitted, spectra.omega[0], spectra.spacing,
                          order, channel, pairs.start[pair], spectra.undamp, transform.plan,
                          transform.spectrum, transform.window, pressure)
