@@ -428,8 +428,8 @@ class _Terms:
         The names of the others.
     scatter_dof : ndarray
         (features,) the seeds' degrees of freedom.
-    variance, scatter : ndarray
-        (fine speeds, used features): the seeds' pooled variance, its root.
+    variance : ndarray
+        (fine speeds, used features): the seeds' pooled variance.
     rho : ndarray
         The runs' shared-packing correlation, per feature.
     calibration : list
@@ -446,12 +446,16 @@ class _Terms:
     left_out: list
     scatter_dof: np.ndarray
     variance: np.ndarray
-    scatter: np.ndarray
     rho: np.ndarray
     calibration: list
     observed: np.ndarray
     mean: np.ndarray
     surrogate_variance: np.ndarray
+
+    @property
+    def scatter(self):
+        """(fine speeds, used features): the seeds' pooled standard deviation."""
+        return np.sqrt(self.variance)
 
 
 def _observation_terms(points, samples, observed, names, axes, varied, x_fine,
@@ -497,7 +501,7 @@ def _observation_terms(points, samples, observed, names, axes, varied, x_fine,
     return _Terms(quad=quad, logdet=logdet, used=use,
                   left_out=[f for f, ok in zip(names, use) if not ok], scatter_dof=dof,
                   variance=pooled, rho=rho, calibration=calibration, observed=y, mean=mu,
-                  surrogate_variance=s2, scatter=np.sqrt(pooled))
+                  surrogate_variance=s2)
 
 
 def _linear(x, values, x_new, axis):
